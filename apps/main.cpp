@@ -1,0 +1,13 @@
+// granshear: event-driven simulation of sheared inelastic hard spheres.
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "granshear/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"granshear: event-driven simulation of sheared granular flows"};
+  app.set_version_flag("--version", std::string(granshear::kVersion) + " (" + granshear::kGitDescribe + ")");
+  app.require_subcommand(1);
+  CLI11_PARSE(app, argc, argv);
+  return 0;
+}

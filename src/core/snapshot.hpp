@@ -1,0 +1,28 @@
+#pragma once
+// All particles at one common time: the engine's synchronized view, what observables and
+// writers consume. Positions are in the primary cell [-L/2, L/2)^3 with Lees-Edwards wraps applied.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/vec.hpp"
+
+namespace granshear {
+
+struct Snapshot {
+  double L = 0;           // cubic box side
+  double shear_rate = 0;  // a
+  double offset = 0;      // Lees-Edwards offset delta in [0, L)
+  double time = 0;        // absolute simulation time
+  std::uint64_t collisions = 0;
+  std::vector<Vec3> r;                       // positions
+  std::vector<Vec3> v;                       // lab-frame velocities
+  std::vector<std::array<std::int32_t, 3>> image;  // periodic image counters (unwrapped = r + image L, ignoring offsets)
+
+  std::size_t size() const { return r.size(); }
+  double density() const { return static_cast<double>(r.size()) / (L * L * L); }
+  // Peculiar velocity V = v - a y x_hat.
+  Vec3 peculiar(std::size_t i) const { return {v[i].x - shear_rate * r[i].y, v[i].y, v[i].z}; }
+};
+
+}  // namespace granshear

@@ -1,0 +1,2 @@
+add_library(granshear_engine STATIC initial_state.cpp)
+target_link_libraries(granshear_engine PUBLIC granshear_core)

@@ -1,0 +1,31 @@
+#pragma once
+// Initial states: the face-centred cubic lattice of the study, Maxwell velocities with zero total
+// momentum and exactly the requested temperature, and the imposed shear profile.
+#include <cstdint>
+#include <optional>
+
+#include "engine/system_state.hpp"
+
+namespace granshear {
+
+// M with N = 4 M^3, or nothing if N is not of that form.
+std::optional<int> fcc_cells(std::int64_t n);
+
+// N = 4 M^3 spheres on an FCC lattice filling a cube of density n (positions in [-L/2, L/2)^3,
+// offset from the faces by a quarter lattice cell). Throws if N is not 4 M^3 or the density
+// exceeds FCC close packing (sqrt(2)).
+SystemState fcc_lattice(std::int64_t n, double density);
+
+// Gaussian velocities from the seed, total momentum removed, rescaled so that
+// sum |V|^2 = 3 (N - 1) T exactly (N - 1 degrees of freedom per direction). Any existing shear
+// profile is kept (velocities are peculiar velocities about v_x = a y).
+void maxwell_velocities(SystemState& s, double temperature, std::uint64_t seed);
+
+// Change the imposed shear rate to `a`, keeping every sphere's peculiar velocity:
+// v_x += (a - a_old) y.
+void set_shear_rate(SystemState& s, double a);
+
+// Temperature relative to the imposed profile, with N - 1 degrees of freedom per direction.
+double profile_temperature(const SystemState& s);
+
+}  // namespace granshear

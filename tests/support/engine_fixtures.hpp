@@ -1,0 +1,58 @@
+#pragma once
+// Shared set-ups for engine tests: melted fluids, sheared states, brute-force overlap checks.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "core/lees_edwards.hpp"
+#include "engine/event_engine.hpp"
+#include "engine/initial_state.hpp"
+#include "rules/constant_alpha.hpp"
+
+namespace granshear::testing {
+
+// FCC at density n with Maxwell velocities at T = 1, melted elastically for `melt_per_particle`
+// collisions per particle, then given the shear profile a y.
+inline SystemState melted_fluid(std::int64_t n_particles, double density, double shear_rate,
+                                std::uint64_t seed, double melt_per_particle = 20) {
+  SystemState s = fcc_lattice(n_particles, density);
+  maxwell_velocities(s, 1.0, seed);
+  if (melt_per_particle > 0) {
+    EventEngine<ConstantAlpha> e(s, ConstantAlpha{1.0});
+    e.run(static_cast<std::uint64_t>(melt_per_particle * n_particles));
+    s = e.state();
+  }
+  set_shear_rate(s, shear_rate);
+  return s;
+}
+
+// Smallest pair distance (Lees-Edwards minimum image) of a synchronized state, O(N^2).
+inline double min_pair_distance(const SystemState& s) {
+  const LeesEdwards le{s.L, s.shear_rate, s.strain};
+  double best = INFINITY;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    for (std::size_t j = i + 1; j < s.size(); ++j) {
+      Vec3 dr = s.r[i] - s.r[j], dv;
+      minimum_image(dr, dv, le, le.gamma0, 1.0 / s.L);
+      best = std::min(best, norm(dr));
+    }
+  }
+  return best;
+}
+
+inline Vec3 total_momentum(const SystemState& s) {
+  Vec3 p;
+  for (const Vec3& v : s.v) p += v;
+  return p;
+}
+
+inline double peculiar_energy(const SystemState& s) {
+  double e = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const Vec3 V{s.v[i].x - s.shear_rate * s.r[i].y, s.v[i].y, s.v[i].z};
+    e += 0.5 * norm2(V);
+  }
+  return e;
+}
+
+}  // namespace granshear::testing

@@ -1,0 +1,80 @@
+// Cell exits in sheared coordinates: the predicted exit time and face agree with a fine sampling
+// of the exact trajectory, and the neighbourhood contains every sphere that can touch.
+#include <gtest/gtest.h>
+
+#include "core/rng.hpp"
+#include "engine/crossing_time.hpp"
+#include "engine/sheared_cell_grid.hpp"
+
+namespace granshear {
+namespace {
+
+TEST(CrossingTime, UpwardRootsOfLinesAndParabolas) {
+  EXPECT_DOUBLE_EQ(first_upward_crossing(0, 2, -1), 0.5);  // line
+  EXPECT_EQ(first_upward_crossing(0, -2, -1), kNever);      // moving away
+  EXPECT_EQ(first_upward_crossing(0, 1, 0), 0);             // on the edge, moving out
+  EXPECT_EQ(first_upward_crossing(0, -1, 1e-17), kNever);   // round-off outside, moving in
+  // Parabola turning back before the edge: s = -1 + 2 t - 2 t^2 peaks at -1/2.
+  EXPECT_EQ(first_upward_crossing(-2, 2, -1), kNever);
+  // Parabola reaching it: s = -1 + 3 t - 2 t^2 = 0 at t = 1/2 (and t = 1, going down).
+  EXPECT_NEAR(first_upward_crossing(-2, 3, -1), 0.5, 1e-15);
+  // Accelerating towards it from behind: s = -1 - t + t^2 = 0 at t = (1 + sqrt 5)/2.
+  EXPECT_NEAR(first_upward_crossing(1, -1, -1), 0.5 * (1 + std::sqrt(5.0)), 1e-14);
+  // Just inside the far face after entering, decelerating: comes back after -b/c.
+  EXPECT_NEAR(first_upward_crossing(1, -1, 0), 1.0, 1e-15);
+}
+
+TEST(ShearedCellGrid, ExitMatchesSampledTrajectory) {
+  Rng rng(5);
+  ShearedCellGrid g;
+  const double L = 12.0, a = 0.9;
+  g.init(L, true, 1.0, 1);
+  for (int k = 0; k < 2000; ++k) {
+    const double gamma = -0.5 + rng.uniform();
+    const Vec3 r{(rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L};
+    const Vec3 v{3 * rng.normal(), rng.normal(), rng.normal()};
+    const auto c = g.cell_of(r, gamma);
+    const auto ex = g.exit(c, r, v, gamma, a);
+    ASSERT_LT(ex.dt, kNever);
+    // Sample the trajectory: the cell (in sheared coordinates at each moment) is c until dt,
+    // then the neighbour through the reported face.
+    for (double f : {0.1, 0.5, 0.9, 0.999}) {
+      const double t = f * ex.dt;
+      const Vec3 rt = r + v * t;
+      EXPECT_EQ(g.cell_of(rt, gamma + a * t), c) << "k=" << k << " f=" << f;
+    }
+    const double t = ex.dt * (1 + 1e-9) + 1e-12;
+    const Vec3 rt = r + v * t;
+    EXPECT_EQ(g.cell_of(rt, gamma + a * t), g.neighbour(c, ex.face)) << "k=" << k;
+  }
+}
+
+TEST(ShearedCellGrid, CellsAreWideEnoughForAnyStrainInRange) {
+  // Two points at distance sigma at any |gamma| <= 1/2 lie in neighbouring cells.
+  Rng rng(6);
+  ShearedCellGrid g;
+  const double L = 9.3;
+  g.init(L, true, 1.0, 1);
+  for (int k = 0; k < 20000; ++k) {
+    const double gamma = -0.5 + rng.uniform();
+    const Vec3 r{(rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L};
+    Vec3 d{rng.normal(), rng.normal(), rng.normal()};
+    d *= 1.0 / norm(d);
+    const auto ci = g.cell_of(r, gamma), cj = g.cell_of(r + d, gamma);
+    const auto a = g.coords(ci), b = g.coords(cj);
+    for (int ax = 0; ax < 3; ++ax) {
+      int diff = std::abs(a[ax] - b[ax]);
+      diff = std::min(diff, g.dims()[ax] - diff);
+      EXPECT_LE(diff, 1);
+    }
+  }
+}
+
+TEST(ShearedCellGrid, RefusesTooSmallBox) {
+  ShearedCellGrid g;
+  EXPECT_THROW(g.init(4.2, true, 1.0, 10), std::invalid_argument);  // 4.2 / 1.118 < 4 cells
+  EXPECT_NO_THROW(g.init(4.2, false, 1.0, 10));
+}
+
+}  // namespace
+}  // namespace granshear
