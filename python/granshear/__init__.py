@@ -1,0 +1,1 @@
+"""granshear: Python side of the sheared-granular-flow simulator (readers and plots)."""

@@ -1,0 +1,145 @@
+#include "theory/report.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <stdexcept>
+#include <string>
+
+namespace granshear::theory {
+namespace {
+
+std::ofstream open_csv(const std::filesystem::path& file) {
+  std::ofstream out(file);
+  if (!out) throw std::runtime_error("cannot write " + file.string());
+  out << std::setprecision(12);
+  return out;
+}
+
+// An empty CSV field for a non-finite value; "inf" where infinity has a meaning.
+std::string csv_number(double x) {
+  if (std::isnan(x)) return "";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  std::ostringstream s;
+  s << std::setprecision(12) << x;
+  return s.str();
+}
+
+void check_written(const std::ofstream& out, const std::filesystem::path& file) {
+  if (!out) throw std::runtime_error("error writing " + file.string());
+}
+
+}  // namespace
+
+nlohmann::ordered_json json_number(double x) {
+  if (!std::isfinite(x)) return nullptr;
+  return x;
+}
+
+nlohmann::ordered_json to_json(const Coefficients& c) {
+  return {{"chi", c.chi}, {"cstar", c.cstar}, {"p", c.p},
+          {"eta", c.eta}, {"gamma", c.gamma}, {"kappa", c.kappa},
+          {"mu", c.mu},   {"zeta0", c.zeta0}, {"zeta_U", c.zeta_U}};
+}
+
+nlohmann::ordered_json eigenvalues_json(const Spectrum& s) {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const Mode& m : s.modes) {
+    list.push_back({{"re", m.eigenvalue.real()},
+                    {"im", m.eigenvalue.imag()},
+                    {"branch", std::string(branch_name(m.branch))}});
+  }
+  return list;
+}
+
+nlohmann::ordered_json to_json(const TransientGain& g) {
+  return {{"k", g.k},
+          {"bounded", g.bounded},
+          {"max_gain", json_number(g.max_gain)},
+          {"time_of_max", json_number(g.time_of_max)},
+          {"lift_up_gain", json_number(g.lift_up_gain)},
+          {"lift_up_time", json_number(g.lift_up_time)}};
+}
+
+nlohmann::ordered_json theory_json(const StabilitySummary& s, const Coefficients& coefficients,
+                                   const Spectrum& at_box, const TransientGain& transient) {
+  nlohmann::ordered_json j;
+  j["density"] = s.density;
+  j["alpha"] = s.alpha;
+  j["temperature"] = s.temperature;
+  j["particles"] = s.particles;
+  j["box_length"] = s.box_length;
+  j["k_box"] = s.k_box;
+  j["k_c"] = json_number(s.k_c);
+  j["k_c_crossing"] = json_number(s.k_c_crossing);
+  j["N_c"] = json_number(s.N_c);
+  j["alpha_c"] = json_number(s.alpha_c);
+  j["shear_rate"] = s.shear_rate;
+  j["growth_rate"] = s.growth_rate;
+  j["unstable"] = s.unstable;
+  j["eigenvalues"] = eigenvalues_json(at_box);
+  j["coefficients"] = to_json(coefficients);
+  j["transient"] = to_json(transient);
+  return j;
+}
+
+void write_dispersion_csv(const std::filesystem::path& file, const std::vector<Spectrum>& table) {
+  std::ofstream out = open_csv(file);
+  out << "k";
+  for (Branch b : kAllBranches) out << ',' << branch_name(b) << "_re," << branch_name(b) << "_im";
+  out << '\n';
+  for (const Spectrum& s : table) {
+    out << s.k;
+    for (Branch b : kAllBranches)
+      out << ',' << s[b].eigenvalue.real() << ',' << s[b].eigenvalue.imag();
+    out << '\n';
+  }
+  check_written(out, file);
+}
+
+void write_kc_vs_alpha_csv(const std::filesystem::path& file,
+                           const std::vector<AlphaCurvePoint>& curve) {
+  std::ofstream out = open_csv(file);
+  out << "alpha,k_c\n";
+  for (const AlphaCurvePoint& p : curve) out << p.alpha << ',' << csv_number(p.k_c) << '\n';
+  check_written(out, file);
+}
+
+void write_Nc_vs_alpha_csv(const std::filesystem::path& file,
+                           const std::vector<AlphaCurvePoint>& curve) {
+  std::ofstream out = open_csv(file);
+  out << "alpha,N_c\n";
+  for (const AlphaCurvePoint& p : curve) out << p.alpha << ',' << csv_number(p.N_c) << '\n';
+  check_written(out, file);
+}
+
+void write_stability_diagram_csv(const std::filesystem::path& file, double particles,
+                                 const std::vector<BoundaryPoint>& boundary) {
+  std::ofstream out = open_csv(file);
+  out << "# alpha_c(density) for N = " << particles
+      << "; unstable below alpha_c; empty alpha_c: stable for every alpha\n";
+  out << "density,alpha_c\n";
+  for (const BoundaryPoint& p : boundary) out << p.density << ',' << csv_number(p.alpha_c) << '\n';
+  check_written(out, file);
+}
+
+void write_stability_map_csv(const std::filesystem::path& file, double particles,
+                             double temperature, const std::vector<double>& densities,
+                             const std::vector<double>& alphas) {
+  std::ofstream out = open_csv(file);
+  out << "# N = " << particles << ", T = " << temperature << "\n";
+  out << "density,alpha,k_c,N_c,growth_rate\n";
+  for (double n : densities) {
+    const double k = box_wavevector(n, particles);
+    for (double alpha : alphas) {
+      const LinearizedHydrodynamics op(n, temperature, alpha);
+      const double kc = critical_wavevector_closed_form(op);
+      out << n << ',' << alpha << ',' << csv_number(kc) << ','
+          << csv_number(critical_particle_number(n, kc)) << ',' << spectrum(op, k).growth_rate()
+          << '\n';
+    }
+  }
+  check_written(out, file);
+}
+
+}  // namespace granshear::theory

@@ -1,0 +1,48 @@
+#pragma once
+// Serialisation of the theory's results for `granshear theory`: the JSON object of issue 4 and the
+// CSV tables behind the plots (python/granshear/theory_plots.py reads them).
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "theory/enskog.hpp"
+#include "theory/propagator.hpp"
+#include "theory/spectrum.hpp"
+#include "theory/stability.hpp"
+
+namespace granshear::theory {
+
+// A finite number, or null (JSON has no NaN or infinity: null means "none" for alpha_c and
+// "infinite" for N_c; see docs/theory.md).
+nlohmann::ordered_json json_number(double x);
+
+nlohmann::ordered_json to_json(const Coefficients& c);
+// [{re, im, branch}, ...] in branch order.
+nlohmann::ordered_json eigenvalues_json(const Spectrum& s);
+nlohmann::ordered_json to_json(const TransientGain& g);
+
+// The command's object: k_c, N_c, alpha_c, shear_rate, growth_rate, eigenvalues (at 2 pi / L),
+// coefficients, and the context (density, alpha, temperature, particles, box_length, k_box,
+// k_c_crossing, unstable, transient).
+nlohmann::ordered_json theory_json(const StabilitySummary& summary,
+                                   const Coefficients& coefficients, const Spectrum& at_box,
+                                   const TransientGain& transient);
+
+// k, then re/im of every branch: shear_x_re, shear_x_im, shear_y_re, ..., heat_im.
+void write_dispersion_csv(const std::filesystem::path& file, const std::vector<Spectrum>& table);
+// alpha, k_c (alpha, k_c, N_c rows from critical_curve_vs_alpha).
+void write_kc_vs_alpha_csv(const std::filesystem::path& file,
+                           const std::vector<AlphaCurvePoint>& curve);
+// alpha, N_c.
+void write_Nc_vs_alpha_csv(const std::filesystem::path& file,
+                           const std::vector<AlphaCurvePoint>& curve);
+// density, alpha_c for the given N (empty alpha_c: stable for every alpha).
+void write_stability_diagram_csv(const std::filesystem::path& file, double particles,
+                                 const std::vector<BoundaryPoint>& boundary);
+
+// Grid of (density, alpha) with k_c, N_c and the growth rate at 2 pi / L for N particles at T.
+void write_stability_map_csv(const std::filesystem::path& file, double particles,
+                             double temperature, const std::vector<double>& densities,
+                             const std::vector<double>& alphas);
+
+}  // namespace granshear::theory
