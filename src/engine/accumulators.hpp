@@ -14,6 +14,17 @@ struct Accumulators {
   double time = 0;         // absolute time these sums refer to
 };
 
+// The sums over a window: later minus earlier (time becomes the window's duration).
+inline Accumulators operator-(const Accumulators& later, const Accumulators& earlier) {
+  Accumulators w;
+  w.collisions = later.collisions - earlier.collisions;
+  w.energy_loss = later.energy_loss - earlier.energy_loss;
+  w.virial = later.virial - earlier.virial;
+  w.kinetic = later.kinetic - earlier.kinetic;
+  w.time = later.time - earlier.time;
+  return w;
+}
+
 struct EngineStats {
   std::uint64_t events = 0;       // everything popped from the queue
   std::uint64_t collisions = 0;   // valid collision events
