@@ -1,0 +1,928 @@
+#include "io/config.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "granshear/version.hpp"
+#include "io/atomic_file.hpp"
+#include "io/number_format.hpp"
+
+namespace granshear::io {
+namespace {
+
+using namespace std::string_literals;
+
+const std::vector<std::string> kTopKeys = {"system", "stage", "output", "engine", "meta"};
+const std::vector<std::string> kSystemKeys = {"N",    "density",     "box",      "lattice",
+                                              "seed", "temperature", "init_file"};
+const std::vector<std::string> kStageKeys = {"name",       "alpha", "shear_rate",
+                                             "collisions", "time",  "tc"};
+const std::vector<std::string> kOutputKeys = {"every_collisions",
+                                              "every_time",
+                                              "snapshot_every_collisions",
+                                              "trajectory_every_collisions",
+                                              "checkpoint_every_collisions",
+                                              "profile_bins",
+                                              "local_flow_bins",
+                                              "modes",
+                                              "xyz",
+                                              "h5md"};
+const std::vector<std::string> kEngineKeys = {"rebase_every_collisions", "cell_scheme"};
+
+constexpr std::int64_t kMaxParticles = std::numeric_limits<std::int32_t>::max();
+constexpr std::uint64_t kMaxCount = std::numeric_limits<std::int64_t>::max();
+constexpr int kMaxBins = 1000000;
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
+  return s;
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                        std::tolower(static_cast<unsigned char>(b[j - 1]));
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (same ? 0 : 1)});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string suggestion(std::string_view key, const std::vector<std::string>& allowed) {
+  std::string best;
+  std::size_t best_d = 3;  // suggest only close matches
+  for (const auto& a : allowed) {
+    const std::size_t d = edit_distance(key, a);
+    if (d < best_d) {
+      best_d = d;
+      best = a;
+    }
+  }
+  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
+std::string location(const toml::node* n) {
+  if (!n) return "";
+  const auto& src = n->source();
+  if (!src.path || src.path->empty()) return "";
+  const std::string& p = *src.path;
+  if (p.rfind("--set", 0) == 0) return " (from " + p + ")";
+  if (src.begin.line == 0) return " (in " + p + ")";
+  return " (at " + p + ":" + std::to_string(src.begin.line) + ":" +
+         std::to_string(src.begin.column) + ")";
+}
+
+std::string toml_string_literal(std::string_view s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\b':
+        out += "\\b";
+        break;
+      case '\f':
+        out += "\\f";
+        break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04X", c);
+          out += buf;
+        } else {
+          out.push_back(static_cast<char>(c));
+        }
+    }
+  }
+  out += "\"";
+  return out;
+}
+
+std::string toml_double(double x) {
+  std::string s = format_shortest(x);
+  if (s.find_first_of(".eEn") == std::string::npos)
+    s += ".0";  // keep it a float ("inf"/"nan" have 'n')
+  return s;
+}
+
+// The value as it would be shown to the user: 1.3, 'abc', true, [1, 2].
+std::string show(const toml::node& n) {
+  if (auto v = n.as_string()) return "'" + v->get() + "'";
+  if (auto v = n.as_integer()) return std::to_string(v->get());
+  if (auto v = n.as_floating_point()) return format_shortest(v->get());
+  if (auto v = n.as_boolean()) return v->get() ? "true" : "false";
+  std::ostringstream os;
+  n.visit([&](const auto& x) { os << x; });
+  std::string s = os.str();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+// "string 'abc'", "integer 5", "array [1, 2]" for type errors.
+std::string show_typed(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string:
+      return "string " + show(n);
+    case toml::node_type::integer:
+      return "integer " + show(n);
+    case toml::node_type::floating_point:
+      return "float " + show(n);
+    case toml::node_type::boolean:
+      return "boolean " + show(n);
+    case toml::node_type::array:
+      return "array " + show(n);
+    case toml::node_type::table:
+      return "table";
+    default:
+      return "date/time " + show(n);
+  }
+}
+
+bool is_bare_word(std::string_view s) {
+  if (s.empty()) return false;
+  for (char c : s) {
+    if (std::isspace(static_cast<unsigned char>(c)) ||
+        std::string_view("\"'[]{},=#").find(c) != std::string_view::npos) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool all_digits(std::string_view s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+bool valid_stage_name(std::string_view s) {
+  if (s.empty() || s.size() > 64 || all_digits(s)) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-';
+  });
+}
+
+// Label of stage i in messages: "stage[1] ('production')", or "stage[1]" when unnamed.
+std::string stage_label(std::size_t i, const toml::table* t) {
+  std::string label = "stage[" + std::to_string(i) + "]";
+  if (t) {
+    if (const auto* n = t->get("name"); n && n->is_string()) {
+      label += " ('" + n->as_string()->get() + "')";
+    }
+  }
+  return label;
+}
+
+[[noreturn]] void unknown_key(const std::string& full_key, const std::string& section_desc,
+                              std::string_view key, const std::vector<std::string>& allowed,
+                              const std::string& where) {
+  throw ConfigError(full_key, "config: unknown key '" + full_key + "'; allowed keys in " +
+                                  section_desc + ": " + join(allowed) + suggestion(key, allowed) +
+                                  where);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Typed access to one table with key-path aware messages.
+
+class Section {
+ public:
+  Section(const toml::table* t, std::string prefix) : t_(t), prefix_(std::move(prefix)) {}
+
+  std::string key(std::string_view k) const { return prefix_ + "." + std::string(k); }
+  const toml::node* node(std::string_view k) const { return t_ ? t_->get(k) : nullptr; }
+  bool has(std::string_view k) const { return node(k) != nullptr; }
+
+  [[noreturn]] void type_error(std::string_view k, const std::string& expected) const {
+    const toml::node* n = node(k);
+    throw ConfigError(key(k), "config: " + key(k) + " must be " + expected + ", got " +
+                                  show_typed(*n) + location(n));
+  }
+  [[noreturn]] void range_error(std::string_view k, const std::string& allowed,
+                                const std::string& why = "") const {
+    const toml::node* n = node(k);
+    throw ConfigError(key(k), "config: " + key(k) + " = " + show(*n) +
+                                  " is out of range: " + allowed + why + location(n));
+  }
+  [[noreturn]] void value_error(std::string_view k, const std::string& problem) const {
+    const toml::node* n = node(k);
+    throw ConfigError(key(k), "config: " + key(k) + " = " + show(*n) + " " + problem + location(n));
+  }
+
+  std::optional<double> number(std::string_view k) const {
+    const toml::node* n = node(k);
+    if (!n) return std::nullopt;
+    double v;
+    if (auto i = n->as_integer()) {
+      v = static_cast<double>(i->get());
+    } else if (auto f = n->as_floating_point()) {
+      v = f->get();
+    } else {
+      type_error(k, "a number");
+    }
+    if (!std::isfinite(v)) type_error(k, "a finite number");
+    return v;
+  }
+
+  // An integer; an integer-valued float (5e7) is accepted.
+  std::optional<std::int64_t> integer(std::string_view k) const {
+    const toml::node* n = node(k);
+    if (!n) return std::nullopt;
+    if (auto i = n->as_integer()) return i->get();
+    if (auto f = n->as_floating_point()) {
+      const double v = f->get();
+      if (!std::isfinite(v) || std::floor(v) != v) type_error(k, "a whole number");
+      if (std::abs(v) >= 9.2233720368547758e18) {
+        range_error(k, "must be at most " + std::to_string(kMaxCount));
+      }
+      return static_cast<std::int64_t>(v);
+    }
+    type_error(k, "an integer");
+  }
+
+  std::optional<std::uint64_t> count(std::string_view k, bool allow_zero) const {
+    const auto v = integer(k);
+    if (!v) return std::nullopt;
+    if (*v < 0 || (*v == 0 && !allow_zero)) {
+      range_error(k, allow_zero ? "must be >= 0" : "must be > 0");
+    }
+    return static_cast<std::uint64_t>(*v);
+  }
+
+  std::optional<std::string> string(std::string_view k) const {
+    const toml::node* n = node(k);
+    if (!n) return std::nullopt;
+    if (auto s = n->as_string()) return s->get();
+    type_error(k, "a string");
+  }
+
+  std::optional<bool> boolean(std::string_view k) const {
+    const toml::node* n = node(k);
+    if (!n) return std::nullopt;
+    if (auto b = n->as_boolean()) return b->get();
+    type_error(k, "a boolean (true or false)");
+  }
+
+  void check_keys(const std::vector<std::string>& allowed, const std::string& section_desc) const {
+    if (!t_) return;
+    for (const auto& [k, v] : *t_) {
+      const std::string_view ks = k.str();
+      if (std::find(allowed.begin(), allowed.end(), ks) == allowed.end()) {
+        unknown_key(key(ks), section_desc, ks, allowed, location(&v));
+      }
+    }
+  }
+
+  const std::string& prefix() const { return prefix_; }
+
+ private:
+  const toml::table* t_;
+  std::string prefix_;
+};
+
+const toml::table* sub_table(const toml::table& root, std::string_view name) {
+  const toml::node* n = root.get(name);
+  if (!n) return nullptr;
+  if (auto t = n->as_table()) return t;
+  throw ConfigError(std::string(name), "config: '" + std::string(name) + "' must be a table ([" +
+                                           std::string(name) + "]), got " + show_typed(*n) +
+                                           location(n));
+}
+
+std::string fcc_message(std::int64_t N) {
+  std::int64_t m = static_cast<std::int64_t>(std::cbrt(static_cast<double>(N) / 4.0));
+  while (m > 0 && 4 * m * m * m > N) --m;
+  while (4 * (m + 1) * (m + 1) * (m + 1) <= N) ++m;
+  const std::int64_t hi = m + 1;
+  std::string s = "nearest valid values: ";
+  if (m >= 1) {
+    s += std::to_string(4 * m * m * m) + " (M = " + std::to_string(m) + ") and ";
+  }
+  s += std::to_string(4 * hi * hi * hi) + " (M = " + std::to_string(hi) + ")";
+  return s;
+}
+
+bool is_fcc_number(std::int64_t N) {
+  if (N <= 0 || N % 4 != 0) return false;
+  const std::int64_t q = N / 4;
+  std::int64_t m = static_cast<std::int64_t>(std::llround(std::cbrt(static_cast<double>(q))));
+  for (std::int64_t k = std::max<std::int64_t>(1, m - 1); k <= m + 1; ++k) {
+    if (k * k * k == q) return true;
+  }
+  return false;
+}
+
+std::string density_limit_note(double n) {
+  const double phi = M_PI * n / 6.0;
+  return " (packing fraction phi = pi n / 6 = " + format_shortest(std::round(phi * 1000) / 1000) +
+         "; random close packing is phi = 0.64)";
+}
+
+// ---------------------------------------------------------------------------------------------
+
+SystemConfig read_system(const toml::table& root, const std::filesystem::path& base_dir) {
+  const toml::table* t = sub_table(root, "system");
+  Section s(t, "system");
+  s.check_keys(kSystemKeys, "[system]");
+  SystemConfig c;
+  if (auto f = s.string("init_file")) {
+    if (f->empty()) s.value_error("init_file", "is not allowed: give the path of an XYZ file");
+    std::filesystem::path p(*f);
+    if (p.is_relative() && !base_dir.empty()) p = (base_dir / p).lexically_normal();
+    c.init_file = p.string();
+  }
+  const bool from_file = c.init_file.has_value();
+
+  if (auto n = s.integer("N")) {
+    if (*n <= 0) s.range_error("N", "must be > 0 (the number of grains)");
+    if (*n > kMaxParticles) s.range_error("N", "must be at most " + std::to_string(kMaxParticles));
+    c.N = *n;
+  } else if (!from_file) {
+    throw ConfigError("system.N",
+                      "config: system.N is required (the number of grains, an "
+                      "integer > 0; 4 M^3 for an fcc lattice, e.g. 500 or 13500)" +
+                          location(t));
+  }
+  if (auto l = s.string("lattice")) {
+    if (*l != "fcc") s.value_error("lattice", "is not supported: allowed values: 'fcc'");
+    c.lattice = *l;
+  }
+  c.density = s.number("density");
+  c.box = s.number("box");
+  if (c.density && c.box) {
+    throw ConfigError("system.density",
+                      "config: system.density and system.box are both given; give exactly one "
+                      "(box = L is the cube side, density = N / L^3)" +
+                          location(s.node("box")));
+  }
+  if (!c.density && !c.box && !from_file) {
+    throw ConfigError("system.density",
+                      "config: neither system.density nor system.box is given; give exactly one "
+                      "(e.g. density = 0.25)" +
+                          location(t));
+  }
+  if (c.density && (*c.density <= 0 || *c.density > kMaxDensity)) {
+    s.range_error("density", "must be in (0, " + format_shortest(kMaxDensity) + "]",
+                  *c.density > kMaxDensity
+                      ? ": beyond random close packing" + density_limit_note(*c.density)
+                      : "");
+  }
+  if (c.box) {
+    if (*c.box <= 0) s.range_error("box", "must be > 0 (the cube side L in units of sigma)");
+    if (c.N) {
+      const double n = static_cast<double>(*c.N) / (*c.box * *c.box * *c.box);
+      if (n > kMaxDensity) {
+        throw ConfigError(
+            "system.box",
+            "config: system.box = " + show(*s.node("box")) + " with N = " + std::to_string(*c.N) +
+                " gives density " + format_shortest(n) +
+                ", beyond random close packing: the density N / L^3 must be at "
+                "most " +
+                format_shortest(kMaxDensity) + density_limit_note(n) + location(s.node("box")));
+      }
+    }
+  }
+  if (!from_file && c.lattice == "fcc" && c.N && !is_fcc_number(*c.N)) {
+    throw ConfigError("system.N", "config: system.N = " + std::to_string(*c.N) +
+                                      " is not valid for lattice 'fcc': an fcc lattice holds N = "
+                                      "4 M^3 grains; " +
+                                      fcc_message(*c.N) + location(s.node("N")));
+  }
+  if (auto seed = s.integer("seed")) {
+    if (*seed < 0) s.range_error("seed", "must be >= 0");
+    c.seed = static_cast<std::uint64_t>(*seed);
+  }
+  if (auto T = s.number("temperature")) {
+    if (*T <= 0) s.range_error("temperature", "must be > 0");
+    c.temperature = *T;
+  }
+  return c;
+}
+
+StageConfig read_stage(const toml::table* t, std::size_t index, const toml::node* where) {
+  const std::string label = stage_label(index, t);
+  Section s(t, label);
+  s.check_keys(kStageKeys, "[[stage]]");
+  StageConfig c;
+  c.name = "stage" + std::to_string(index);
+  if (auto n = s.string("name")) {
+    if (!valid_stage_name(*n)) {
+      s.value_error("name",
+                    "is not allowed: a stage name is 1-64 letters, digits, '_' or '-', "
+                    "and not only digits");
+    }
+    c.name = *n;
+  }
+  if (auto a = s.number("alpha")) {
+    if (*a <= 0 || *a > 1) s.range_error("alpha", "must be in (0, 1]");
+    c.alpha = *a;
+  }
+  if (const toml::node* n = s.node("shear_rate")) {
+    if (auto str = n->as_string()) {
+      if (str->get() != "energy-balance") {
+        s.value_error("shear_rate",
+                      "is not allowed: must be a finite number or the string \"energy-balance\"");
+      }
+      c.shear_rate = ShearRate::balance();
+    } else if (n->is_integer() || n->is_floating_point()) {
+      c.shear_rate = ShearRate::fixed(*s.number("shear_rate"));
+    } else {
+      s.type_error("shear_rate", "a finite number or the string \"energy-balance\"");
+    }
+  }
+  c.collisions = s.count("collisions", false);
+  if (auto tm = s.number("time")) {
+    if (*tm <= 0) s.range_error("time", "must be > 0");
+    c.time = *tm;
+  }
+  if (c.collisions && c.time) {
+    throw ConfigError(label + ".time", "config: " + label +
+                                           " gives both collisions and time; give exactly one "
+                                           "(how long the stage runs)" +
+                                           location(s.node("time")));
+  }
+  if (!c.collisions && !c.time) {
+    throw ConfigError(label + ".collisions",
+                      "config: " + label +
+                          " gives neither collisions nor time; give exactly one (how long the "
+                          "stage runs, e.g. collisions = 5e7)" +
+                          location(where));
+  }
+  if (auto tc = s.number("tc")) {
+    if (*tc < 0) s.range_error("tc", "must be >= 0 (0 turns the TC model off)");
+    c.tc = *tc;
+  }
+  return c;
+}
+
+std::vector<StageConfig> read_stages(const toml::table& root) {
+  const toml::node* n = root.get("stage");
+  if (!n) {
+    throw ConfigError("stage",
+                      "config: no [[stage]] given; at least one stage is required, e.g.\n"
+                      "  [[stage]]\n  name = \"equilibrate\"\n  alpha = 1.0\n"
+                      "  collisions = 5e7");
+  }
+  const toml::array* arr = n->as_array();
+  if (!arr) {
+    throw ConfigError("stage",
+                      "config: 'stage' must be an array of tables: write [[stage]] "
+                      "(double brackets) before each stage, got " +
+                          show_typed(*n) + location(n));
+  }
+  if (arr->empty()) {
+    throw ConfigError("stage",
+                      "config: no [[stage]] given; at least one stage is required" + location(n));
+  }
+  std::vector<StageConfig> stages;
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& e = *arr->get(i);
+    const toml::table* t = e.as_table();
+    if (!t) {
+      throw ConfigError("stage[" + std::to_string(i) + "]",
+                        "config: stage[" + std::to_string(i) +
+                            "] must be a table ([[stage]]), got " + show_typed(e) + location(&e));
+    }
+    stages.push_back(read_stage(t, i, &e));
+  }
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (stages[i].name == stages[j].name) {
+        const toml::node* where = arr->get(i)->as_table()->get("name");
+        throw ConfigError("stage[" + std::to_string(i) + "].name",
+                          "config: duplicate stage name '" + stages[i].name + "': stage[" +
+                              std::to_string(j) + "] and stage[" + std::to_string(i) +
+                              "] (stage names must be unique; an unnamed stage is called "
+                              "stage<index>)" +
+                              location(where ? where : arr->get(i)));
+      }
+    }
+  }
+  return stages;
+}
+
+OutputConfig read_output(const toml::table& root) {
+  const toml::table* t = sub_table(root, "output");
+  Section s(t, "output");
+  s.check_keys(kOutputKeys, "[output]");
+  OutputConfig c;
+  if (s.has("every_collisions") && s.has("every_time")) {
+    throw ConfigError("output.every_time",
+                      "config: output.every_collisions and output.every_time are both given; "
+                      "give at most one (sample by collisions or by simulation time)" +
+                          location(s.node("every_time")));
+  }
+  if (auto v = s.count("every_collisions", false)) c.every_collisions = *v;
+  if (auto v = s.number("every_time")) {
+    if (*v <= 0) s.range_error("every_time", "must be > 0");
+    c.every_time = *v;
+  }
+  if (auto v = s.count("snapshot_every_collisions", true)) c.snapshot_every_collisions = *v;
+  c.trajectory_every_collisions = c.snapshot_every_collisions;
+  if (auto v = s.count("trajectory_every_collisions", true)) c.trajectory_every_collisions = *v;
+  if (auto v = s.count("checkpoint_every_collisions", true)) c.checkpoint_every_collisions = *v;
+  for (const char* k : {"profile_bins", "local_flow_bins"}) {
+    if (auto v = s.integer(k)) {
+      if (*v < 1 || *v > kMaxBins) {
+        s.range_error(k, "must be an integer in [1, " + std::to_string(kMaxBins) + "]");
+      }
+      (std::string_view(k) == "profile_bins" ? c.profile_bins : c.local_flow_bins) =
+          static_cast<int>(*v);
+    }
+  }
+  if (const toml::node* n = s.node("modes")) {
+    const toml::array* arr = n->as_array();
+    if (!arr) s.type_error("modes", "an array of positive integers, e.g. [1, 2, 3]");
+    if (arr->empty()) {
+      s.value_error("modes", "is not allowed: give at least one wavenumber m (k = 2 pi m / L)");
+    }
+    c.modes.clear();
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const std::string key = "output.modes[" + std::to_string(i) + "]";
+      const toml::node& e = *arr->get(i);
+      std::optional<std::int64_t> m;
+      if (e.is_integer()) {
+        m = e.as_integer()->get();
+      } else if (e.is_floating_point() && std::isfinite(e.as_floating_point()->get()) &&
+                 std::floor(e.as_floating_point()->get()) == e.as_floating_point()->get()) {
+        m = static_cast<std::int64_t>(e.as_floating_point()->get());
+      }
+      if (!m) {
+        throw ConfigError(key, "config: " + key + " must be a positive integer, got " +
+                                   show_typed(e) + location(n));
+      }
+      if (*m < 1 || *m > kMaxBins) {
+        throw ConfigError(key, "config: " + key + " = " + show(e) +
+                                   " is out of range: must be a positive integer (the wavenumber "
+                                   "m of k = 2 pi m / L)" +
+                                   location(n));
+      }
+      if (std::find(c.modes.begin(), c.modes.end(), *m) != c.modes.end()) {
+        throw ConfigError(key,
+                          "config: " + key + " = " + show(e) + " repeats a mode" + location(n));
+      }
+      c.modes.push_back(static_cast<int>(*m));
+    }
+  }
+  if (auto v = s.boolean("xyz")) c.xyz = *v;
+  if (auto v = s.boolean("h5md")) c.h5md = *v;
+  return c;
+}
+
+EngineConfig read_engine(const toml::table& root) {
+  const toml::table* t = sub_table(root, "engine");
+  Section s(t, "engine");
+  s.check_keys(kEngineKeys, "[engine]");
+  EngineConfig c;
+  c.rebase_every_collisions = s.count("rebase_every_collisions", false);
+  if (auto v = s.string("cell_scheme")) {
+    if (*v != "cells") s.value_error("cell_scheme", "is not supported: allowed values: 'cells'");
+    c.cell_scheme = *v;
+  }
+  return c;
+}
+
+std::map<std::string, std::string> read_meta(const toml::table& root) {
+  std::map<std::string, std::string> meta;
+  const toml::table* t = sub_table(root, "meta");
+  if (!t) return meta;
+  for (const auto& [k, v] : *t) {
+    if (auto s = v.as_string()) {
+      meta[std::string(k.str())] = s->get();
+    } else if (auto i = v.as_integer()) {
+      meta[std::string(k.str())] = std::to_string(i->get());
+    } else {
+      meta[std::string(k.str())] = show(v);
+    }
+  }
+  return meta;
+}
+
+std::string toml_key(std::string_view k) {
+  const bool bare = !k.empty() && std::all_of(k.begin(), k.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-';
+  });
+  return bare ? std::string(k) : toml_string_literal(k);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+double RunConfig::box_length() const {
+  if (system.box) return *system.box;
+  if (system.density && system.N) {
+    return std::cbrt(static_cast<double>(*system.N) / *system.density);
+  }
+  throw ConfigError("system.box",
+                    "config: the box size is not known yet (system.init_file: call "
+                    "resolve_initial_state first)");
+}
+
+std::optional<std::size_t> RunConfig::find_stage(std::string_view name) const {
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    if (stages[i].name == name) return i;
+  }
+  return std::nullopt;
+}
+
+void apply_override(toml::table& root, std::string_view assignment) {
+  const std::string text(assignment);
+  const auto bad = [&](const std::string& why) {
+    return ConfigError("", "config: bad override '" + text + "': " + why);
+  };
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos) {
+    throw bad(
+        "expected key=value (e.g. system.N=500, stage.production.alpha=0.6, "
+        "stage.1.alpha=0.6)");
+  }
+  auto trim = [](std::string s) {
+    const auto b = s.find_first_not_of(" \t");
+    const auto e = s.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+  };
+  const std::string key = trim(text.substr(0, eq));
+  const std::string value_text = trim(text.substr(eq + 1));
+  if (key.empty()) throw bad("the key is empty (expected key=value)");
+  if (value_text.empty()) throw bad("the value is empty (expected key=value)");
+
+  std::vector<std::string> seg;
+  for (std::size_t pos = 0;;) {
+    const std::size_t d = key.find('.', pos);
+    seg.push_back(key.substr(pos, d == std::string::npos ? std::string::npos : d - pos));
+    if (d == std::string::npos) break;
+    pos = d + 1;
+  }
+  for (const auto& s : seg) {
+    if (s.empty()) throw bad("malformed key '" + key + "'");
+  }
+
+  // The value, parsed as TOML with a bare word taken as a string.
+  const std::string source = "--set " + text;
+  toml::table parsed;
+  bool ok = false;
+  std::string parse_problem;
+  try {
+    parsed = toml::parse(std::string_view("v = " + value_text), std::string_view(source));
+    ok = parsed.size() == 1 && parsed.contains("v");
+    if (!ok) parse_problem = "more than one value";
+  } catch (const toml::parse_error& e) {
+    parse_problem = std::string(e.description());
+  }
+  std::optional<toml::node*> value_node;
+  toml::value<std::string> bare_value{""};
+  if (ok) {
+    value_node = parsed.get("v");
+  } else if (is_bare_word(value_text)) {
+    bare_value = toml::value<std::string>(value_text);
+    value_node = &bare_value;
+  } else {
+    throw bad("the value '" + value_text + "' is not a TOML value (" + parse_problem +
+              "); quote strings, e.g. stage.0.name=\"warm-up\"");
+  }
+
+  const std::string& section = seg[0];
+  toml::table* target = nullptr;
+  std::string leaf;
+  if (section == "system" || section == "output" || section == "engine") {
+    if (seg.size() != 2) throw bad("expected " + section + ".<key>=value");
+    leaf = seg[1];
+    const auto& allowed = section == "system"   ? kSystemKeys
+                          : section == "output" ? kOutputKeys
+                                                : kEngineKeys;
+    if (std::find(allowed.begin(), allowed.end(), leaf) == allowed.end()) {
+      unknown_key(section + "." + leaf, "[" + section + "]", leaf, allowed,
+                  " (from " + source + ")");
+    }
+    toml::node* sec = root.get(section);
+    if (!sec) {
+      root.insert(section, toml::table{});
+      sec = root.get(section);
+    }
+    target = sec->as_table();
+    if (!target) throw bad("'" + section + "' in the configuration is not a table");
+  } else if (section == "stage") {
+    if (seg.size() != 3) {
+      throw bad(
+          "expected stage.<name or 0-based index>.<key>=value, e.g. stage.production."
+          "alpha=0.6 or stage.1.alpha=0.6");
+    }
+    toml::array* stages = root.get("stage") ? root.get("stage")->as_array() : nullptr;
+    if (!stages || stages->empty()) throw bad("the configuration has no [[stage]] to override");
+    const std::string& sel = seg[1];
+    std::optional<std::size_t> index;
+    std::string listing;
+    for (std::size_t i = 0; i < stages->size(); ++i) {
+      const toml::table* t = stages->get(i)->as_table();
+      std::string name = "stage" + std::to_string(i);
+      if (t && t->get("name") && t->get("name")->is_string()) {
+        name = t->get("name")->as_string()->get();
+      }
+      listing += (i ? ", " : "") + std::to_string(i) + " '" + name + "'";
+      if (!all_digits(sel) && name == sel && !index) index = i;
+    }
+    if (all_digits(sel)) {
+      const auto i = parse_int<std::size_t>(sel);
+      if (!i || *i >= stages->size()) {
+        throw bad("there is no stage " + sel + " (indices start at 0; the stages are " + listing +
+                  ")");
+      }
+      index = *i;
+    }
+    if (!index) throw bad("there is no stage named '" + sel + "' (the stages are " + listing + ")");
+    target = stages->get(*index)->as_table();
+    if (!target) throw bad("stage " + sel + " is not a table");
+    leaf = seg[2];
+    if (std::find(kStageKeys.begin(), kStageKeys.end(), leaf) == kStageKeys.end()) {
+      unknown_key(stage_label(*index, target) + "." + leaf, "[[stage]]", leaf, kStageKeys,
+                  " (from " + source + ")");
+    }
+  } else {
+    throw ConfigError(key, "config: bad override '" + text + "': unknown section '" + section +
+                               "'; allowed: system.<key>, stage.<name or index>.<key>, "
+                               "output.<key>, engine.<key>" +
+                               suggestion(section, {"system", "stage", "output", "engine"}));
+  }
+  target->insert_or_assign(leaf, std::move(**value_node));
+}
+
+RunConfig config_from_table(const toml::table& root, std::string_view source_name,
+                            const std::filesystem::path& base_dir) {
+  for (const auto& [k, v] : root) {
+    const std::string_view ks = k.str();
+    if (std::find(kTopKeys.begin(), kTopKeys.end(), ks) == kTopKeys.end()) {
+      throw ConfigError(std::string(ks), "config: unknown key '" + std::string(ks) +
+                                             "'; allowed top-level keys: " + join(kTopKeys) +
+                                             suggestion(ks, kTopKeys) + location(&v));
+    }
+  }
+  RunConfig c;
+  c.source = std::string(source_name);
+  c.system = read_system(root, base_dir);
+  c.stages = read_stages(root);
+  c.output = read_output(root);
+  c.engine = read_engine(root);
+  c.meta = read_meta(root);
+  return c;
+}
+
+RunConfig parse_config(std::string_view toml_text, const std::vector<std::string>& overrides,
+                       std::string_view source_name, const std::filesystem::path& base_dir) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw ConfigError("", "config: " + std::string(source_name) + ":" + std::to_string(b.line) +
+                              ":" + std::to_string(b.column) +
+                              ": syntax error: " + std::string(e.description()));
+  }
+  for (const auto& o : overrides) apply_override(root, o);
+  return config_from_table(root, source_name, base_dir);
+}
+
+RunConfig load_config(const std::filesystem::path& path,
+                      const std::vector<std::string>& overrides) {
+  std::string text;
+  try {
+    text = read_file(path);
+  } catch (const IoError& e) {
+    throw ConfigError("", std::string("config: ") + e.what());
+  }
+  auto base = path.parent_path();
+  if (base.empty()) base = ".";
+  return parse_config(text, overrides, path.string(), base);
+}
+
+std::string to_toml(const RunConfig& c, const std::map<std::string, std::string>& extra) {
+  std::string o;
+  auto line = [&](std::string_view k, const std::string& v) {
+    o += toml_key(k) + " = " + v + "\n";
+  };
+  auto str = [](std::string_view s) { return toml_string_literal(s); };
+  auto num = [](double x) { return toml_double(x); };
+  auto cnt = [](std::uint64_t n) { return std::to_string(n); };
+
+  o += "# granshear effective configuration: every key with its value in force\n";
+  o += "# (defaults filled in). Run it again with: granshear run config.toml\n\n";
+  o += "[meta]\n";
+  line("version", str(kVersion));
+  line("git_describe", str(kGitDescribe));
+  line("seed", cnt(c.system.seed));
+  for (const auto& [k, v] : extra) {
+    if (k == "version" || k == "git_describe" || k == "seed") {
+      throw std::invalid_argument("to_toml: meta key '" + k + "' is reserved");
+    }
+    line(k, str(v));
+  }
+
+  o += "\n[system]\n";
+  if (c.system.N) line("N", std::to_string(*c.system.N));
+  if (c.system.density) line("density", num(*c.system.density));
+  if (c.system.box) line("box", num(*c.system.box));
+  line("lattice", str(c.system.lattice));
+  line("seed", cnt(c.system.seed));
+  line("temperature", num(c.system.temperature));
+  if (c.system.init_file) line("init_file", str(*c.system.init_file));
+
+  for (const auto& s : c.stages) {
+    o += "\n[[stage]]\n";
+    line("name", str(s.name));
+    line("alpha", num(s.alpha));
+    line("shear_rate",
+         s.shear_rate.energy_balance ? str("energy-balance") : num(s.shear_rate.value));
+    if (s.collisions) line("collisions", cnt(*s.collisions));
+    if (s.time) line("time", num(*s.time));
+    line("tc", num(s.tc));
+  }
+
+  const auto& out = c.output;
+  o += "\n[output]\n";
+  if (out.every_time) {
+    line("every_time", num(*out.every_time));
+  } else {
+    line("every_collisions", cnt(out.every_collisions));
+  }
+  line("snapshot_every_collisions", cnt(out.snapshot_every_collisions));
+  line("trajectory_every_collisions", cnt(out.trajectory_every_collisions));
+  line("checkpoint_every_collisions", cnt(out.checkpoint_every_collisions));
+  line("profile_bins", std::to_string(out.profile_bins));
+  line("local_flow_bins", std::to_string(out.local_flow_bins));
+  std::string modes = "[";
+  for (std::size_t i = 0; i < out.modes.size(); ++i) {
+    modes += (i ? ", " : "") + std::to_string(out.modes[i]);
+  }
+  line("modes", modes + "]");
+  line("xyz", out.xyz ? "true" : "false");
+  line("h5md", out.h5md ? "true" : "false");
+
+  o += "\n[engine]\n";
+  if (c.engine.rebase_every_collisions) {
+    line("rebase_every_collisions", cnt(*c.engine.rebase_every_collisions));
+  }
+  line("cell_scheme", str(c.engine.cell_scheme));
+  return o;
+}
+
+void resolve_initial_state(RunConfig& c, const Snapshot& s) {
+  const std::string file =
+      c.system.init_file ? "'" + *c.system.init_file + "'" : "the initial state";
+  const auto n_file = static_cast<std::int64_t>(s.size());
+  if (n_file == 0 || !(s.L > 0)) {
+    throw ConfigError("system.init_file", "config: system.init_file " + file +
+                                              " holds no usable state (no grains or no box)");
+  }
+  if (c.system.N && *c.system.N != n_file) {
+    throw ConfigError("system.N", "config: system.N = " + std::to_string(*c.system.N) +
+                                      " but system.init_file " + file + " holds " +
+                                      std::to_string(n_file) +
+                                      " grains (remove N or make them agree)");
+  }
+  const double density = static_cast<double>(n_file) / (s.L * s.L * s.L);
+  auto differ = [](double a, double b) { return std::abs(a - b) > 1e-12 * std::abs(b); };
+  if (c.system.box && differ(*c.system.box, s.L)) {
+    throw ConfigError("system.box", "config: system.box = " + format_shortest(*c.system.box) +
+                                        " but system.init_file " + file + " has L = " +
+                                        format_shortest(s.L) + " (remove box or make them agree)");
+  }
+  if (c.system.density && differ(*c.system.density, density)) {
+    throw ConfigError("system.density",
+                      "config: system.density = " + format_shortest(*c.system.density) +
+                          " but system.init_file " + file + " has density N / L^3 = " +
+                          format_shortest(density) + " (remove density or make them agree)");
+  }
+  if (density > kMaxDensity) {
+    throw ConfigError("system.init_file", "config: system.init_file " + file + " has density " +
+                                              format_shortest(density) +
+                                              ", beyond random close packing" +
+                                              density_limit_note(density));
+  }
+  c.system.N = n_file;
+  if (!c.system.density && !c.system.box) c.system.box = s.L;
+}
+
+}  // namespace granshear::io

@@ -1,0 +1,137 @@
+#pragma once
+// The run configuration: a TOML file, validated completely before anything runs, with
+// `--set key=value` overrides, and written back (every default filled in) as config.toml.
+// Keys, defaults and ranges: docs/configuration.md.
+//
+// Every problem is a ConfigError whose message names the key, the value given and what is
+// allowed, e.g.
+//   config: stage[1] ('production').alpha = 1.3 is out of range: must be in (0, 1]
+//   config: unknown key 'system.Nn'; allowed keys in [system]: N, density, box, ...
+//   config: system.N must be an integer, got string 'abc'
+//   config: run.toml:4:9: syntax error: ...
+// followed, where known, by the place it came from, "(at run.toml:12:9)".
+#include <toml++/toml.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/snapshot.hpp"
+#include "io/error.hpp"
+
+namespace granshear::io {
+
+class ConfigError : public Error {
+ public:
+  ConfigError(std::string key, const std::string& message) : Error(message), key_(std::move(key)) {}
+  // The offending key as written in the message ("system.N", "stage[1].alpha"); empty for
+  // errors that concern no single key (syntax errors, unreadable file).
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string key_;
+};
+
+// Largest number density accepted: random close packing is phi = pi n / 6 = 0.64, n = 1.22.
+inline constexpr double kMaxDensity = 1.2;
+
+struct ShearRate {
+  bool energy_balance = false;  // "energy-balance": from the theory's steady state at T
+  double value = 0.0;           // the shear rate a when !energy_balance
+  static ShearRate fixed(double a) { return {false, a}; }
+  static ShearRate balance() { return {true, 0.0}; }
+  friend bool operator==(const ShearRate&, const ShearRate&) = default;
+};
+
+struct SystemConfig {
+  std::optional<std::int64_t> N;  // required unless init_file gives it
+  std::optional<double> density;  // n sigma^3; exactly one of density and box
+  std::optional<double> box;      // L / sigma
+  std::string lattice = "fcc";
+  std::uint64_t seed = 1;
+  double temperature = 1.0;              // initial granular temperature
+  std::optional<std::string> init_file;  // extended XYZ state to start from
+  friend bool operator==(const SystemConfig&, const SystemConfig&) = default;
+};
+
+struct StageConfig {
+  std::string name;  // default "stage<index>" (0-based)
+  double alpha = 1.0;
+  ShearRate shear_rate;
+  std::optional<std::uint64_t> collisions;  // exactly one of collisions and time
+  std::optional<double> time;
+  double tc = 0.0;  // TC-model time; 0 = off
+  bool by_time() const { return time.has_value(); }
+  friend bool operator==(const StageConfig&, const StageConfig&) = default;
+};
+
+struct OutputConfig {
+  std::uint64_t every_collisions = 100000;               // sampling interval (unless every_time)
+  std::optional<double> every_time;                      // sample by simulation time instead
+  std::uint64_t snapshot_every_collisions = 0;           // 0 = only at the end of each stage
+  std::uint64_t trajectory_every_collisions = 0;         // default: snapshot_every_collisions
+  std::uint64_t checkpoint_every_collisions = 10000000;  // 0 = stage ends and signals only
+  int profile_bins = 32;
+  int local_flow_bins = 8;
+  std::vector<int> modes{1, 2, 3};  // k = 2 pi m / L
+  bool xyz = true;
+  bool h5md = true;
+  friend bool operator==(const OutputConfig&, const OutputConfig&) = default;
+};
+
+struct EngineConfig {
+  std::optional<std::uint64_t> rebase_every_collisions;  // default chosen by the engine
+  std::string cell_scheme = "cells";
+  friend bool operator==(const EngineConfig&, const EngineConfig&) = default;
+};
+
+struct RunConfig {
+  SystemConfig system;
+  std::vector<StageConfig> stages;
+  OutputConfig output;
+  EngineConfig engine;
+  // Informational, not compared by ==: the [meta] table as read (values as text) and where
+  // the configuration came from.
+  std::map<std::string, std::string> meta;
+  std::string source;
+
+  bool operator==(const RunConfig& o) const {
+    return system == o.system && stages == o.stages && output == o.output && engine == o.engine;
+  }
+  // Box side L from box, or from N and density. Requires N (see resolve_initial_state).
+  double box_length() const;
+  // Index of the stage called `name`, if any.
+  std::optional<std::size_t> find_stage(std::string_view name) const;
+};
+
+// Apply one override "section.key=value" to a parsed (not yet validated) configuration:
+// system.N=500, output.modes=[1,2], stage.production.alpha=0.6 (by name),
+// stage.1.alpha=0.6 (by 0-based index). The value is read as a TOML value; a bare word
+// (energy-balance, fcc, ../state.xyz) is taken as a string.
+void apply_override(toml::table& root, std::string_view assignment);
+
+// Parse and validate. Relative init_file paths are taken relative to base_dir when it is not
+// empty (load_config passes the configuration file's directory).
+RunConfig parse_config(std::string_view toml_text, const std::vector<std::string>& overrides = {},
+                       std::string_view source_name = "<config>",
+                       const std::filesystem::path& base_dir = {});
+RunConfig load_config(const std::filesystem::path& path,
+                      const std::vector<std::string>& overrides = {});
+
+// Validate an already parsed table (overrides already applied).
+RunConfig config_from_table(const toml::table& root, std::string_view source_name = "<config>",
+                            const std::filesystem::path& base_dir = {});
+
+// The effective configuration as TOML with every default filled in, headed by a [meta] table
+// with version, git_describe, seed and the `extra` entries. parse_config(to_toml(c)) == c.
+std::string to_toml(const RunConfig& config, const std::map<std::string, std::string>& extra = {});
+
+// With system.init_file: take N and (if neither density nor box is given) the box from the
+// state read from that file, and check that values given in the configuration agree with it.
+void resolve_initial_state(RunConfig& config, const Snapshot& initial);
+
+}  // namespace granshear::io

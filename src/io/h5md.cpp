@@ -1,0 +1,991 @@
+#include "io/h5md.hpp"
+
+#include <hdf5.h>
+#include <stdio.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <type_traits>
+
+#include "granshear/version.hpp"
+#include "io/atomic_file.hpp"
+#include "io/number_format.hpp"
+
+namespace granshear::io {
+namespace {
+
+static_assert(sizeof(Vec3) == 3 * sizeof(double) && std::is_standard_layout_v<Vec3>,
+              "Vec3 must be three packed doubles to be written directly");
+static_assert(sizeof(std::array<std::int32_t, 3>) == 3 * sizeof(std::int32_t));
+
+constexpr const char* kParticles = "/particles/all";
+constexpr const char* kFrameStep = "/particles/all/position/step";
+constexpr const char* kFrameTime = "/particles/all/position/time";
+
+// ---------------------------------------------------------------------------------------------
+// RAII handles and error reporting
+
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), closer_(o.closer_) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = std::exchange(o.id_, H5I_INVALID_HID);
+      closer_ = o.closer_;
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { reset(); }
+  void reset() {
+    if (id_ >= 0 && closer_) closer_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+  // Give up ownership without closing.
+  hid_t release() { return std::exchange(id_, H5I_INVALID_HID); }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer closer_ = nullptr;
+};
+
+// Silences HDF5's automatic error printing while granshear code runs; errors become exceptions.
+class QuietErrors {
+ public:
+  QuietErrors() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+  QuietErrors(const QuietErrors&) = delete;
+  QuietErrors& operator=(const QuietErrors&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+herr_t collect_error(unsigned n, const H5E_error2_t* err, void* data) {
+  auto* out = static_cast<std::vector<std::string>*>(data);
+  if (err && err->desc && n < 8) out->emplace_back(err->desc);
+  return 0;
+}
+
+std::string hdf5_detail() {
+  std::vector<std::string> msgs;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect_error, &msgs);
+  H5Eclear2(H5E_DEFAULT);
+  std::string s;
+  for (const auto& m : msgs) {
+    if (m.empty()) continue;
+    if (!s.empty()) s += "; ";
+    s += m;
+  }
+  return s.empty() ? "HDF5 error" : s;
+}
+
+struct Context {
+  std::string path;
+  [[noreturn]] void fail(const std::string& what) const {
+    throw H5mdError("h5md " + path + ": " + what);
+  }
+  [[noreturn]] void fail_hdf5(const std::string& what) const {
+    fail("cannot " + what + ": " + hdf5_detail());
+  }
+  hid_t check(hid_t id, const std::string& what) const {
+    if (id < 0) fail_hdf5(what);
+    return id;
+  }
+  void check_status(herr_t st, const std::string& what) const {
+    if (st < 0) fail_hdf5(what);
+  }
+};
+
+Handle plist(const Context& cx, hid_t cls) {
+  return {cx.check(H5Pcreate(cls), "create a property list"), H5Pclose};
+}
+
+Handle make_group(const Context& cx, hid_t loc, const std::string& name) {
+  Handle gcpl = plist(cx, H5P_GROUP_CREATE);
+  cx.check_status(H5Pset_obj_track_times(gcpl.get(), 0), "set group properties");
+  return {cx.check(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT),
+                   "create group " + name),
+          H5Gclose};
+}
+
+Handle open_group(const Context& cx, hid_t loc, const std::string& name) {
+  return {cx.check(H5Gopen2(loc, name.c_str(), H5P_DEFAULT), "open group " + name), H5Gclose};
+}
+
+Handle open_dataset(const Context& cx, hid_t loc, const std::string& name) {
+  return {cx.check(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), "open dataset " + name), H5Dclose};
+}
+
+bool link_exists(hid_t loc, const std::string& path) {
+  // Check every component so that a missing parent is not an error.
+  std::size_t pos = path.front() == '/' ? 1 : 0;
+  while (true) {
+    const std::size_t e = path.find('/', pos);
+    const std::string prefix = path.substr(0, e);
+    if (H5Lexists(loc, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (e == std::string::npos) return true;
+    pos = e + 1;
+  }
+}
+
+Handle simple_space(const Context& cx, const std::vector<hsize_t>& dims,
+                    const std::vector<hsize_t>* maxdims = nullptr) {
+  return {cx.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(),
+                                    maxdims ? maxdims->data() : nullptr),
+                   "create a dataspace"),
+          H5Sclose};
+}
+
+std::vector<hsize_t> dataset_dims(const Context& cx, hid_t ds) {
+  Handle space{cx.check(H5Dget_space(ds), "get a dataspace"), H5Sclose};
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) cx.fail_hdf5("get a dataspace rank");
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+// An extensible dataset [0][inner...] chunked as [chunk_rows][inner...].
+Handle create_series(const Context& cx, hid_t loc, const std::string& name, hid_t file_type,
+                     const std::vector<hsize_t>& inner, hsize_t chunk_rows,
+                     std::vector<hsize_t> chunk_inner = {}) {
+  std::vector<hsize_t> dims{0}, maxdims{H5S_UNLIMITED}, chunk{chunk_rows};
+  for (hsize_t d : inner) {
+    dims.push_back(d);
+    maxdims.push_back(d);
+  }
+  if (chunk_inner.empty()) chunk_inner = inner;
+  for (hsize_t d : chunk_inner) chunk.push_back(std::max<hsize_t>(d, 1));
+  Handle space = simple_space(cx, dims, &maxdims);
+  Handle dcpl = plist(cx, H5P_DATASET_CREATE);
+  cx.check_status(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
+                  "set chunking of " + name);
+  cx.check_status(H5Pset_obj_track_times(dcpl.get(), 0), "set dataset properties");
+  return {cx.check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
+                              H5P_DEFAULT),
+                   "create dataset " + name),
+          H5Dclose};
+}
+
+// A fixed dataset written once.
+void write_fixed(const Context& cx, hid_t loc, const std::string& name, hid_t file_type,
+                 hid_t mem_type, const std::vector<hsize_t>& dims, const void* data) {
+  Handle space = simple_space(cx, dims);
+  Handle dcpl = plist(cx, H5P_DATASET_CREATE);
+  cx.check_status(H5Pset_obj_track_times(dcpl.get(), 0), "set dataset properties");
+  Handle ds{cx.check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
+                                H5P_DEFAULT),
+                     "create dataset " + name),
+            H5Dclose};
+  cx.check_status(H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+                  "write dataset " + name);
+}
+
+// Append `rows` rows (inner dims given by the dataset) at index `row` (the dataset must hold
+// exactly `row` rows).
+void append_rows(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, hsize_t rows,
+                 const void* data, const std::string& what) {
+  std::vector<hsize_t> dims = dataset_dims(cx, ds);
+  if (dims.empty()) cx.fail("dataset for " + what + " is not extensible");
+  if (dims[0] != row) {
+    cx.fail("dataset for " + what + " holds " + std::to_string(dims[0]) + " entries, expected " +
+            std::to_string(row) + " (file modified or interrupted; truncate() it first)");
+  }
+  if (rows == 0) return;
+  dims[0] = row + rows;
+  cx.check_status(H5Dset_extent(ds, dims.data()), "extend the dataset of " + what);
+  Handle fspace{cx.check(H5Dget_space(ds), "get a dataspace"), H5Sclose};
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = row;
+  count[0] = rows;
+  cx.check_status(H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr,
+                                      count.data(), nullptr),
+                  "select a hyperslab");
+  Handle mspace = simple_space(cx, count);
+  cx.check_status(H5Dwrite(ds, mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, data),
+                  "write " + what);
+}
+
+void append_row(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, const void* data,
+                const std::string& what) {
+  append_rows(cx, ds, mem_type, row, 1, data, what);
+}
+
+// Read rows [row, row + rows) into `out` (which must have room for them).
+void read_rows(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, hsize_t rows, void* out,
+               const std::string& what) {
+  std::vector<hsize_t> dims = dataset_dims(cx, ds);
+  if (dims.empty() || dims[0] < row + rows) cx.fail("dataset for " + what + " is too short");
+  if (rows == 0) return;
+  Handle fspace{cx.check(H5Dget_space(ds), "get a dataspace"), H5Sclose};
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = row;
+  count[0] = rows;
+  cx.check_status(H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr,
+                                      count.data(), nullptr),
+                  "select a hyperslab");
+  Handle mspace = simple_space(cx, count);
+  cx.check_status(H5Dread(ds, mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, out),
+                  "read " + what);
+}
+
+void shrink(const Context& cx, hid_t ds, hsize_t rows, const std::string& what) {
+  std::vector<hsize_t> dims = dataset_dims(cx, ds);
+  if (dims.empty()) cx.fail("dataset for " + what + " is not extensible");
+  if (dims[0] == rows) return;
+  dims[0] = rows;
+  cx.check_status(H5Dset_extent(ds, dims.data()), "truncate the dataset of " + what);
+}
+
+std::vector<std::int64_t> read_steps(const Context& cx, hid_t ds) {
+  const auto dims = dataset_dims(cx, ds);
+  std::vector<std::int64_t> steps(dims.empty() ? 0 : dims[0]);
+  if (!steps.empty()) {
+    cx.check_status(H5Dread(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, steps.data()),
+                    "read steps");
+  }
+  return steps;
+}
+
+hsize_t count_up_to(const std::vector<std::int64_t>& steps, std::uint64_t step) {
+  const auto s = static_cast<std::int64_t>(step);
+  hsize_t n = 0;
+  while (n < steps.size() && steps[n] <= s) ++n;
+  return n;
+}
+
+// ---- attributes
+
+void attr_string(const Context& cx, hid_t loc, const std::string& name, const std::string& v) {
+  Handle type{cx.check(H5Tcopy(H5T_C_S1), "copy a string type"), H5Tclose};
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  Handle space{cx.check(H5Screate(H5S_SCALAR), "create a dataspace"), H5Sclose};
+  Handle attr{
+      cx.check(H5Acreate2(loc, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+               "create attribute " + name),
+      H5Aclose};
+  const char* p = v.c_str();
+  cx.check_status(H5Awrite(attr.get(), type.get(), &p), "write attribute " + name);
+}
+
+template <class T>
+void attr_scalar(const Context& cx, hid_t loc, const std::string& name, hid_t file_type,
+                 hid_t mem_type, T v) {
+  Handle space{cx.check(H5Screate(H5S_SCALAR), "create a dataspace"), H5Sclose};
+  Handle attr{
+      cx.check(H5Acreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+               "create attribute " + name),
+      H5Aclose};
+  cx.check_status(H5Awrite(attr.get(), mem_type, &v), "write attribute " + name);
+}
+
+void attr_int_array(const Context& cx, hid_t loc, const std::string& name,
+                    const std::vector<std::int32_t>& v) {
+  Handle space = simple_space(cx, {v.size()});
+  Handle attr{
+      cx.check(H5Acreate2(loc, name.c_str(), H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+               "create attribute " + name),
+      H5Aclose};
+  cx.check_status(H5Awrite(attr.get(), H5T_NATIVE_INT32, v.data()), "write attribute " + name);
+}
+
+// Fixed-length strings (as H5MD readers expect for box/boundary).
+void attr_fixed_strings(const Context& cx, hid_t loc, const std::string& name,
+                        const std::vector<std::string>& v) {
+  std::size_t len = 1;
+  for (const auto& s : v) len = std::max(len, s.size());
+  std::string buf(len * v.size(), '\0');
+  for (std::size_t i = 0; i < v.size(); ++i)
+    std::memcpy(buf.data() + i * len, v[i].data(), v[i].size());
+  Handle type{cx.check(H5Tcopy(H5T_C_S1), "copy a string type"), H5Tclose};
+  H5Tset_size(type.get(), len);
+  H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+  Handle space = simple_space(cx, {v.size()});
+  Handle attr{
+      cx.check(H5Acreate2(loc, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+               "create attribute " + name),
+      H5Aclose};
+  cx.check_status(H5Awrite(attr.get(), type.get(), buf.data()), "write attribute " + name);
+}
+
+std::string read_attr_string(const Context& cx, hid_t loc, const std::string& name) {
+  Handle attr{cx.check(H5Aopen(loc, name.c_str(), H5P_DEFAULT), "open attribute " + name),
+              H5Aclose};
+  Handle type{cx.check(H5Aget_type(attr.get()), "get the type of attribute " + name), H5Tclose};
+  if (H5Tget_class(type.get()) != H5T_STRING) cx.fail("attribute " + name + " is not a string");
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Handle mem{cx.check(H5Tcopy(H5T_C_S1), "copy a string type"), H5Tclose};
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    char* p = nullptr;
+    cx.check_status(H5Aread(attr.get(), mem.get(), &p), "read attribute " + name);
+    std::string v = p ? p : "";
+    if (p) H5free_memory(p);
+    return v;
+  }
+  const std::size_t size = H5Tget_size(type.get());
+  std::string buf(size, '\0');
+  cx.check_status(H5Aread(attr.get(), type.get(), buf.data()), "read attribute " + name);
+  return buf.substr(0, buf.find('\0'));
+}
+
+std::uint64_t read_attr_u64(const Context& cx, hid_t loc, const std::string& name) {
+  Handle attr{cx.check(H5Aopen(loc, name.c_str(), H5P_DEFAULT), "open attribute " + name),
+              H5Aclose};
+  std::uint64_t v = 0;
+  cx.check_status(H5Aread(attr.get(), H5T_NATIVE_UINT64, &v), "read attribute " + name);
+  return v;
+}
+
+std::vector<std::string> attribute_names(const Context& cx, hid_t loc, const std::string& what) {
+  H5O_info_t info{};
+  cx.check_status(H5Oget_info2(loc, &info, H5O_INFO_NUM_ATTRS), "inspect " + what);
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.num_attrs; ++i) {
+    const ssize_t len =
+        H5Aget_name_by_idx(loc, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (len < 0) cx.fail_hdf5("list the attributes of " + what);
+    std::string name(static_cast<std::size_t>(len), '\0');
+    H5Aget_name_by_idx(loc, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
+                       static_cast<std::size_t>(len) + 1, H5P_DEFAULT);
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
+bool valid_observable_name(std::string_view n) {
+  if (n.empty() || n.size() > 200 || n.front() == '.') return false;
+  for (char c : n) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-' || c == '.';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+std::vector<std::string> member_names(const Context& cx, hid_t group, const std::string& what) {
+  H5G_info_t info{};
+  cx.check_status(H5Gget_info(group, &info), "list " + what);
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t len =
+        H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (len < 0) cx.fail_hdf5("list " + what);
+    std::string name(static_cast<std::size_t>(len), '\0');
+    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
+                       static_cast<std::size_t>(len) + 1, H5P_DEFAULT);
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+std::string H5mdCounts::serialize() const {
+  std::string s = "frames " + std::to_string(frames) + "\n";
+  for (const auto& [name, n] : observables) s += name + " " + std::to_string(n) + "\n";
+  return s;
+}
+
+H5mdCounts H5mdCounts::parse(std::string_view text) {
+  H5mdCounts c;
+  bool have_frames = false;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t e = text.find('\n', pos);
+    if (e == std::string_view::npos) e = text.size();
+    const std::string_view line = text.substr(pos, e - pos);
+    pos = e + 1;
+    if (line.empty()) continue;
+    const std::size_t sp = line.rfind(' ');
+    const auto n =
+        sp == std::string_view::npos ? std::nullopt : parse_int<std::uint64_t>(line.substr(sp + 1));
+    if (!n) throw H5mdError("h5md: malformed counts line '" + std::string(line) + "'");
+    const std::string name(line.substr(0, sp));
+    if (name == "frames" && !have_frames) {
+      c.frames = *n;
+      have_frames = true;
+    } else {
+      c.observables[name] = *n;
+    }
+  }
+  if (!have_frames) throw H5mdError("h5md: counts text has no 'frames' line");
+  return c;
+}
+
+struct H5mdWriter::Impl {
+  std::filesystem::path path;
+  Context cx;
+  std::size_t n = 0;
+  Handle file;
+  // Frame elements: value datasets (position first, which owns step and time).
+  struct Element {
+    std::string name;
+    Handle value;
+    hid_t mem_type;
+  };
+  Handle frame_step, frame_time;
+  std::vector<Element> elements;
+  std::uint64_t nframes = 0;
+
+  struct Observable {
+    Handle step, time, value;
+    std::size_t dim = 0;  // 0 = scalar
+    std::uint64_t n = 0;
+  };
+  std::map<std::string, Observable, std::less<>> observables;
+  Handle observables_group;
+
+  static constexpr const char* kElementNames[] = {"position",
+                                                  "velocity",
+                                                  "image",
+                                                  "box/edges",
+                                                  "lees_edwards/offset",
+                                                  "lees_edwards/direction",
+                                                  "lees_edwards/normal"};
+
+  void open_frame_datasets() {
+    frame_step = open_dataset(cx, file.get(), kFrameStep);
+    frame_time = open_dataset(cx, file.get(), kFrameTime);
+    elements.clear();
+    for (const char* e : kElementNames) {
+      const std::string p = std::string(kParticles) + "/" + e + "/value";
+      const hid_t mem =
+          (std::string_view(e) == "image" || std::string_view(e).ends_with("direction") ||
+           std::string_view(e).ends_with("normal"))
+              ? H5T_NATIVE_INT32
+              : H5T_NATIVE_DOUBLE;
+      elements.push_back({e, open_dataset(cx, file.get(), p), mem});
+    }
+  }
+
+  Observable& observable(std::string_view name, std::size_t dim) {
+    auto it = observables.find(name);
+    if (it != observables.end()) {
+      if (it->second.dim != dim) {
+        cx.fail("observable '" + std::string(name) + "' has " +
+                (it->second.dim ? std::to_string(it->second.dim) + " components" : "1 value") +
+                " per sample, got " + (dim ? std::to_string(dim) + " components" : "1 value"));
+      }
+      return it->second;
+    }
+    if (!valid_observable_name(name)) {
+      cx.fail("invalid observable name '" + std::string(name) +
+              "' (letters, digits, '_', '-', '.')");
+    }
+    const std::string n(name);
+    Handle g = make_group(cx, observables_group.get(), n);
+    Observable o;
+    o.dim = dim;
+    o.step = create_series(cx, g.get(), "step", H5T_STD_I64LE, {}, 1024);
+    o.time = create_series(cx, g.get(), "time", H5T_IEEE_F64LE, {}, 1024);
+    if (dim == 0) {
+      o.value = create_series(cx, g.get(), "value", H5T_IEEE_F64LE, {}, 1024);
+    } else {
+      o.value = create_series(cx, g.get(), "value", H5T_IEEE_F64LE, {dim},
+                              std::max<hsize_t>(1, 4096 / dim));
+    }
+    return observables.emplace(n, std::move(o)).first->second;
+  }
+
+  void load_observables() {
+    observables.clear();
+    observables_group = open_group(cx, file.get(), "/observables");
+    const auto names = member_names(cx, observables_group.get(), "/observables");
+    for (const auto& name : names) {
+      Observable o;
+      const std::string base = "/observables/" + name + "/";
+      o.step = open_dataset(cx, file.get(), base + "step");
+      o.time = open_dataset(cx, file.get(), base + "time");
+      o.value = open_dataset(cx, file.get(), base + "value");
+      const auto vd = dataset_dims(cx, o.value.get());
+      const auto sd = dataset_dims(cx, o.step.get());
+      const auto td = dataset_dims(cx, o.time.get());
+      if (vd.empty() || vd.size() > 2 || sd.size() != 1 || td.size() != 1) {
+        cx.fail("observable '" + name + "' does not have the shape granshear writes");
+      }
+      o.dim = vd.size() == 2 ? vd[1] : 0;
+      o.n = std::min({vd[0], sd[0], td[0]});
+      observables.emplace(name, std::move(o));
+    }
+  }
+};
+
+H5mdWriter::H5mdWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+H5mdWriter::H5mdWriter(H5mdWriter&&) noexcept = default;
+H5mdWriter& H5mdWriter::operator=(H5mdWriter&&) noexcept = default;
+
+H5mdWriter::~H5mdWriter() {
+  if (!impl_) return;
+  try {
+    close();
+  } catch (...) {
+  }
+}
+
+namespace {
+
+Handle file_access_plist(const Context& cx) {
+  Handle fapl = plist(cx, H5P_FILE_ACCESS);
+  // HDF5 1.8 object formats: readable by every h5py / HDF5 >= 1.8, large attributes allowed,
+  // and no superblock "file open" flag that would have to be cleared after a crash.
+  cx.check_status(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18),
+                  "set library version bounds");
+  // Refuse to close the file while objects are still open (catches handle leaks).
+  cx.check_status(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_SEMI), "set the close degree");
+  // Use file locks where the file system has them; do not fail where it does not (NFS).
+  cx.check_status(H5Pset_file_locking(fapl.get(), 1, 1), "set file locking");
+  return fapl;
+}
+
+}  // namespace
+
+H5mdWriter::H5mdWriter(const std::filesystem::path& path, std::size_t n_particles,
+                       const H5mdMetadata& meta)
+    : impl_(std::make_unique<Impl>()) {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  m.path = path;
+  m.cx.path = path.string();
+  m.n = n_particles;
+  const Context& cx = m.cx;
+  if (n_particles == 0) cx.fail("cannot write a trajectory of 0 particles");
+  for (const auto& [k, v] : meta.parameters) {
+    if (k.empty() || k == "config" || k == "seed" || k.find('/') != std::string::npos) {
+      cx.fail("invalid /parameters attribute name '" + k + "'");
+    }
+  }
+
+  Handle fapl = file_access_plist(cx);
+  Handle fcpl = plist(cx, H5P_FILE_CREATE);
+  m.file = Handle{
+      cx.check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), "create the file"),
+      H5Fclose};
+  const hid_t f = m.file.get();
+
+  {  // /h5md
+    Handle h5md = make_group(cx, f, "h5md");
+    attr_int_array(cx, h5md.get(), "version", {1, 1});
+    Handle author = make_group(cx, h5md.get(), "author");
+    attr_string(cx, author.get(), "name", meta.author);
+    Handle creator = make_group(cx, h5md.get(), "creator");
+    attr_string(cx, creator.get(), "name", "granshear");
+    attr_string(cx, creator.get(), "version",
+                meta.creator_version.empty() ? std::string(kVersion) + " (" + kGitDescribe + ")"
+                                             : meta.creator_version);
+  }
+  {  // /particles/all
+    Handle particles = make_group(cx, f, "particles");
+    Handle all = make_group(cx, particles.get(), "all");
+    const hsize_t N = n_particles;
+    const hsize_t chunk_particles = std::min<hsize_t>(N, (1u << 20) / 24);  // ~1 MiB chunks
+    auto element = [&](hid_t loc, const std::string& name) { return make_group(cx, loc, name); };
+
+    Handle pos = element(all.get(), "position");
+    create_series(cx, pos.get(), "step", H5T_STD_I64LE, {}, 256);
+    create_series(cx, pos.get(), "time", H5T_IEEE_F64LE, {}, 256);
+    create_series(cx, pos.get(), "value", H5T_IEEE_F64LE, {N, 3}, 1, {chunk_particles, 3});
+    Handle vel = element(all.get(), "velocity");
+    create_series(cx, vel.get(), "value", H5T_IEEE_F64LE, {N, 3}, 1, {chunk_particles, 3});
+    Handle img = element(all.get(), "image");
+    create_series(cx, img.get(), "value", H5T_STD_I32LE, {N, 3}, 1, {chunk_particles, 3});
+
+    std::vector<std::int32_t> species(N, 0);
+    write_fixed(cx, all.get(), "species", H5T_STD_I32LE, H5T_NATIVE_INT32, {N}, species.data());
+    std::vector<double> radius(N, meta.radius);
+    write_fixed(cx, all.get(), "radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {N}, radius.data());
+
+    Handle box = element(all.get(), "box");
+    attr_scalar<std::int32_t>(cx, box.get(), "dimension", H5T_STD_I32LE, H5T_NATIVE_INT32, 3);
+    attr_fixed_strings(cx, box.get(), "boundary", {"periodic", "periodic", "periodic"});
+    Handle edges = element(box.get(), "edges");
+    create_series(cx, edges.get(), "value", H5T_IEEE_F64LE, {3, 3}, 64);
+
+    Handle le = element(all.get(), "lees_edwards");
+    Handle off = element(le.get(), "offset");
+    create_series(cx, off.get(), "value", H5T_IEEE_F64LE, {1}, 256);
+    Handle dir = element(le.get(), "direction");
+    create_series(cx, dir.get(), "value", H5T_STD_I32LE, {1}, 256);
+    Handle nor = element(le.get(), "normal");
+    create_series(cx, nor.get(), "value", H5T_STD_I32LE, {1}, 256);
+  }
+  {  // hard links to the shared step and time
+    Handle lcpl = plist(cx, H5P_LINK_CREATE);
+    for (const char* e : Impl::kElementNames) {
+      if (std::string_view(e) == "position") continue;
+      for (const char* st : {"step", "time"}) {
+        const std::string dst = std::string(kParticles) + "/" + e + "/" + st;
+        const std::string src = std::string(kParticles) + "/position/" + st;
+        cx.check_status(H5Lcreate_hard(f, src.c_str(), f, dst.c_str(), lcpl.get(), H5P_DEFAULT),
+                        "link " + dst);
+      }
+    }
+  }
+  m.observables_group = make_group(cx, f, "observables");
+  {  // /parameters
+    Handle params = make_group(cx, f, "parameters");
+    attr_string(cx, params.get(), "config", meta.config_toml);
+    attr_scalar<std::uint64_t>(cx, params.get(), "seed", H5T_STD_U64LE, H5T_NATIVE_UINT64,
+                               meta.seed);
+    for (const auto& [k, v] : meta.parameters) attr_string(cx, params.get(), k, v);
+  }
+  m.open_frame_datasets();
+  // The empty layout reaches the disk before anything else can go wrong.
+  cx.check_status(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush the file");
+}
+
+H5mdWriter H5mdWriter::open_existing(const std::filesystem::path& path, std::size_t n_particles) {
+  return open_impl(path, n_particles, true);
+}
+
+H5mdWriter H5mdWriter::open_impl(const std::filesystem::path& path, std::size_t n_particles,
+                                 bool writable) {
+  QuietErrors quiet;
+  auto impl = std::make_unique<Impl>();
+  Impl& m = *impl;
+  m.path = path;
+  m.cx.path = path.string();
+  m.n = n_particles;
+  const Context& cx = m.cx;
+  if (!std::filesystem::exists(path)) cx.fail("cannot open the file: it does not exist");
+  if (H5Fis_hdf5(path.c_str()) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    cx.fail("not an HDF5 file (or damaged beyond repair)");
+  }
+  Handle fapl = file_access_plist(cx);
+  m.file =
+      Handle{cx.check(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, fapl.get()),
+                      "open the file"),
+             H5Fclose};
+  const hid_t f = m.file.get();
+  for (const char* required : {"/h5md", kFrameStep, kFrameTime, "/observables"}) {
+    if (!link_exists(f, required)) {
+      cx.fail(std::string("is not a granshear H5MD file (missing ") + required + ")");
+    }
+  }
+  m.open_frame_datasets();
+  const auto pd = dataset_dims(cx, m.elements[0].value.get());
+  if (pd.size() != 3 || pd[2] != 3) cx.fail("position/value does not have shape [frame][N][3]");
+  if (pd[1] != n_particles) {
+    cx.fail("holds " + std::to_string(pd[1]) + " particles, the run has " +
+            std::to_string(n_particles));
+  }
+  m.nframes = dataset_dims(cx, m.frame_step.get()).at(0);
+  m.load_observables();
+  return H5mdWriter(std::move(impl));
+}
+
+void H5mdWriter::append_frame(const Snapshot& s) {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  const Context& cx = m.cx;
+  if (!m.file.valid()) cx.fail("file is closed");
+  if (s.r.size() != m.n || s.v.size() != m.n || (!s.image.empty() && s.image.size() != m.n)) {
+    cx.fail("snapshot has " + std::to_string(s.r.size()) + " positions, " +
+            std::to_string(s.v.size()) + " velocities and " + std::to_string(s.image.size()) +
+            " images; the file holds " + std::to_string(m.n) + " particles");
+  }
+  const hsize_t row = m.nframes;
+  const std::int64_t step = static_cast<std::int64_t>(s.collisions);
+  append_row(cx, m.frame_step.get(), H5T_NATIVE_INT64, row, &step, "frame step");
+  append_row(cx, m.frame_time.get(), H5T_NATIVE_DOUBLE, row, &s.time, "frame time");
+  std::vector<std::int32_t> zeros;
+  const void* image = s.image.data();
+  if (s.image.empty()) {
+    zeros.assign(3 * m.n, 0);
+    image = zeros.data();
+  }
+  const double L = s.L;
+  const double edges[9] = {L, 0, 0, s.offset, L, 0, 0, 0, L};
+  const std::int32_t direction = 0, normal = 1;
+  const void* data[] = {s.r.data(), s.v.data(), image, edges, &s.offset, &direction, &normal};
+  for (std::size_t i = 0; i < m.elements.size(); ++i) {
+    append_row(cx, m.elements[i].value.get(), m.elements[i].mem_type, row, data[i],
+               m.elements[i].name);
+  }
+  ++m.nframes;
+}
+
+void H5mdWriter::append_observable(std::string_view name, std::uint64_t step, double time,
+                                   double value) {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  if (!m.file.valid()) m.cx.fail("file is closed");
+  auto& o = m.observable(name, 0);
+  const std::int64_t st = static_cast<std::int64_t>(step);
+  const std::string what = "observable " + std::string(name);
+  append_row(m.cx, o.step.get(), H5T_NATIVE_INT64, o.n, &st, what + " step");
+  append_row(m.cx, o.time.get(), H5T_NATIVE_DOUBLE, o.n, &time, what + " time");
+  append_row(m.cx, o.value.get(), H5T_NATIVE_DOUBLE, o.n, &value, what);
+  ++o.n;
+}
+
+void H5mdWriter::append_observable(std::string_view name, std::uint64_t step, double time,
+                                   std::span<const double> value) {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  if (!m.file.valid()) m.cx.fail("file is closed");
+  if (value.empty()) m.cx.fail("observable '" + std::string(name) + "': empty vector");
+  auto& o = m.observable(name, value.size());
+  const std::int64_t st = static_cast<std::int64_t>(step);
+  const std::string what = "observable " + std::string(name);
+  append_row(m.cx, o.step.get(), H5T_NATIVE_INT64, o.n, &st, what + " step");
+  append_row(m.cx, o.time.get(), H5T_NATIVE_DOUBLE, o.n, &time, what + " time");
+  append_row(m.cx, o.value.get(), H5T_NATIVE_DOUBLE, o.n, value.data(), what);
+  ++o.n;
+}
+
+void H5mdWriter::flush() {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  if (!m.file.valid()) return;
+  m.cx.check_status(H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL), "flush the file");
+}
+
+void H5mdWriter::sync() {
+  flush();
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  if (!m.file.valid()) return;
+  void* handle = nullptr;
+  m.cx.check_status(H5Fget_vfd_handle(m.file.get(), H5P_DEFAULT, &handle), "get the file handle");
+  if (handle) {
+    const int fd = *static_cast<int*>(handle);
+    if (::fsync(fd) != 0 && errno != EINVAL) {
+      m.cx.fail(std::string("cannot fsync: ") + std::strerror(errno));
+    }
+  }
+}
+
+void H5mdWriter::close() {
+  if (!impl_) return;
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  if (!m.file.valid()) return;
+  m.elements.clear();
+  m.frame_step.reset();
+  m.frame_time.reset();
+  m.observables.clear();
+  m.observables_group.reset();
+  // With H5F_CLOSE_SEMI a failure here means an object of the file was left open (a bug).
+  const herr_t st = H5Fclose(m.file.release());
+  m.cx.check_status(st, "close the file");
+}
+
+std::uint64_t H5mdWriter::frames() const {
+  return impl_->nframes;
+}
+
+std::uint64_t H5mdWriter::samples(std::string_view observable) const {
+  const auto it = impl_->observables.find(observable);
+  return it == impl_->observables.end() ? 0 : it->second.n;
+}
+
+H5mdCounts H5mdWriter::counts() const {
+  H5mdCounts c;
+  c.frames = impl_->nframes;
+  for (const auto& [name, o] : impl_->observables) c.observables[name] = o.n;
+  return c;
+}
+
+void H5mdWriter::truncate(const H5mdCounts& c) {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  const Context& cx = m.cx;
+  if (!m.file.valid()) cx.fail("file is closed");
+  // Check everything before changing anything.
+  auto rows_of = [&](hid_t ds) { return dataset_dims(cx, ds).at(0); };
+  const hsize_t have = std::min(rows_of(m.frame_step.get()), rows_of(m.frame_time.get()));
+  for (const auto& e : m.elements) {
+    if (rows_of(e.value.get()) < c.frames || have < c.frames) {
+      cx.fail("holds " + std::to_string(std::min(have, rows_of(e.value.get()))) + " frames (" +
+              e.name + "), the checkpoint expects " + std::to_string(c.frames) +
+              " (the trajectory is older than the checkpoint)");
+    }
+  }
+  for (const auto& [name, n] : c.observables) {
+    if (n == 0) continue;
+    const auto it = m.observables.find(name);
+    if (it == m.observables.end()) {
+      cx.fail("has no observable '" + name + "', the checkpoint expects " + std::to_string(n) +
+              " samples of it");
+    }
+    const hsize_t hv = std::min({rows_of(it->second.step.get()), rows_of(it->second.time.get()),
+                                 rows_of(it->second.value.get())});
+    if (hv < n) {
+      cx.fail("holds " + std::to_string(hv) + " samples of observable '" + name +
+              "', the checkpoint expects " + std::to_string(n));
+    }
+  }
+  shrink(cx, m.frame_step.get(), c.frames, "frame step");
+  shrink(cx, m.frame_time.get(), c.frames, "frame time");
+  for (const auto& e : m.elements) shrink(cx, e.value.get(), c.frames, e.name);
+  m.nframes = c.frames;
+  std::vector<std::string> remove;
+  for (auto& [name, o] : m.observables) {
+    const auto it = c.observables.find(name);
+    const std::uint64_t keep = it == c.observables.end() ? 0 : it->second;
+    if (keep == 0) {
+      remove.push_back(name);
+      continue;
+    }
+    shrink(cx, o.step.get(), keep, "observable " + name + " step");
+    shrink(cx, o.time.get(), keep, "observable " + name + " time");
+    shrink(cx, o.value.get(), keep, "observable " + name);
+    o.n = keep;
+  }
+  for (const auto& name : remove) {
+    m.observables.erase(m.observables.find(name));
+    cx.check_status(H5Ldelete(m.observables_group.get(), name.c_str(), H5P_DEFAULT),
+                    "remove observable " + name);
+  }
+  cx.check_status(H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL), "flush the file");
+}
+
+void H5mdWriter::truncate_to_step(std::uint64_t step) {
+  H5mdCounts c;
+  {
+    QuietErrors quiet;
+    Impl& m = *impl_;
+    if (!m.file.valid()) m.cx.fail("file is closed");
+    c.frames = count_up_to(read_steps(m.cx, m.frame_step.get()), step);
+    for (const auto& [name, o] : m.observables) {
+      const hsize_t k = count_up_to(read_steps(m.cx, o.step.get()), step);
+      if (k > 0) c.observables[name] = std::min<std::uint64_t>(k, o.n);
+    }
+    // Frame datasets may be shorter than the step dataset after an interrupted append.
+    hsize_t shortest = c.frames;
+    for (const auto& e : m.elements)
+      shortest = std::min(shortest, dataset_dims(m.cx, e.value.get()).at(0));
+    c.frames = shortest;
+  }
+  truncate(c);
+}
+
+H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_particles,
+                              const H5mdCounts& c) {
+  const std::filesystem::path tmp = temporary_path_for(path);
+  try {
+    H5mdWriter old = open_impl(path, n_particles, false);
+    QuietErrors quiet;
+    Impl& o = *old.impl_;
+    const Context& cx = o.cx;
+    const hid_t f = o.file.get();
+
+    // Everything the checkpoint expects must be there.
+    if (o.nframes < c.frames) {
+      cx.fail("holds " + std::to_string(o.nframes) + " frames, the checkpoint expects " +
+              std::to_string(c.frames) + " (the trajectory is older than the checkpoint)");
+    }
+    for (const auto& [name, n] : c.observables) {
+      if (n == 0) continue;
+      const auto it = o.observables.find(name);
+      if (it == o.observables.end() || it->second.n < n) {
+        cx.fail("holds " + std::to_string(it == o.observables.end() ? 0 : it->second.n) +
+                " samples of observable '" + name + "', the checkpoint expects " +
+                std::to_string(n));
+      }
+    }
+
+    H5mdMetadata meta;
+    {
+      Handle author = open_group(cx, f, "/h5md/author");
+      meta.author = read_attr_string(cx, author.get(), "name");
+      Handle creator = open_group(cx, f, "/h5md/creator");
+      meta.creator_version = read_attr_string(cx, creator.get(), "version");
+      Handle params = open_group(cx, f, "/parameters");
+      for (const auto& a : attribute_names(cx, params.get(), "/parameters")) {
+        if (a == "config") {
+          meta.config_toml = read_attr_string(cx, params.get(), a);
+        } else if (a == "seed") {
+          meta.seed = read_attr_u64(cx, params.get(), a);
+        } else {
+          meta.parameters.emplace_back(a, read_attr_string(cx, params.get(), a));
+        }
+      }
+      Handle radius = open_dataset(cx, f, std::string(kParticles) + "/radius");
+      std::vector<double> r(n_particles);
+      cx.check_status(
+          H5Dread(radius.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, r.data()),
+          "read radius");
+      meta.radius = r.at(0);
+    }
+
+    H5mdWriter w(tmp, n_particles, meta);
+    Snapshot s;
+    s.r.resize(n_particles);
+    s.v.resize(n_particles);
+    s.image.resize(n_particles);
+    for (std::uint64_t k = 0; k < c.frames; ++k) {
+      std::int64_t step = 0;
+      double edges[9], offset = 0;
+      read_rows(cx, o.frame_step.get(), H5T_NATIVE_INT64, k, 1, &step, "frame step");
+      read_rows(cx, o.frame_time.get(), H5T_NATIVE_DOUBLE, k, 1, &s.time, "frame time");
+      read_rows(cx, o.elements[0].value.get(), H5T_NATIVE_DOUBLE, k, 1, s.r.data(), "position");
+      read_rows(cx, o.elements[1].value.get(), H5T_NATIVE_DOUBLE, k, 1, s.v.data(), "velocity");
+      read_rows(cx, o.elements[2].value.get(), H5T_NATIVE_INT32, k, 1, s.image.data(), "image");
+      read_rows(cx, o.elements[3].value.get(), H5T_NATIVE_DOUBLE, k, 1, edges, "box edges");
+      read_rows(cx, o.elements[4].value.get(), H5T_NATIVE_DOUBLE, k, 1, &offset,
+                "lees_edwards offset");
+      s.collisions = static_cast<std::uint64_t>(step);
+      s.L = edges[0];
+      s.offset = offset;
+      w.append_frame(s);
+    }
+    for (const auto& [name, n] : c.observables) {
+      if (n == 0) continue;
+      const Impl::Observable& src = o.observables.find(name)->second;
+      const std::size_t width = std::max<std::size_t>(src.dim, 1);
+      std::vector<std::int64_t> steps(n);
+      std::vector<double> times(n), values(n * width);
+      read_rows(cx, src.step.get(), H5T_NATIVE_INT64, 0, n, steps.data(), name + " step");
+      read_rows(cx, src.time.get(), H5T_NATIVE_DOUBLE, 0, n, times.data(), name + " time");
+      read_rows(cx, src.value.get(), H5T_NATIVE_DOUBLE, 0, n, values.data(), name);
+      Impl& m = *w.impl_;
+      Impl::Observable& dst = m.observable(name, src.dim);
+      append_rows(m.cx, dst.step.get(), H5T_NATIVE_INT64, 0, n, steps.data(), name + " step");
+      append_rows(m.cx, dst.time.get(), H5T_NATIVE_DOUBLE, 0, n, times.data(), name + " time");
+      append_rows(m.cx, dst.value.get(), H5T_NATIVE_DOUBLE, 0, n, values.data(), name);
+      dst.n = n;
+    }
+    w.sync();
+    w.close();
+    old.close();
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    throw H5mdError("h5md " + path.string() + ": cannot rename " + tmp.string() +
+                    " over it: " + std::strerror(errno));
+  }
+  fsync_directory(path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path());
+  return open_existing(path, n_particles);
+}
+
+const std::filesystem::path& H5mdWriter::path() const {
+  return impl_->path;
+}
+std::size_t H5mdWriter::particles() const {
+  return impl_->n;
+}
+
+}  // namespace granshear::io

@@ -1,0 +1,137 @@
+#pragma once
+// H5MD 1.1 trajectory writer (HDF5 C API behind a pimpl; no HDF5 header leaks to users).
+//
+// Layout (step = collision count, int64; time = simulation time, float64):
+//   /h5md                          version = [1, 1]
+//     author/                      name
+//     creator/                     name = "granshear", version = "<kVersion> (<git describe>)"
+//   /particles/all
+//     position/{step, time, value [frame][N][3] float64}
+//     velocity/{step, time, value [frame][N][3] float64}      lab frame
+//     image/{step, time, value [frame][N][3] int32}
+//     species  [N] int32 (all 0)          radius [N] float64 (sigma / 2)
+//     box/                          dimension = 3, boundary = ["periodic"] * 3
+//       edges/{step, time, value [frame][3][3] float64}  rows a1 = (L,0,0), a2 = (offset,L,0),
+//                                                          a3 = (0,0,L): a sheared cell
+//     lees_edwards/                 as ESPResSo writes it (/particles/<group>/lees_edwards)
+//       offset/{step, time, value [frame][1] float64}    Lees-Edwards offset in [0, L)
+//       direction/{step, time, value [frame][1] int32}   shear (flow) direction, 0 = x
+//       normal/{step, time, value [frame][1] int32}      shear-plane normal, 1 = y
+//   /observables/<name>/{step, time, value [sample] or [sample][dim] float64}
+//   /parameters                    attributes config (the effective TOML), seed, and any extras
+//
+// Every frame element shares position/step and position/time through HDF5 hard links (H5MD
+// allows this for data sampled together); observables have their own step and time.
+// Datasets are chunked and extensible; object time stamps are off, so two identical runs give
+// files with identical content.
+//
+// Crash safety and resume: the file is flushed when created, and flush() (or sync()) must be
+// called before each checkpoint is written, so the file on disk always holds at least what
+// the checkpoint expects; the checkpoint stores counts().serialize(). A resumed run calls
+// resume(path, N, counts): it rebuilds the file from the entries the checkpoint knows about
+// and drops everything written after it, so that appending produces the same content as a run
+// that was never interrupted. (HDF5 1.10 has no journal: a SIGKILL in the middle of an HDF5
+// write can leave the file's metadata inconsistent for further writing, which is why resume()
+// copies instead of appending in place; the fault test io_h5md_kill_test exercises this.)
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "core/snapshot.hpp"
+#include "io/error.hpp"
+
+namespace granshear::io {
+
+class H5mdError : public Error {
+ public:
+  using Error::Error;
+};
+
+struct H5mdMetadata {
+  std::string author = "unknown";  // /h5md/author name (a person, per H5MD)
+  std::string config_toml;         // /parameters attribute "config"
+  std::uint64_t seed = 0;          // /parameters attribute "seed"
+  // More string attributes of /parameters (names must not be "config" or "seed").
+  std::vector<std::pair<std::string, std::string>> parameters;
+  double radius = 0.5;  // /particles/all/radius
+  // /h5md/creator version; empty = this build ("<kVersion> (<git describe>)"). resume() keeps
+  // the version of the build that created the file.
+  std::string creator_version;
+};
+
+// How much a file holds: what a checkpoint records so that a resume can cut the file back.
+struct H5mdCounts {
+  std::uint64_t frames = 0;
+  std::map<std::string, std::uint64_t> observables;  // samples per observable
+
+  // Text form for a checkpoint string section ("frames 12\nT 340\n...").
+  std::string serialize() const;
+  static H5mdCounts parse(std::string_view text);
+  friend bool operator==(const H5mdCounts&, const H5mdCounts&) = default;
+};
+
+class H5mdWriter {
+ public:
+  // Create `path` (replacing any existing file) for n_particles grains.
+  H5mdWriter(const std::filesystem::path& path, std::size_t n_particles, const H5mdMetadata& meta);
+  // Resume after a crash (the way a resumed run should open its trajectory): copy what the
+  // checkpoint expects (`counts`) from the existing file into a fresh one next to it
+  // ("<path>.tmp"), fsync it, rename it over `path`, and open that for appending. The old file
+  // is only read, so a SIGKILL that left its HDF5 metadata half-updated cannot spoil the
+  // continuation, and a crash during resume() leaves the old file as it was. Content (every
+  // dataset and attribute) equals a run that was never interrupted; the cost is one copy of the
+  // trajectory per resume.
+  static H5mdWriter resume(const std::filesystem::path& path, std::size_t n_particles,
+                           const H5mdCounts& counts);
+  // Open a file written by H5mdWriter to append to it in place. Checks the layout and N. After
+  // a clean stop (SIGINT/SIGTERM, close()) this and truncate() are enough; after a SIGKILL use
+  // resume().
+  static H5mdWriter open_existing(const std::filesystem::path& path, std::size_t n_particles);
+
+  H5mdWriter(H5mdWriter&&) noexcept;
+  H5mdWriter& operator=(H5mdWriter&&) noexcept;
+  ~H5mdWriter();  // closes the file (errors ignored; call close() to see them)
+
+  // Positions, velocities, images (zeros if the snapshot has none), box, Lees-Edwards offset.
+  void append_frame(const Snapshot& s);
+  // One sample of a scalar or fixed-size vector observable; the group is created on first use,
+  // later samples must have the same size. Names: letters, digits, '_', '-', '.'.
+  void append_observable(std::string_view name, std::uint64_t step, double time, double value);
+  void append_observable(std::string_view name, std::uint64_t step, double time,
+                         std::span<const double> value);
+
+  // Write everything to the operating system (H5Fflush) / and fsync the file.
+  void flush();
+  void sync();
+  void close();
+
+  std::uint64_t frames() const;
+  std::uint64_t samples(std::string_view observable) const;  // 0 if it does not exist
+  H5mdCounts counts() const;
+
+  // Cut back to `c`: frames and every listed observable to their counts; observables that are
+  // not listed (or listed with 0) are removed, as they did not exist at the checkpoint. Throws
+  // if the file holds less than `c` (the file is older than the checkpoint). Flushes.
+  void truncate(const H5mdCounts& c);
+  // Keep the leading entries with step <= `step` in every time series (steps are
+  // non-decreasing). Prefer truncate(counts) when two entries can share a step.
+  void truncate_to_step(std::uint64_t step);
+
+  const std::filesystem::path& path() const;
+  std::size_t particles() const;
+
+ private:
+  struct Impl;
+  explicit H5mdWriter(std::unique_ptr<Impl> impl);
+  static H5mdWriter open_impl(const std::filesystem::path& path, std::size_t n_particles,
+                              bool writable);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace granshear::io

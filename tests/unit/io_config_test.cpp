@@ -1,0 +1,414 @@
+#include <gtest/gtest.h>
+
+#include "io/config.hpp"
+#include "io_test_support.hpp"
+
+namespace granshear::io {
+namespace {
+
+using test::TempDir;
+
+const std::string kStudy = R"(
+[system]
+N = 13500              # FCC needs 4*M^3
+density = 0.25
+lattice = "fcc"
+seed = 1
+
+[[stage]]
+name = "equilibrate"
+alpha = 1.0
+shear_rate = 0.0
+collisions = 5e7
+
+[[stage]]
+name = "production"
+alpha = 0.7
+shear_rate = 1.0
+collisions = 2e8
+tc = 0.0
+
+[output]
+every_collisions = 1e5
+snapshot_every_collisions = 1e7
+profile_bins = 32
+)";
+
+const std::string kMinimal = R"(
+[system]
+N = 500
+density = 0.25
+[[stage]]
+collisions = 1000
+)";
+
+// Expect parse_config to throw a ConfigError whose message contains every `parts`.
+void expect_error(const std::string& toml, std::vector<std::string> parts,
+                  const std::vector<std::string>& overrides = {}) {
+  try {
+    parse_config(toml, overrides, "run.toml");
+    ADD_FAILURE() << "expected a ConfigError containing '" << parts.front() << "'";
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind("config: ", 0), 0u) << msg;
+    for (const auto& p : parts)
+      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' in: " << msg;
+  }
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+TEST(IoConfig, ParsesTheStudyConfiguration) {
+  const auto c = parse_config(kStudy);
+  EXPECT_EQ(c.system.N, 13500);
+  EXPECT_EQ(c.system.density, 0.25);
+  EXPECT_FALSE(c.system.box);
+  EXPECT_EQ(c.system.seed, 1u);
+  EXPECT_EQ(c.system.temperature, 1.0);
+  ASSERT_EQ(c.stages.size(), 2u);
+  EXPECT_EQ(c.stages[0].name, "equilibrate");
+  EXPECT_EQ(c.stages[0].collisions, 50000000u);
+  EXPECT_EQ(c.stages[1].alpha, 0.7);
+  EXPECT_EQ(c.stages[1].shear_rate, ShearRate::fixed(1.0));
+  EXPECT_EQ(c.stages[1].collisions, 200000000u);
+  EXPECT_EQ(c.output.every_collisions, 100000u);
+  EXPECT_EQ(c.output.snapshot_every_collisions, 10000000u);
+  EXPECT_EQ(c.output.trajectory_every_collisions, 10000000u);  // defaults to the snapshot interval
+  EXPECT_EQ(c.output.checkpoint_every_collisions, 10000000u);
+  EXPECT_EQ(c.output.modes, (std::vector<int>{1, 2, 3}));
+  EXPECT_NEAR(c.box_length(), 37.797631496846196, 1e-12);
+  EXPECT_EQ(c.find_stage("production"), 1u);
+}
+
+TEST(IoConfig, DefaultsOfAMinimalFile) {
+  const auto c = parse_config(kMinimal);
+  ASSERT_EQ(c.stages.size(), 1u);
+  EXPECT_EQ(c.stages[0].name, "stage0");
+  EXPECT_EQ(c.stages[0].alpha, 1.0);
+  EXPECT_EQ(c.stages[0].shear_rate, ShearRate::fixed(0.0));
+  EXPECT_EQ(c.stages[0].tc, 0.0);
+  EXPECT_EQ(c.output.every_collisions, 100000u);
+  EXPECT_FALSE(c.output.every_time);
+  EXPECT_EQ(c.output.snapshot_every_collisions, 0u);
+  EXPECT_EQ(c.output.trajectory_every_collisions, 0u);
+  EXPECT_EQ(c.output.profile_bins, 32);
+  EXPECT_EQ(c.output.local_flow_bins, 8);
+  EXPECT_TRUE(c.output.xyz);
+  EXPECT_TRUE(c.output.h5md);
+  EXPECT_EQ(c.engine.cell_scheme, "cells");
+  EXPECT_FALSE(c.engine.rebase_every_collisions);
+}
+
+TEST(IoConfig, EnergyBalanceShearRate) {
+  const auto c =
+      parse_config(replace(kStudy, "shear_rate = 1.0", "shear_rate = \"energy-balance\""));
+  EXPECT_TRUE(c.stages[1].shear_rate.energy_balance);
+}
+
+// ---- one test per kind of bad input
+
+TEST(IoConfigErrors, UnknownKey) {
+  expect_error(replace(kMinimal, "N = 500", "N = 500\nNn = 3"),
+               {"config: unknown key 'system.Nn'; allowed keys in [system]: N, density, box, "
+                "lattice, seed, temperature, init_file",
+                "(did you mean 'N'?)", "(at run.toml:"});
+  expect_error(replace(kStudy, "alpha = 0.7", "alpah = 0.7"),
+               {"unknown key 'stage[1] ('production').alpah'", "allowed keys in [[stage]]",
+                "did you mean 'alpha'?"});
+  expect_error(kMinimal + "[outptu]\nxyz = false\n",
+               {"unknown key 'outptu'; allowed top-level keys", "did you mean 'output'?"});
+  expect_error(kMinimal + "[output]\nsnapshots = 3\n", {"unknown key 'output.snapshots'"});
+}
+
+TEST(IoConfigErrors, WrongType) {
+  expect_error(replace(kMinimal, "N = 500", "N = \"abc\""),
+               {"config: system.N must be an integer, got string 'abc'"});
+  expect_error(replace(kStudy, "alpha = 0.7", "alpha = \"abc\""),
+               {"config: stage[1] ('production').alpha must be a number, got string 'abc'"});
+  expect_error(kMinimal + "[output]\nxyz = \"yes\"\n",
+               {"output.xyz must be a boolean (true or false), got string 'yes'"});
+  expect_error(replace(kMinimal, "N = 500", "N = 500.5"), {"system.N must be a whole number"});
+  expect_error(kMinimal + "[output]\nmodes = 1\n", {"output.modes must be an array"});
+  expect_error(kMinimal + "[output]\nmodes = [1, \"x\"]\n",
+               {"output.modes[1] must be a positive integer, got string 'x'"});
+  expect_error(replace(kStudy, "shear_rate = 1.0", "shear_rate = true"),
+               {"shear_rate must be a finite number or the string \"energy-balance\", got "
+                "boolean true"});
+  expect_error(replace(kStudy, "shear_rate = 1.0", "shear_rate = \"fast\""),
+               {"shear_rate = 'fast' is not allowed"});
+  expect_error(replace(kStudy, "alpha = 0.7", "alpha = nan"), {"must be a finite number"});
+  expect_error("system = 3\n[[stage]]\ncollisions=1\n", {"'system' must be a table"});
+}
+
+TEST(IoConfigErrors, AlphaOutOfRange) {
+  expect_error(replace(kStudy, "alpha = 0.7", "alpha = 1.3"),
+               {"config: stage[1] ('production').alpha = 1.3 is out of range: must be in (0, 1]",
+                "(at run.toml:16:9)"});
+  expect_error(replace(kStudy, "alpha = 0.7", "alpha = 0"), {"alpha = 0 is out of range"});
+  expect_error(replace(kStudy, "alpha = 0.7", "alpha = -0.5"), {"alpha = -0.5 is out of range"});
+}
+
+TEST(IoConfigErrors, DensityBeyondRandomClosePacking) {
+  expect_error(replace(kMinimal, "density = 0.25", "density = 1.3"),
+               {"system.density = 1.3 is out of range: must be in (0, 1.2]",
+                "beyond random close packing", "0.64"});
+  expect_error(replace(kMinimal, "density = 0.25", "density = 0"),
+               {"system.density = 0 is out of range"});
+  expect_error(replace(kMinimal, "density = 0.25", "box = 7.0"),
+               {"system.box = 7 with N = 500 gives density", "beyond random close packing"});
+}
+
+TEST(IoConfigErrors, NNotFourMCubedForFcc) {
+  expect_error(replace(kMinimal, "N = 500", "N = 13000"),
+               {"system.N = 13000 is not valid for lattice 'fcc'", "4 M^3",
+                "nearest valid values: 10976 (M = 14) and 13500 (M = 15)"});
+  expect_error(replace(kMinimal, "N = 500", "N = 2"), {"nearest valid values: 4 (M = 1)"});
+  expect_error(replace(kMinimal, "N = 500", "N = 0"),
+               {"system.N = 0 is out of range: must be > 0"});
+  expect_error(replace(kMinimal, "N = 500", "N = -4"), {"system.N = -4 is out of range"});
+  expect_error(replace(kMinimal, "N = 500\n", ""), {"system.N is required"});
+}
+
+TEST(IoConfigErrors, ZeroOrNegativeCounts) {
+  expect_error(replace(kMinimal, "collisions = 1000", "collisions = 0"),
+               {"stage[0].collisions = 0 is out of range: must be > 0"});
+  expect_error(replace(kMinimal, "collisions = 1000", "collisions = -5e7"),
+               {"stage[0].collisions = -5e+07 is out of range: must be > 0"});
+  expect_error(replace(kMinimal, "collisions = 1000", "collisions = 1.5"),
+               {"stage[0].collisions must be a whole number, got float 1.5"});
+  expect_error(replace(kMinimal, "collisions = 1000", "time = -1"),
+               {"stage[0].time = -1 is out of range: must be > 0"});
+  expect_error(kMinimal + "[output]\nevery_collisions = 0\n",
+               {"output.every_collisions = 0 is out of range: must be > 0"});
+  expect_error(kMinimal + "[output]\ncheckpoint_every_collisions = -1\n",
+               {"output.checkpoint_every_collisions = -1 is out of range: must be >= 0"});
+  expect_error(kMinimal + "[output]\nprofile_bins = 0\n",
+               {"output.profile_bins = 0 is out of range"});
+  expect_error(kMinimal + "[output]\nmodes = [1, 0]\n", {"output.modes[1] = 0 is out of range"});
+  expect_error(kMinimal + "[engine]\nrebase_every_collisions = 0\n",
+               {"engine.rebase_every_collisions = 0 is out of range: must be > 0"});
+  expect_error(replace(kMinimal, "collisions = 1000", "collisions = 1000\ntc = -1"),
+               {"stage[0].tc = -1 is out of range: must be >= 0"});
+}
+
+TEST(IoConfigErrors, BothCollisionsAndTime) {
+  expect_error(replace(kStudy, "collisions = 2e8", "collisions = 2e8\ntime = 100"),
+               {"stage[1] ('production') gives both collisions and time; give exactly one"});
+}
+
+TEST(IoConfigErrors, NeitherCollisionsNorTime) {
+  expect_error(replace(kStudy, "collisions = 2e8\n", ""),
+               {"stage[1] ('production') gives neither collisions nor time"});
+}
+
+TEST(IoConfigErrors, MissingStage) {
+  expect_error("[system]\nN = 500\ndensity = 0.25\n",
+               {"config: no [[stage]] given; at least one stage is required"});
+  expect_error("[system]\nN = 500\ndensity = 0.25\n[stage]\ncollisions = 5\n",
+               {"'stage' must be an array of tables: write [[stage]]"});
+}
+
+TEST(IoConfigErrors, DuplicateStageName) {
+  expect_error(replace(kStudy, "name = \"production\"", "name = \"equilibrate\""),
+               {"duplicate stage name 'equilibrate': stage[0] and stage[1]"});
+  // An explicit name equal to another stage's default name.
+  expect_error(kMinimal + "[[stage]]\nname = \"stage0\"\ncollisions = 5\n",
+               {"duplicate stage name 'stage0'"});
+  expect_error(replace(kStudy, "name = \"production\"", "name = \"12\""),
+               {"name = '12' is not allowed"});
+}
+
+TEST(IoConfigErrors, BothDensityAndBox) {
+  expect_error(replace(kMinimal, "density = 0.25", "density = 0.25\nbox = 12.6"),
+               {"system.density and system.box are both given; give exactly one"});
+  expect_error(replace(kMinimal, "density = 0.25\n", ""),
+               {"neither system.density nor system.box is given"});
+}
+
+TEST(IoConfigErrors, BothSamplingIntervals) {
+  expect_error(kMinimal + "[output]\nevery_collisions = 10\nevery_time = 1.0\n",
+               {"output.every_collisions and output.every_time are both given"});
+}
+
+TEST(IoConfigErrors, UnsupportedChoices) {
+  expect_error(replace(kStudy, "lattice = \"fcc\"", "lattice = \"bcc\""),
+               {"system.lattice = 'bcc' is not supported: allowed values: 'fcc'"});
+  expect_error(kMinimal + "[engine]\ncell_scheme = \"shells\"\n",
+               {"engine.cell_scheme = 'shells' is not supported"});
+}
+
+TEST(IoConfigErrors, SyntaxErrorWithFileLineColumn) {
+  expect_error("[system]\nN = 500\ndensity = = 0.25\n", {"config: run.toml:3:", "syntax error"});
+}
+
+TEST(IoConfigErrors, BadOverride) {
+  expect_error(kStudy, {"config: bad override 'system.N'", "expected key=value"}, {"system.N"});
+  expect_error(kStudy, {"unknown key 'system.Nn'; allowed keys in [system]: N, density"},
+               {"system.Nn=500"});
+  expect_error(kStudy, {"unknown key 'stage[1] ('production').alpah'"},
+               {"stage.production.alpah=0.6"});
+  expect_error(kStudy, {"there is no stage named 'prod'", "0 'equilibrate', 1 'production'"},
+               {"stage.prod.alpha=0.6"});
+  expect_error(kStudy, {"there is no stage 2 (indices start at 0"}, {"stage.2.alpha=0.6"});
+  expect_error(kStudy, {"unknown section 'sytem'", "did you mean 'system'?"}, {"sytem.N=500"});
+  expect_error(kStudy, {"is not a TOML value"}, {"output.modes=[1, 2"});
+  expect_error(kStudy, {"the value is empty"}, {"system.N="});
+  // A valid override of an invalid value is reported like the file's own error.
+  expect_error(kStudy,
+               {"stage[1] ('production').alpha = 1.3 is out of range: must be in (0, 1]",
+                "(from --set stage.1.alpha=1.3)"},
+               {"stage.1.alpha=1.3"});
+}
+
+// ---- overrides
+
+TEST(IoConfigOverrides, ByKeyStageNameAndIndex) {
+  const auto c = parse_config(
+      kStudy, {"system.N=500", "stage.production.alpha=0.6", "stage.0.collisions=1e6",
+               "output.modes=[1, 2]", "stage.1.shear_rate=energy-balance", "output.xyz=false",
+               "system.init_file=../state.xyz", "engine.rebase_every_collisions=1000"});
+  EXPECT_EQ(c.system.N, 500);
+  EXPECT_EQ(c.stages[1].alpha, 0.6);
+  EXPECT_EQ(c.stages[0].collisions, 1000000u);
+  EXPECT_EQ(c.output.modes, (std::vector<int>{1, 2}));
+  EXPECT_TRUE(c.stages[1].shear_rate.energy_balance);
+  EXPECT_FALSE(c.output.xyz);
+  EXPECT_EQ(c.system.init_file, "../state.xyz");
+  EXPECT_EQ(c.engine.rebase_every_collisions, 1000u);
+  // Default stage names select unnamed stages.
+  const auto m = parse_config(kMinimal, {"stage.stage0.alpha=0.9"});
+  EXPECT_EQ(m.stages[0].alpha, 0.9);
+}
+
+TEST(IoConfigOverrides, ApplyToTable) {
+  toml::table t = toml::parse(std::string_view(kMinimal), std::string_view("m.toml"));
+  apply_override(t, "output.every_time = 2.5");
+  EXPECT_EQ(t["output"]["every_time"].value<double>(), 2.5);
+  apply_override(t, "stage.0.name=\"warm-up\"");
+  EXPECT_EQ(t["stage"][0]["name"].value<std::string>(), "warm-up");
+}
+
+// ---- writing back
+
+TEST(IoConfigToToml, RoundTripGivesAnEqualConfig) {
+  for (const auto& text :
+       {kStudy, kMinimal,
+        replace(replace(kStudy, "shear_rate = 1.0", "shear_rate = \"energy-balance\""),
+                "collisions = 2e8", "time = 0.1"),
+        std::string(kMinimal) + "[output]\nevery_time = 0.1\nmodes = [4, 1]\nh5md = false\n"
+                                "trajectory_every_collisions = 7\n[engine]\n"
+                                "rebase_every_collisions = 123\n"}) {
+    RunConfig c = parse_config(text);
+    c.system.temperature = 0.1 + 0.2;  // a double that needs 17 digits
+    c.system.seed = 9223372036854775807ull;
+    const std::string out = to_toml(c, {{"command", "granshear run x.toml --set a=b"}});
+    const auto back = parse_config(out, {}, "config.toml");
+    EXPECT_EQ(back, c) << out;
+    EXPECT_EQ(back.meta.at("command"), "granshear run x.toml --set a=b");
+    EXPECT_EQ(back.meta.at("seed"), "9223372036854775807");
+    EXPECT_FALSE(back.meta.at("version").empty());
+    EXPECT_TRUE(back.meta.count("git_describe"));
+    EXPECT_EQ(to_toml(back, {{"command", "granshear run x.toml --set a=b"}}), out);
+  }
+}
+
+TEST(IoConfigToToml, FillsEveryDefault) {
+  const std::string out = to_toml(parse_config(kMinimal));
+  for (const char* k : {"[meta]",
+                        "version = ",
+                        "git_describe = ",
+                        "[system]",
+                        "N = 500",
+                        "density = 0.25",
+                        "lattice = \"fcc\"",
+                        "seed = 1",
+                        "temperature = 1.0",
+                        "[[stage]]",
+                        "name = \"stage0\"",
+                        "alpha = 1.0",
+                        "shear_rate = 0.0",
+                        "collisions = 1000",
+                        "tc = 0.0",
+                        "[output]",
+                        "every_collisions = 100000",
+                        "snapshot_every_collisions = 0",
+                        "trajectory_every_collisions = 0",
+                        "checkpoint_every_collisions = 10000000",
+                        "profile_bins = 32",
+                        "local_flow_bins = 8",
+                        "modes = [1, 2, 3]",
+                        "xyz = true",
+                        "h5md = true",
+                        "[engine]",
+                        "cell_scheme = \"cells\""}) {
+    EXPECT_NE(out.find(k), std::string::npos) << k << "\n" << out;
+  }
+}
+
+// ---- files and initial states
+
+TEST(IoConfigFiles, LoadResolvesInitFileRelativeToTheConfig) {
+  TempDir dir;
+  std::filesystem::create_directories(dir / "cfg");
+  test::spit(dir / "cfg" / "run.toml",
+             "[system]\ninit_file = \"../state.xyz\"\n[[stage]]\ncollisions = 10\n");
+  const auto c = load_config(dir / "cfg" / "run.toml");
+  EXPECT_EQ(c.system.init_file, (dir / "state.xyz").lexically_normal().string());
+  EXPECT_FALSE(c.system.N);
+  EXPECT_THROW(c.box_length(), ConfigError);
+
+  Snapshot s;
+  s.L = 10;
+  s.r.resize(100);
+  s.v.resize(100);
+  RunConfig r = c;
+  resolve_initial_state(r, s);
+  EXPECT_EQ(r.system.N, 100);
+  EXPECT_EQ(r.system.box, 10.0);
+  EXPECT_EQ(r.box_length(), 10.0);
+  EXPECT_EQ(parse_config(to_toml(r)), r);
+
+  RunConfig wrong = c;
+  wrong.system.N = 50;
+  EXPECT_THROW(resolve_initial_state(wrong, s), ConfigError);
+  wrong = c;
+  wrong.system.density = 0.2;
+  try {
+    resolve_initial_state(wrong, s);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("has density N / L^3 = 0.1"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(IoConfigFiles, UnreadableFileIsAConfigError) {
+  try {
+    load_config("/nonexistent/run.toml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/run.toml: No such file or directory"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(IoConfigFiles, SyntaxErrorNamesThePath) {
+  TempDir dir;
+  const auto p = dir / "bad.toml";
+  test::spit(p, "[system\nN = 5\n");
+  try {
+    load_config(p);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(p.string() + ":1:"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace granshear::io

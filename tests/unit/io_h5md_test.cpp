@@ -1,0 +1,307 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "io/h5md.hpp"
+#include "io/json.hpp"
+#include "io_test_support.hpp"
+
+namespace granshear::io {
+namespace {
+
+using test::TempDir;
+
+const std::string kData = std::string(GRANSHEAR_SOURCE_DIR) + "/tests/unit/data/";
+const std::string kPython = GRANSHEAR_PYTHON_EXECUTABLE;
+
+Snapshot frame(std::size_t n, int k) {
+  std::mt19937_64 rng(1000 + k);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  Snapshot s;
+  s.L = 5.0;
+  s.shear_rate = 0.2;
+  s.time = 0.5 * k;
+  s.offset = std::fmod(s.shear_rate * s.L * s.time, s.L);
+  s.collisions = 1000u * k;
+  for (std::size_t i = 0; i < n; ++i) {
+    s.r.push_back({u(rng) * s.L, u(rng) * s.L, u(rng) * s.L});
+    s.v.push_back({u(rng), u(rng), u(rng)});
+    s.image.push_back({k, -k, static_cast<std::int32_t>(i)});
+  }
+  return s;
+}
+
+H5mdMetadata metadata() {
+  H5mdMetadata m;
+  m.author = "Test Author";
+  m.config_toml = "[system]\nN = 10\ndensity = 0.25\n";
+  m.seed = 42;
+  m.parameters = {{"stage_names", "equilibrate,production"}};
+  return m;
+}
+
+// Writes samples of the observables for sample index k.
+void observe(H5mdWriter& w, int k) {
+  const std::uint64_t step = 500u * k;
+  const double t = 0.25 * k;
+  w.append_observable("T", step, t, 1.0 + 0.01 * k);
+  const std::vector<double> p = {1.0 * k, 2.0 * k, 3.0 * k, 0.5, 0.25, -0.125};
+  w.append_observable("pressure_tensor", step, t, p);
+}
+
+// The whole "run": frames every 2 samples.
+void run(H5mdWriter& w, std::size_t n, int from, int to) {
+  for (int k = from; k < to; ++k) {
+    observe(w, k);
+    if (k % 2 == 0) w.append_frame(frame(n, k / 2));
+  }
+}
+
+nlohmann::json expected(std::size_t n, int samples) {
+  nlohmann::json e;
+  const auto m = metadata();
+  e["N"] = n;
+  e["radius"] = m.radius;
+  e["author"] = m.author;
+  e["config"] = m.config_toml;
+  e["seed"] = m.seed;
+  e["parameters"] = {{"stage_names", "equilibrate,production"}};
+  e["frames"] = nlohmann::json::array();
+  nlohmann::json T = {{"step", nlohmann::json::array()},
+                      {"time", nlohmann::json::array()},
+                      {"value", nlohmann::json::array()}};
+  nlohmann::json P = T;
+  for (int k = 0; k < samples; ++k) {
+    T["step"].push_back(500 * k);
+    T["time"].push_back(0.25 * k);
+    T["value"].push_back(1.0 + 0.01 * k);
+    P["step"].push_back(500 * k);
+    P["time"].push_back(0.25 * k);
+    P["value"].push_back({1.0 * k, 2.0 * k, 3.0 * k, 0.5, 0.25, -0.125});
+    if (k % 2 == 0) {
+      const auto s = frame(n, k / 2);
+      nlohmann::json f;
+      f["step"] = s.collisions;
+      f["time"] = s.time;
+      f["L"] = s.L;
+      f["offset"] = s.offset;
+      for (std::size_t i = 0; i < n; ++i) {
+        f["r"].push_back({s.r[i].x, s.r[i].y, s.r[i].z});
+        f["v"].push_back({s.v[i].x, s.v[i].y, s.v[i].z});
+        f["image"].push_back({s.image[i][0], s.image[i][1], s.image[i][2]});
+      }
+      e["frames"].push_back(f);
+    }
+  }
+  e["observables"] = {{"T", T}, {"pressure_tensor", P}};
+  return e;
+}
+
+void check_with_h5py(const std::filesystem::path& h5, const nlohmann::json& exp,
+                     const TempDir& dir) {
+  const auto json_path = dir / "expected.json";
+  write_json_atomic(json_path, exp);
+  std::string out;
+  const int rc = test::run(
+      kPython + " " + kData + "check_h5md.py " + h5.string() + " " + json_path.string(), &out);
+  EXPECT_EQ(rc, 0) << out;
+}
+
+bool same_content(const std::filesystem::path& a, const std::filesystem::path& b,
+                  std::string* out) {
+  return test::run(kPython + " " + kData + "compare_h5.py " + a.string() + " " + b.string(), out) ==
+         0;
+}
+
+TEST(IoH5md, WrittenFileReadsBackWithH5py) {
+  TempDir dir;
+  const auto p = dir / "trajectory.h5";
+  constexpr std::size_t n = 10;
+  {
+    H5mdWriter w(p, n, metadata());
+    run(w, n, 0, 7);
+    EXPECT_EQ(w.frames(), 4u);
+    EXPECT_EQ(w.samples("T"), 7u);
+    EXPECT_EQ(w.samples("nope"), 0u);
+    w.close();  // H5F_CLOSE_SEMI: throws if any HDF5 object was left open (a handle leak)
+  }
+  check_with_h5py(p, expected(n, 7), dir);
+}
+
+TEST(IoH5md, SnapshotWithoutImagesWritesZeros) {
+  TempDir dir;
+  const auto p = dir / "t.h5";
+  auto s = frame(3, 1);
+  s.image.clear();
+  {
+    H5mdWriter w(p, 3, metadata());
+    w.append_frame(s);
+  }
+  std::string out;
+  EXPECT_EQ(test::run(kPython +
+                          " -c \"import h5py,sys; f=h5py.File(sys.argv[1]); "
+                          "v=f['particles/all/image/value']; "
+                          "assert v.shape==(1,3,3) and (v[()]==0).all()\" " +
+                          p.string(),
+                      &out),
+            0)
+      << out;
+}
+
+TEST(IoH5md, ResumedFileHasTheSameContentAsAnUninterruptedOne) {
+  TempDir dir;
+  constexpr std::size_t n = 6;
+  const auto straight = dir / "straight.h5";
+  const auto resumed = dir / "resumed.h5";
+  {
+    H5mdWriter w(straight, n, metadata());
+    run(w, n, 0, 12);
+  }
+  std::string saved;
+  {
+    H5mdWriter w(resumed, n, metadata());
+    run(w, n, 0, 5);
+    w.sync();
+    saved = w.counts().serialize();  // the checkpoint after sample 4
+    run(w, n, 5, 8);                 // written after the checkpoint, then the run dies
+    w.append_observable("late_observable", 9999, 1.0, 3.0);  // did not exist at the checkpoint
+    w.flush();
+  }
+  {
+    auto w = H5mdWriter::open_existing(resumed, n);
+    EXPECT_EQ(w.frames(), 4u);
+    EXPECT_EQ(w.samples("T"), 8u);
+    const auto counts = H5mdCounts::parse(saved);
+    EXPECT_EQ(counts.frames, 3u);
+    EXPECT_EQ(counts.observables.at("T"), 5u);
+    w.truncate(counts);
+    EXPECT_EQ(w.counts(), counts);
+    run(w, n, 5, 12);
+  }
+  std::string out;
+  EXPECT_TRUE(same_content(straight, resumed, &out)) << out;
+  check_with_h5py(resumed, expected(n, 12), dir);
+}
+
+TEST(IoH5md, ResumeRebuildsTheFileFromTheCheckpointCounts) {
+  TempDir dir;
+  constexpr std::size_t n = 6;
+  const auto straight = dir / "straight.h5";
+  const auto resumed = dir / "resumed.h5";
+  {
+    H5mdWriter w(straight, n, metadata());
+    run(w, n, 0, 12);
+  }
+  H5mdCounts counts;
+  {
+    H5mdWriter w(resumed, n, metadata());
+    run(w, n, 0, 5);
+    w.flush();
+    counts = w.counts();
+    run(w, n, 5, 9);
+    w.append_observable("late_observable", 9999, 1.0, 3.0);
+  }
+  {
+    auto w = H5mdWriter::resume(resumed, n, counts);
+    EXPECT_EQ(w.counts(), counts);
+    EXPECT_FALSE(std::filesystem::exists(resumed.string() + ".tmp"));
+    run(w, n, 5, 12);
+  }
+  std::string out;
+  EXPECT_TRUE(same_content(straight, resumed, &out)) << out;
+  check_with_h5py(resumed, expected(n, 12), dir);
+
+  // A checkpoint newer than the file is refused, and the file is left alone.
+  H5mdCounts future = counts;
+  future.frames = 100;
+  try {
+    H5mdWriter::resume(resumed, n, future);
+    FAIL();
+  } catch (const H5mdError& e) {
+    EXPECT_NE(std::string(e.what()).find("the checkpoint expects 100"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(same_content(straight, resumed, &out)) << out;
+}
+
+TEST(IoH5md, TruncateToStep) {
+  TempDir dir;
+  constexpr std::size_t n = 4;
+  const auto straight = dir / "straight.h5";
+  const auto resumed = dir / "resumed.h5";
+  {
+    H5mdWriter w(straight, n, metadata());
+    run(w, n, 0, 10);
+  }
+  {
+    H5mdWriter w(resumed, n, metadata());
+    run(w, n, 0, 9);
+  }
+  {
+    // Checkpoint at step 2000: frames at steps 0, 1000, 2000 and samples 0..4 (steps 0..2000).
+    auto w = H5mdWriter::open_existing(resumed, n);
+    w.truncate_to_step(2000);
+    EXPECT_EQ(w.frames(), 3u);
+    EXPECT_EQ(w.samples("T"), 5u);
+    run(w, n, 5, 10);
+  }
+  std::string out;
+  EXPECT_TRUE(same_content(straight, resumed, &out)) << out;
+}
+
+TEST(IoH5md, RefusesWhatDoesNotFit) {
+  TempDir dir;
+  const auto p = dir / "t.h5";
+  {
+    H5mdWriter w(p, 5, metadata());
+    w.append_frame(frame(5, 0));
+    w.append_observable("T", 0, 0.0, 1.0);
+    EXPECT_THROW(w.append_frame(frame(4, 1)), H5mdError);
+    try {
+      w.append_observable("T", 1, 0.1, std::vector<double>{1.0, 2.0});
+      FAIL();
+    } catch (const H5mdError& e) {
+      EXPECT_NE(std::string(e.what()).find("observable 'T' has 1 value per sample"),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_THROW(w.append_observable("bad/name", 0, 0.0, 1.0), H5mdError);
+    H5mdCounts too_many;
+    too_many.frames = 2;
+    try {
+      w.truncate(too_many);
+      FAIL();
+    } catch (const H5mdError& e) {
+      EXPECT_NE(std::string(e.what()).find("the checkpoint expects 2"), std::string::npos)
+          << e.what();
+    }
+  }
+  try {
+    H5mdWriter::open_existing(p, 6);
+    FAIL();
+  } catch (const H5mdError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds 5 particles, the run has 6"), std::string::npos)
+        << e.what();
+  }
+  test::spit(dir / "junk.h5", "not hdf5 at all");
+  try {
+    H5mdWriter::open_existing(dir / "junk.h5", 5);
+    FAIL();
+  } catch (const H5mdError& e) {
+    EXPECT_NE(std::string(e.what()).find("junk.h5: not an HDF5 file"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(H5mdWriter(dir / "no-dir" / "t.h5", 5, metadata()), H5mdError);
+}
+
+TEST(IoH5md, CountsSerializeRoundTrip) {
+  H5mdCounts c;
+  c.frames = 12;
+  c.observables = {{"T", 340}, {"mode_ux_amp", 339}};
+  EXPECT_EQ(H5mdCounts::parse(c.serialize()), c);
+  EXPECT_THROW(H5mdCounts::parse("T 3\n"), H5mdError);
+}
+
+}  // namespace
+}  // namespace granshear::io
