@@ -1,0 +1,87 @@
+#include "observables/fourier_modes.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace granshear::observables {
+
+const char* mode_field_name(ModeField f) {
+  switch (f) {
+    case ModeField::density:
+      return "n";
+    case ModeField::temperature:
+      return "T";
+    case ModeField::ux:
+      return "ux";
+    case ModeField::uy:
+      return "uy";
+    case ModeField::uz:
+      return "uz";
+  }
+  return "?";
+}
+
+double density_mode_floor(std::size_t N) {
+  return 2.0 / std::sqrt(static_cast<double>(N));
+}
+double velocity_mode_floor(double T, std::size_t N) {
+  return 2.0 * std::sqrt(T / static_cast<double>(N));
+}
+double temperature_mode_floor(double T, std::size_t N) {
+  return 2.0 * std::sqrt(2.0 / 3.0) * T / std::sqrt(static_cast<double>(N));
+}
+
+FourierModes::FourierModes(std::vector<int> m_list) : m_(std::move(m_list)) {
+  if (m_.empty()) throw std::invalid_argument("FourierModes: empty list of mode numbers");
+  for (int m : m_) {
+    if (m <= 0) throw std::invalid_argument("FourierModes: mode numbers must be positive");
+  }
+  modes_.resize(m_.size());
+  acc_.resize(m_.size());
+}
+
+const std::vector<ModeSet>& FourierModes::measure(const Snapshot& s) {
+  const std::size_t n = s.size();
+  const std::size_t nm = m_.size();
+  for (auto& a : acc_) a.fill({0.0, 0.0});
+  double sq = 0;
+  const double k1 = 2.0 * std::numbers::pi / s.L;
+  for (std::size_t j = 0; j < n; ++j) {
+    const Vec3 V = s.peculiar(j);
+    const double e = norm2(V) / 3.0;
+    sq += e;
+    for (std::size_t q = 0; q < nm; ++q) {
+      const double ph = k1 * m_[q] * s.r[j].z;
+      const std::complex<double> w{std::cos(ph), std::sin(ph)};
+      auto& a = acc_[q];
+      a[0] += w;
+      a[1] += e * w;
+      a[2] += V.x * w;
+      a[3] += V.y * w;
+      a[4] += V.z * w;
+    }
+  }
+  const double nd = static_cast<double>(n);
+  const double Tbar = n > 0 ? sq / nd : 0.0;
+  const double scale = n > 0 ? 2.0 / nd : 0.0;
+  for (std::size_t q = 0; q < nm; ++q) {
+    ModeSet& ms = modes_[q];
+    const auto& a = acc_[q];
+    ms.m = m_[q];
+    ms.k = k1 * m_[q];
+    ms.Tbar = Tbar;
+    auto set = [&](ModeField f, std::complex<double> v, double floor) {
+      ms.field[static_cast<int>(f)] = ModeAmplitude{scale * v, floor};
+    };
+    const double fv = n > 0 ? velocity_mode_floor(Tbar, n) : 0.0;
+    set(ModeField::density, a[0], n > 0 ? density_mode_floor(n) : 0.0);
+    set(ModeField::temperature, a[1] - Tbar * a[0], n > 0 ? temperature_mode_floor(Tbar, n) : 0.0);
+    set(ModeField::ux, a[2], fv);
+    set(ModeField::uy, a[3], fv);
+    set(ModeField::uz, a[4], fv);
+  }
+  return modes_;
+}
+
+}  // namespace granshear::observables

@@ -1,0 +1,50 @@
+#include "observables/local_temperature.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+#include "observables/binning.hpp"
+
+namespace granshear::observables {
+
+LocalFlowTemperature::LocalFlowTemperature(int bins_per_axis) : bins_(bins_per_axis) {
+  if (bins_per_axis < 1) throw std::invalid_argument("local_flow_bins must be >= 1");
+  const std::size_t nb = static_cast<std::size_t>(bins_) * static_cast<std::size_t>(bins_);
+  count_.assign(nb, 0);
+  sum_.assign(nb, Vec3{});
+}
+
+LocalTemperatureResult LocalFlowTemperature::measure(const Snapshot& s) {
+  std::fill(count_.begin(), count_.end(), 0);
+  std::fill(sum_.begin(), sum_.end(), Vec3{});
+  const std::size_t n = s.size();
+  auto bin_of = [&](std::size_t i) {
+    return static_cast<std::size_t>(detail::bin_index(s.r[i].y, s.L, bins_)) *
+               static_cast<std::size_t>(bins_) +
+           static_cast<std::size_t>(detail::bin_index(s.r[i].z, s.L, bins_));
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t b = bin_of(i);
+    ++count_[b];
+    sum_[b] += s.peculiar(i);
+  }
+  LocalTemperatureResult out;
+  for (std::size_t b = 0; b < count_.size(); ++b) {
+    if (count_[b] > 0) {
+      ++out.nonempty_bins;
+      sum_[b] *= 1.0 / static_cast<double>(count_[b]);  // now the bin mean
+    }
+  }
+  double sq = 0;
+  for (std::size_t i = 0; i < n; ++i) sq += norm2(s.peculiar(i) - sum_[bin_of(i)]);
+  if (n <= out.nonempty_bins) {
+    out.T = std::numeric_limits<double>::quiet_NaN();
+    return out;
+  }
+  out.degrees_of_freedom = 3 * (n - out.nonempty_bins);
+  out.T = sq / static_cast<double>(out.degrees_of_freedom);
+  return out;
+}
+
+}  // namespace granshear::observables

@@ -1,0 +1,88 @@
+#include "observables/profiles.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+#include "observables/binning.hpp"
+
+namespace granshear::observables {
+
+namespace {
+
+void init(Profile& p, int axis, int bins) {
+  p.axis = axis;
+  for (auto* v : {&p.center, &p.count, &p.density, &p.ux_lab, &p.ux, &p.uy, &p.uz, &p.T}) {
+    v->assign(static_cast<std::size_t>(bins), 0.0);
+  }
+}
+
+void reset(Profile& p) {
+  for (auto* v : {&p.count, &p.density, &p.ux_lab, &p.ux, &p.uy, &p.uz, &p.T}) {
+    std::fill(v->begin(), v->end(), 0.0);
+  }
+}
+
+}  // namespace
+
+Profiles::Profiles(int bins) {
+  if (bins < 1) throw std::invalid_argument("profile_bins must be >= 1");
+  init(y_, 1, bins);
+  init(z_, 2, bins);
+  sq_y_.assign(static_cast<std::size_t>(bins), 0.0);
+  sq_z_.assign(static_cast<std::size_t>(bins), 0.0);
+}
+
+void Profiles::measure(const Snapshot& s) {
+  const int nb = static_cast<int>(y_.bins());
+  const double L = s.L;
+  const std::size_t n = s.size();
+  reset(y_);
+  reset(z_);
+  std::fill(sq_y_.begin(), sq_y_.end(), 0.0);
+  std::fill(sq_z_.begin(), sq_z_.end(), 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 V = s.peculiar(i);
+    for (Profile* p : {&y_, &z_}) {
+      const auto b = static_cast<std::size_t>(detail::bin_index(s.r[i][p->axis], L, nb));
+      p->count[b] += 1;
+      p->ux_lab[b] += s.v[i].x;
+      p->ux[b] += V.x;
+      p->uy[b] += V.y;
+      p->uz[b] += V.z;
+    }
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double slab = L * L * L / nb;
+  for (Profile* p : {&y_, &z_}) {
+    p->L = L;
+    for (int b = 0; b < nb; ++b) {
+      const auto ub = static_cast<std::size_t>(b);
+      p->center[ub] = -0.5 * L + (b + 0.5) * L / nb;
+      const double c = p->count[ub];
+      p->density[ub] = c / slab;
+      if (c > 0) {
+        p->ux_lab[ub] /= c;
+        p->ux[ub] /= c;
+        p->uy[ub] /= c;
+        p->uz[ub] /= c;
+      } else {
+        p->ux_lab[ub] = p->ux[ub] = p->uy[ub] = p->uz[ub] = nan;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 V = s.peculiar(i);
+    const auto by = static_cast<std::size_t>(detail::bin_index(s.r[i].y, L, nb));
+    const auto bz = static_cast<std::size_t>(detail::bin_index(s.r[i].z, L, nb));
+    sq_y_[by] += norm2(V - Vec3{y_.ux[by], y_.uy[by], y_.uz[by]});
+    sq_z_[bz] += norm2(V - Vec3{z_.ux[bz], z_.uy[bz], z_.uz[bz]});
+  }
+  for (int b = 0; b < nb; ++b) {
+    const auto ub = static_cast<std::size_t>(b);
+    y_.T[ub] = y_.count[ub] >= 2 ? sq_y_[ub] / (3.0 * (y_.count[ub] - 1)) : nan;
+    z_.T[ub] = z_.count[ub] >= 2 ? sq_z_[ub] / (3.0 * (z_.count[ub] - 1)) : nan;
+  }
+}
+
+}  // namespace granshear::observables

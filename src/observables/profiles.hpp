@@ -1,0 +1,41 @@
+#pragma once
+// Profiles binned along y (the gradient direction) and along z (the vorticity direction).
+//
+// `bins` equal bins spanning [-L/2, L/2); each bin is a slab of volume L^2 (L / bins). Per bin b
+// with count n_b, peculiar velocities V = v - a y x_hat, Vbar_b their bin mean:
+//   density  n_b / (L^2 L / bins)
+//   ux_lab   mean lab v_x (along y this shows the shear profile a y)
+//   ux, uy, uz  Vbar_b (peculiar; uy, uz equal lab values)
+//   T        sum_{i in b} |V_i - Vbar_b|^2 / (3 (n_b - 1)): relative to the bin's own mean flow,
+//   with
+//            the bin's 3 degrees of freedom removed (unbiased); the imposed gradient inside a y bin
+//            is removed exactly because peculiar velocities are binned.
+// Bins with n_b = 0 report NaN velocities and T; bins with n_b = 1 report NaN T.
+#include <cstddef>
+#include <vector>
+
+#include "core/snapshot.hpp"
+
+namespace granshear::observables {
+
+struct Profile {
+  int axis = 1;  // 1 = y, 2 = z
+  double L = 0;
+  std::vector<double> center, count, density, ux_lab, ux, uy, uz, T;
+  std::size_t bins() const { return center.size(); }
+};
+
+class Profiles {
+ public:
+  explicit Profiles(int bins);  // bins >= 1
+  // Two passes over the particles; no allocation.
+  void measure(const Snapshot& s);
+  const Profile& along_y() const { return y_; }
+  const Profile& along_z() const { return z_; }
+
+ private:
+  Profile y_, z_;
+  std::vector<double> sq_y_, sq_z_;  // scratch: sum |V - Vbar|^2 per bin
+};
+
+}  // namespace granshear::observables

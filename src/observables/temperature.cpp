@@ -1,0 +1,35 @@
+#include "observables/temperature.hpp"
+
+#include <limits>
+
+namespace granshear::observables {
+
+KineticTemperature kinetic_temperature(const Snapshot& s) {
+  KineticTemperature out;
+  const std::size_t n = s.size();
+  out.N = n;
+  Sym3 second;  // sum V V^T
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 V = s.peculiar(i);
+    out.momentum_lab += s.v[i];
+    out.momentum_peculiar += V;
+    second += Sym3::outer(V, V);
+  }
+  out.kinetic_energy_peculiar = 0.5 * second.trace();
+  if (n < 2) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    out.T = nan;
+    out.tensor = Sym3{nan, nan, nan, nan, nan, nan};
+    return out;
+  }
+  // sum (V - Vbar)(V - Vbar)^T = sum V V^T - P P^T / N; the subtraction is benign because the
+  // peculiar momentum is zero up to round-off in engine states.
+  const Vec3& P = out.momentum_peculiar;
+  Sym3 centred = second - (1.0 / static_cast<double>(n)) * Sym3::outer(P, P);
+  centred *= 1.0 / static_cast<double>(n - 1);
+  out.tensor = centred;
+  out.T = centred.trace() / 3.0;
+  return out;
+}
+
+}  // namespace granshear::observables

@@ -1,0 +1,30 @@
+#pragma once
+// Granular temperature relative to the imposed profile a y, the kinetic temperature tensor and
+// the total momentum of a Snapshot.
+//
+// With V_i = v_i - a y_i x_hat (peculiar velocity) and Vbar = (1/N) sum_i V_i:
+//   T_ab = sum_i (V_i - Vbar)_a (V_i - Vbar)_b / (N - 1),   T = trace(T_ab) / 3,
+// i.e. (3/2)(N - 1) T = sum_i |V_i - Vbar|^2 / 2 (SPEC.md section 2: N - 1 degrees of freedom per
+// direction because the total peculiar momentum is fixed). The engine conserves sum_i V_i (it is
+// zero from the start), so subtracting Vbar changes nothing there; it makes the N - 1 count
+// exact (unbiased for any Maxwellian, whatever its mean) for states that are not zeroed.
+#include <cstddef>
+
+#include "core/snapshot.hpp"
+#include "core/vec.hpp"
+
+namespace granshear::observables {
+
+struct KineticTemperature {
+  std::size_t N = 0;
+  double T = 0;                        // trace(tensor) / 3; NaN for N < 2
+  Sym3 tensor;                         // T_ab as above (peculiar, mean removed), N - 1 dof
+  Vec3 momentum_lab;                   // sum_i v_i (lab frame; jumps by a L in x at y crossings)
+  Vec3 momentum_peculiar;              // sum_i V_i (conserved by the dynamics)
+  double kinetic_energy_peculiar = 0;  // sum_i |V_i|^2 / 2 (mean not removed)
+};
+
+// One pass over the particles; no allocation.
+KineticTemperature kinetic_temperature(const Snapshot& s);
+
+}  // namespace granshear::observables
