@@ -1,9 +1,9 @@
 find_package(CLI11 REQUIRED)
 # One source file per subcommand (cmd_*.cpp); main.cpp wires them together.
 file(GLOB GRANSHEAR_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(granshear main.cpp ${GRANSHEAR_COMMAND_SOURCES})
+add_executable(granshear main.cpp child_process.cpp python_runner.cpp ${GRANSHEAR_COMMAND_SOURCES})
 target_include_directories(granshear PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(granshear PRIVATE granshear_io granshear_observables granshear_theory
+target_link_libraries(granshear PRIVATE granshear_analysis granshear_simulation granshear_io granshear_observables granshear_theory
                       granshear_engine CLI11::CLI11)
 # Where the Python plotting package lives (used by commands that make figures).
 target_compile_definitions(granshear PRIVATE

@@ -1,0 +1,87 @@
+#include "child_process.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+extern char** environ;
+
+namespace granshear::apps {
+
+namespace {
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void record_signal(int sig) {
+  g_signal = sig;
+}
+}  // namespace
+
+std::filesystem::path self_executable() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot locate the granshear executable: " + ec.message());
+  return p;
+}
+
+pid_t spawn_process(const std::vector<std::string>& argv, const std::filesystem::path& log) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (!log.empty()) {
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  }
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
+  }
+  return pid;
+}
+
+ChildExit wait_any_child() {
+  int status = 0;
+  for (;;) {
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid > 0) {
+      ChildExit e{pid, 0};
+      if (WIFEXITED(status)) {
+        e.code = WEXITSTATUS(status);
+      } else if (WIFSIGNALED(status)) {
+        e.code = 128 + WTERMSIG(status);
+      }
+      return e;
+    }
+    if (errno == EINTR && g_signal != 0) return {-1, 0};
+    if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+  }
+}
+
+ForwardingStopGuard::ForwardingStopGuard() {
+  g_signal = 0;
+  struct sigaction sa {};
+  sa.sa_handler = record_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: waitpid returns EINTR
+  sigaction(SIGINT, &sa, &old_int_);
+  sigaction(SIGTERM, &sa, &old_term_);
+}
+
+ForwardingStopGuard::~ForwardingStopGuard() {
+  sigaction(SIGINT, &old_int_, nullptr);
+  sigaction(SIGTERM, &old_term_, nullptr);
+}
+
+int ForwardingStopGuard::signal_received() {
+  return g_signal;
+}
+
+}  // namespace granshear::apps

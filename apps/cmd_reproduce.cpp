@@ -1,0 +1,407 @@
+// granshear reproduce [--quick] [--out DIR] [--jobs N]: the study's experiments, figures and a
+// report comparing them with the linear theory (SPEC.md section 3, issue 5).
+//
+// Pipeline: one elastic melt per system size (FCC at n = 0.25, 5e7 collisions), then the four
+// productions from the melted states at the energy-balance shear rate, independent runs in
+// parallel up to --jobs; each run is a `granshear run` in DIR/runs/<name>, so an interrupted
+// reproduction continues from the runs' checkpoints when started again. Then the analysis of every
+// production with one stability rule (reproduce.json), the theory outputs (DIR/theory), and the
+// figures and report.md (python/granshear/reproduce_figures.py).
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "analysis/run_analysis.hpp"
+#include "child_process.hpp"
+#include "commands.hpp"
+#include "granshear/version.hpp"
+#include "io/json.hpp"
+#include "observables/verdict.hpp"
+#include "python_runner.hpp"
+#include "theory/stability.hpp"
+
+namespace granshear::apps {
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+constexpr double kDensity = 0.25;
+constexpr std::uint64_t kSeed = 1;
+
+struct Plan {
+  bool quick = false;
+  std::uint64_t melt = 50000000;         // the study's elastic melt
+  std::uint64_t production = 100000000;  // see production_reason()
+  std::uint64_t every = 50000;           // sampling interval at N = 13500 (N = 500: 2x)
+  std::uint64_t snapshots = 25;          // snapshots per production
+  std::uint64_t cycle_snapshots = 150;   // for the run whose temperature cycle is shown
+};
+
+Plan make_plan(bool quick, std::uint64_t production_override) {
+  Plan p;
+  p.quick = quick;
+  if (quick) {
+    p.melt = 500000;
+    p.production = 3000000;
+    p.every = 20000;
+    p.snapshots = 8;
+    p.cycle_snapshots = 16;
+  }
+  if (production_override > 0) p.production = production_override;
+  return p;
+}
+
+std::string production_reason(const Plan& p) {
+  std::ostringstream s;
+  if (p.quick) {
+    s << "Quick mode (smoke test of the pipeline): " << p.production
+      << " production collisions per run (" << p.production / 13500.0
+      << " per particle at N = 13500), far too short for temperature cycles; the verdicts and "
+         "growth rates of a quick run are not results.";
+    return s.str();
+  }
+  s << p.production << " collisions per production run (" << p.production / 13500.0
+    << " collisions per particle at N = 13500; the same total for N = 500). Chosen from the runs: "
+       "in an exploratory run of N = 13500, alpha = 0.7 (same protocol, 9e7 production "
+       "collisions) the u_x(z) structure left its noise floor within the first 1e6 collisions of "
+       "shear, T rose from 0.77 to about 2 within 5e6 collisions and then cycled with a median "
+       "period of 5.8e6 collisions (14 cycles, growing in amplitude from T = 1.6-2.8 to "
+       "1.5-7.6). 1e8 collisions therefore show more than ten cycles of the unstable runs, and "
+       "the stable runs are then 7400 (N = 13500) and 2e5 (N = 500) collisions per particle "
+       "long, far beyond their relaxation. The length also keeps the full reproduction within "
+       "about 30 minutes on two cores at the engine's speed.";
+  return s.str();
+}
+
+struct Job {
+  std::string name;
+  fs::path dir;
+  fs::path config;
+  std::vector<std::string> deps;
+  pid_t pid = -1;
+  enum State { kWaiting, kRunning, kDone, kFailed, kSkipped } state = kWaiting;
+  std::chrono::steady_clock::time_point started;
+};
+
+std::string melt_name(int n) {
+  return "melt_N" + std::to_string(n);
+}
+std::string run_name(int n, double alpha) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "N%d_alpha%.1f", n, alpha);
+  return buf;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw std::runtime_error("cannot write " + path.string());
+}
+
+std::string melt_config(int n, const Plan& p) {
+  std::ostringstream s;
+  s << "# Elastic melt of the FCC start (SPEC.md section 3, step 2), written by granshear "
+       "reproduce\n"
+    << "[system]\nN = " << n << "\ndensity = " << kDensity
+    << "\nlattice = \"fcc\"\nseed = " << kSeed
+    << "\ntemperature = 1.0\n\n[[stage]]\nname = \"melt\"\nalpha = 1.0\nshear_rate = 0.0\n"
+    << "collisions = " << p.melt << "\n\n[output]\nevery_collisions = " << p.melt / 100
+    << "\nsnapshot_every_collisions = 0\ncheckpoint_every_collisions = " << p.melt / 4
+    << "\nh5md = false\n";
+  return s.str();
+}
+
+fs::path melt_final_snapshot(const fs::path& melt_dir, const Plan& p) {
+  char name[64];
+  std::snprintf(name, sizeof name, "snapshot_%012llu.xyz", static_cast<unsigned long long>(p.melt));
+  return melt_dir / "snapshots" / name;
+}
+
+std::string production_config(int n, double alpha, const fs::path& init, const Plan& p) {
+  // The run whose temperature cycle the figures show gets dense snapshots.
+  const std::uint64_t snaps = (n == 13500 && alpha == 0.7) ? p.cycle_snapshots : p.snapshots;
+  const std::uint64_t every = n < 13500 ? 2 * p.every : p.every;
+  std::ostringstream s;
+  s << "# Production at the energy-balance shear rate (SPEC.md section 3, step 3), written by "
+       "granshear reproduce\n"
+    << "[system]\ninit_file = \"" << init.string() << "\"\nseed = " << kSeed
+    << "\n\n[[stage]]\nname = \"production\"\nalpha = " << alpha
+    << "\nshear_rate = \"energy-balance\"\ncollisions = " << p.production
+    << "\n\n[output]\nevery_collisions = " << every
+    << "\nsnapshot_every_collisions = " << p.production / snaps
+    << "\ntrajectory_every_collisions = " << p.production / 10
+    << "\ncheckpoint_every_collisions = " << p.production / 20 << "\nprofile_bins = 32\n";
+  return s.str();
+}
+
+bool finished(const fs::path& dir) {
+  const fs::path status = dir / "status.json";
+  if (!fs::exists(status)) return false;
+  try {
+    return io::read_json(status).value("state", "") == "finished";
+  } catch (...) {
+    return false;
+  }
+}
+
+// Run the jobs respecting dependencies, at most `jobs` at a time. Returns 0, or 128 + signal
+// after forwarding it to the running children (which checkpoint), or 1 if a job failed.
+int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe) {
+  ForwardingStopGuard guard;
+  std::map<pid_t, std::size_t> running;
+  bool failed = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  for (;;) {
+    for (std::size_t k = 0; k < list.size() && static_cast<int>(running.size()) < jobs; ++k) {
+      Job& j = list[k];
+      if (j.state != Job::kWaiting) continue;
+      bool ready = true;
+      for (const auto& d : j.deps) {
+        for (const Job& o : list) {
+          if (o.name == d && o.state != Job::kDone && o.state != Job::kSkipped) ready = false;
+          if (o.name == d && o.state == Job::kFailed) j.state = Job::kFailed;
+        }
+      }
+      if (j.state == Job::kFailed || !ready || failed) continue;
+      if (finished(j.dir)) {
+        std::fprintf(stderr, "[reproduce] %-18s already finished, kept\n", j.name.c_str());
+        j.state = Job::kSkipped;
+        k = static_cast<std::size_t>(-1);  // dependents may be ready now
+        continue;
+      }
+      std::vector<std::string> argv = {exe.string(), "run"};
+      if (fs::exists(j.dir / "checkpoint.bin")) {
+        argv.insert(argv.end(), {"--resume", j.dir.string(), "--quiet"});
+        std::fprintf(stderr, "[reproduce] %-18s resuming from its checkpoint\n", j.name.c_str());
+      } else {
+        std::error_code ec;
+        fs::remove_all(j.dir, ec);  // a run that never reached a checkpoint starts again
+        argv.insert(argv.end(), {j.config.string(), "--out", j.dir.string(), "--quiet"});
+        std::fprintf(stderr, "[reproduce] %-18s started (%.0f s)\n", j.name.c_str(), elapsed());
+      }
+      fs::create_directories(j.dir.parent_path());
+      j.pid = spawn_process(argv, j.dir.string() + ".log");
+      j.state = Job::kRunning;
+      j.started = std::chrono::steady_clock::now();
+      running[j.pid] = k;
+    }
+    if (running.empty()) break;
+    const ChildExit e = wait_any_child();
+    if (e.pid < 0) {
+      const int sig = ForwardingStopGuard::signal_received();
+      for (const auto& [pid, k] : running) kill(pid, sig);
+      for (std::size_t left = running.size(); left > 0; --left) wait_any_child();
+      std::fprintf(stderr,
+                   "[reproduce] stopped by signal %d; the runs wrote checkpoints; run the same "
+                   "command again to continue\n",
+                   sig);
+      return 128 + sig;
+    }
+    const auto it = running.find(e.pid);
+    if (it == running.end()) continue;
+    Job& j = list[it->second];
+    running.erase(it);
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - j.started).count();
+    if (e.code == 0) {
+      j.state = Job::kDone;
+      std::fprintf(stderr, "[reproduce] %-18s finished in %.0f s (%.0f s)\n", j.name.c_str(), took,
+                   elapsed());
+    } else {
+      j.state = Job::kFailed;
+      failed = true;
+      std::fprintf(stderr, "[reproduce] %-18s FAILED (exit %d); see %s.log\n", j.name.c_str(),
+                   e.code, j.dir.string().c_str());
+    }
+  }
+  return failed ? 1 : 0;
+}
+
+std::string machine_description() {
+  std::string cpu = "unknown CPU";
+  std::ifstream f("/proc/cpuinfo");
+  for (std::string line; std::getline(f, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " logical cores";
+}
+
+struct Args {
+  bool quick = false;
+  std::string out = "results/reproduction";
+  int jobs = 0;
+  std::uint64_t production = 0;
+};
+
+int reproduce(const Args& a) {
+  const Plan plan = make_plan(a.quick, a.production);
+  const fs::path dir = fs::absolute(a.out);
+  const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
+  std::error_code ec;
+  fs::create_directories(dir / "configs", ec);
+  if (ec) {
+    std::fprintf(stderr, "granshear reproduce: cannot create '%s': %s\n", dir.c_str(),
+                 ec.message().c_str());
+    return 2;
+  }
+  // A directory made by a quick reproduction must not be mixed with a full one.
+  const fs::path plan_file = dir / "plan.json";
+  json plan_json = {{"quick", plan.quick},
+                    {"melt_collisions", plan.melt},
+                    {"production_collisions", plan.production},
+                    {"every_collisions", plan.every},
+                    {"snapshots", plan.snapshots},
+                    {"cycle_snapshots", plan.cycle_snapshots},
+                    {"density", kDensity},
+                    {"seed", kSeed}};
+  if (fs::exists(plan_file) && io::read_json(plan_file) != plan_json) {
+    std::fprintf(stderr,
+                 "granshear reproduce: '%s' holds a reproduction with another plan (quick or "
+                 "length differ, see plan.json); choose another --out or remove it\n",
+                 dir.c_str());
+    return 2;
+  }
+  io::write_json_atomic(plan_file, plan_json);
+
+  const fs::path exe = self_executable();
+  std::vector<Job> list;
+  const std::vector<std::pair<int, double>> runs = {
+      {500, 0.7}, {13500, 0.7}, {13500, 0.9}, {13500, 0.6}};
+  for (int n : {500, 13500}) {
+    Job j;
+    j.name = melt_name(n);
+    j.dir = dir / "runs" / j.name;
+    j.config = dir / "configs" / (j.name + ".toml");
+    write_text(j.config, melt_config(n, plan));
+    list.push_back(j);
+  }
+  for (const auto& [n, alpha] : runs) {
+    Job j;
+    j.name = run_name(n, alpha);
+    j.dir = dir / "runs" / j.name;
+    j.config = dir / "configs" / (j.name + ".toml");
+    j.deps = {melt_name(n)};
+    write_text(
+        j.config,
+        production_config(n, alpha, melt_final_snapshot(dir / "runs" / melt_name(n), plan), plan));
+    list.push_back(j);
+  }
+  std::fprintf(stderr, "[reproduce] %s reproduction in %s with %d parallel job(s)\n",
+               plan.quick ? "quick" : "full", dir.c_str(), jobs);
+  const int rc = run_jobs(list, jobs, exe);
+  if (rc >= 128) return rc;
+
+  // Analysis: one rule for every run.
+  json out;
+  out["quick"] = plan.quick;
+  out["version"] = std::string(kVersion) + " (" + kGitDescribe + ")";
+  out["machine"] = machine_description();
+  out["command"] = std::string("granshear reproduce") + (plan.quick ? " --quick" : "") + " --out " +
+                   a.out + " --jobs " + std::to_string(jobs);
+  out["density"] = kDensity;
+  out["seed"] = kSeed;
+  out["melt_collisions"] = plan.melt;
+  out["production_collisions"] = plan.production;
+  out["production_reason"] = production_reason(plan);
+  out["verdict_rule"] = std::string(observables::stability_rule_text());
+  const theory::StabilitySummary th = theory::stability_summary(kDensity, 0.7, 13500);
+  out["theory"] = {{"alpha", 0.7},
+                   {"N", 13500},
+                   {"density", kDensity},
+                   {"k_c", th.k_c},
+                   {"N_c", th.N_c},
+                   {"alpha_c", th.alpha_c},
+                   {"shear_rate", th.shear_rate},
+                   {"growth_rate", th.growth_rate},
+                   {"temperature", 1.0}};
+  json jr = json::array();
+  int analysed = 0;
+  for (const auto& [n, alpha] : runs) {
+    const std::string name = run_name(n, alpha);
+    const fs::path rd = dir / "runs" / name;
+    try {
+      analysis::RunAnalysis ra = analysis::analyse_run(rd, name);
+      json j = analysis::to_json(ra);
+      j["dir"] = "runs/" + name;
+      j["finished"] = finished(rd);
+      jr.push_back(j);
+      ++analysed;
+    } catch (const std::exception& e) {
+      jr.push_back({{"name", name},
+                    {"dir", "runs/" + name},
+                    {"N", n},
+                    {"alpha", alpha},
+                    {"error", e.what()}});
+      std::fprintf(stderr, "[reproduce] cannot analyse %s: %s\n", name.c_str(), e.what());
+    }
+  }
+  out["runs"] = jr;
+  io::write_json_atomic(dir / "reproduce.json", out);
+
+  // Theory outputs for the headline case, then figures and the report.
+  {
+    const pid_t pid = spawn_process({exe.string(), "theory", "--density", "0.25", "--alpha", "0.7",
+                                     "--particles", "13500", "--out", (dir / "theory").string()},
+                                    dir / "theory.log");
+    (void)pid;
+    const ChildExit e = wait_any_child();
+    if (e.code != 0) std::fprintf(stderr, "[reproduce] theory outputs failed (see theory.log)\n");
+  }
+  const int py = run_python_module("granshear.reproduce_figures", {dir.string()});
+  if (py != 0) {
+    std::fprintf(stderr, "[reproduce] figures/report failed (exit %d)\n", py);
+    return 1;
+  }
+  std::fprintf(stderr, "[reproduce] done: %s/report.md\n", dir.c_str());
+  for (const auto& r : jr) {
+    if (r.contains("verdict")) {
+      std::fprintf(stderr, "  %-16s T = %.4g  max|u_x|/sqrt(T) = %.3g  verdict: %s\n",
+                   r["name"].get<std::string>().c_str(),
+                   r["T_mean"].is_number() ? r["T_mean"].get<double>() : NAN,
+                   r["max_mode_ux"].is_number() ? r["max_mode_ux"].get<double>() : NAN,
+                   r["verdict"].get<std::string>().c_str());
+    }
+  }
+  return (rc == 0 && analysed == static_cast<int>(runs.size())) ? 0 : 1;
+}
+
+}  // namespace
+
+void register_reproduce_command(CLI::App& app) {
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "reproduce", "Reproduce the study: runs, figures, and theory against simulation");
+  cmd->add_flag("--quick", args->quick, "Scaled-down smoke version (minutes), same pipeline");
+  cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
+  cmd->add_option("--jobs", args->jobs, "Parallel runs (default: number of cores)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--production-collisions", args->production,
+                  "Override the production length (collisions per run)")
+      ->group("");
+  cmd->callback([args]() {
+    const int rc = reproduce(*args);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace granshear::apps

@@ -1,0 +1,114 @@
+#include "simulation/sampler.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "observables/pressure.hpp"
+#include "observables/temperature.hpp"
+
+namespace granshear::simulation {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const char* const kTensor[6] = {"xx", "yy", "zz", "xy", "xz", "yz"};
+double component(const Sym3& t, int c) {
+  switch (c) {
+    case 0:
+      return t.xx;
+    case 1:
+      return t.yy;
+    case 2:
+      return t.zz;
+    case 3:
+      return t.xy;
+    case 4:
+      return t.xz;
+    default:
+      return t.yz;
+  }
+}
+// Mode column stem: mode_ux for m = 1 (the study's k = 2 pi / L), mode_ux_m2 for harmonics.
+std::string mode_stem(const char* field, int m) {
+  std::string s = std::string("mode_") + field;
+  if (m != 1) s += "_m" + std::to_string(m);
+  return s;
+}
+}  // namespace
+
+Sampler::Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins,
+                 std::vector<int> modes)
+    : n_(n_particles), local_(local_flow_bins), modes_(modes), profiles_(profile_bins) {
+  names_ = {"T", "T_local"};
+  for (const char* c : kTensor) names_.push_back(std::string("T") + c);
+  for (const char* c : kTensor) names_.push_back(std::string("P") + c);
+  for (const char* n : {"Z", "collision_rate", "dissipation_rate", "px", "py", "pz", "pec_px",
+                        "shear_rate", "alpha", "strain_offset"}) {
+    names_.push_back(n);
+  }
+  for (int f = 0; f < observables::kNumModeFields; ++f) {
+    const char* field = observables::mode_field_name(static_cast<observables::ModeField>(f));
+    for (int m : modes) {
+      const std::string stem = mode_stem(field, m);
+      for (const char* part : {"_re", "_im", "_amp", "_phase", "_floor"})
+        names_.push_back(stem + part);
+    }
+  }
+  values_.assign(names_.size(), kNaN);
+}
+
+std::vector<std::string> Sampler::columns() const {
+  std::vector<std::string> c = {"collisions", "events", "time", "stage"};
+  c.insert(c.end(), names_.begin(), names_.end());
+  return c;
+}
+
+double Sampler::value(const std::string& name) const {
+  for (std::size_t k = 0; k < names_.size(); ++k) {
+    if (names_[k] == name) return values_[k];
+  }
+  throw std::out_of_range("sampler: no observable '" + name + "'");
+}
+
+void Sampler::measure(const Snapshot& s, const Accumulators& window, const SampleContext& ctx) {
+  const observables::KineticTemperature kt = observables::kinetic_temperature(s);
+  const observables::LocalTemperatureResult lt = local_.measure(s);
+  const auto& modes = modes_.measure(s);
+  profiles_.measure(s);
+  const double volume = s.L * s.L * s.L;
+  const double n = static_cast<double>(s.size()) / volume;
+  const double dt = window.time;
+
+  std::size_t k = 0;
+  values_[k++] = kt.T;
+  values_[k++] = lt.T;
+  for (int c = 0; c < 6; ++c) values_[k++] = component(kt.tensor, c);
+  Sym3 P;
+  bool have_window = dt > 0;
+  if (have_window) P = observables::pressure_tensor(window.kinetic, window.virial, volume, dt);
+  for (int c = 0; c < 6; ++c) values_[k++] = have_window ? component(P, c) : kNaN;
+  values_[k++] = have_window ? (P.trace() / 3) / (n * kt.T) : kNaN;
+  // Collisions per particle per unit time (each collision involves two spheres), and energy
+  // dissipated per particle per unit time.
+  values_[k++] = have_window ? 2.0 * static_cast<double>(window.collisions) / (n_ * dt) : kNaN;
+  values_[k++] = have_window ? window.energy_loss / (n_ * dt) : kNaN;
+  values_[k++] = kt.momentum_lab.x;
+  values_[k++] = kt.momentum_lab.y;
+  values_[k++] = kt.momentum_lab.z;
+  values_[k++] = kt.momentum_peculiar.x;
+  values_[k++] = s.shear_rate;
+  values_[k++] = ctx.alpha;
+  values_[k++] = s.offset;
+  for (int f = 0; f < observables::kNumModeFields; ++f) {
+    for (const auto& set : modes) {
+      const observables::ModeAmplitude& a = set.field[f];
+      values_[k++] = a.re();
+      values_[k++] = a.im();
+      values_[k++] = a.amplitude();
+      values_[k++] = a.phase();
+      values_[k++] = a.floor;
+    }
+  }
+}
+
+}  // namespace granshear::simulation

@@ -1,0 +1,52 @@
+#pragma once
+// One sample of a run: every observable of SPEC.md section 4 from a synchronized snapshot and the
+// engine's running sums since the previous sample (the window). The same values go to
+// timeseries.csv, the H5MD observables and the progress line; columns() names them.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/snapshot.hpp"
+#include "engine/accumulators.hpp"
+#include "observables/fourier_modes.hpp"
+#include "observables/local_temperature.hpp"
+#include "observables/profiles.hpp"
+
+namespace granshear::simulation {
+
+struct SampleContext {
+  int stage = 0;
+  double alpha = 1;
+  std::uint64_t events = 0;  // all engine events so far (collisions, stale, crossings, rebuilds)
+};
+
+class Sampler {
+ public:
+  Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins, std::vector<int> modes);
+
+  // Column names of timeseries.csv: collisions, events, time, stage, then values().
+  std::vector<std::string> columns() const;
+  // Names of the double-valued columns (after collisions, events, time, stage).
+  const std::vector<std::string>& value_names() const { return names_; }
+
+  // Measure. `window` = accumulators now minus at the previous sample; a window of zero length
+  // gives NaN for the windowed quantities (pressure tensor, collision and dissipation rates).
+  void measure(const Snapshot& s, const Accumulators& window, const SampleContext& ctx);
+
+  const std::vector<double>& values() const { return values_; }
+  double value(const std::string& name) const;
+  double temperature() const { return values_[0]; }
+  const observables::Profile& profile_y() const { return profiles_.along_y(); }
+  const observables::Profile& profile_z() const { return profiles_.along_z(); }
+  const std::vector<observables::ModeSet>& modes() const { return modes_.modes(); }
+
+ private:
+  std::size_t n_;
+  std::vector<std::string> names_;
+  std::vector<double> values_;
+  observables::LocalFlowTemperature local_;
+  observables::FourierModes modes_;
+  observables::Profiles profiles_;
+};
+
+}  // namespace granshear::simulation

@@ -1,0 +1,12 @@
+# Command-line tests: the built granshear as a user runs it (label "cli").
+set(GRANSHEAR_CLI_ENV
+    GRANSHEAR_EXECUTABLE=$<TARGET_FILE:granshear>
+    GRANSHEAR_PYTHON_DIR=${CMAKE_SOURCE_DIR}/python
+    GRANSHEAR_PYTHON_EXECUTABLE=${Python3_EXECUTABLE})
+
+add_test(NAME cli_run COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_run.py)
+add_test(NAME cli_plots COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_plots.py)
+add_test(NAME cli_reproduce_quick
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_reproduce_quick.py)
+set_tests_properties(cli_run cli_plots cli_reproduce_quick PROPERTIES
+  LABELS cli ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 900)
