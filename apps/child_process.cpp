@@ -22,8 +22,13 @@ extern "C" void record_signal(int sig) {
 
 std::filesystem::path self_executable() {
   std::error_code ec;
-  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  std::string p = std::filesystem::read_symlink("/proc/self/exe", ec).string();
   if (ec) throw std::runtime_error("cannot locate the granshear executable: " + ec.message());
+  // A rebuild while this process runs replaces the file: start the new one at the same path.
+  const std::string deleted = " (deleted)";
+  if (p.size() > deleted.size() && p.compare(p.size() - deleted.size(), deleted.size(), deleted) == 0) {
+    p.resize(p.size() - deleted.size());
+  }
   return p;
 }
 

@@ -10,3 +10,8 @@ add_test(NAME cli_reproduce_quick
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_reproduce_quick.py)
 set_tests_properties(cli_run cli_plots cli_reproduce_quick PROPERTIES
   LABELS cli ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 900)
+
+add_test(NAME cli_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.sh
+         $<TARGET_FILE:granshear> ${CMAKE_CURRENT_BINARY_DIR}/sweep_scratch)
+set_tests_properties(cli_sweep PROPERTIES LABELS cli TIMEOUT 600 RUN_SERIAL TRUE
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}")

@@ -1,0 +1,1517 @@
+// granshear sweep SWEEP.toml [--out DIR] [--cores N] [--profile PROFILE] [--dry-run] [--unlock]
+// granshear sweep --aggregate DIR
+//
+// Many runs over alpha, N, density and seeds (issue 7), executed by Snakemake with the shipped
+// workflow/Snakefile, locally (--cores) or on a cluster (--profile slurm). This command
+//   1. reads and validates SWEEP.toml (format: docs/cluster.md) and every run configuration it
+//      implies (the base configuration with the sweep's overrides, through io::config_from_table),
+//   2. writes DIR/runs.csv (the run table), DIR/configs/<id>.toml (effective run configurations),
+//      DIR/sweep.json (the plan) and a copy of the sweep file,
+//   3. runs `snakemake --snakefile <repo>/workflow/Snakefile --directory DIR --config
+//      granshear=<this executable>` which starts, resumes or skips each run and then calls
+//   4. `granshear sweep --aggregate DIR`: sweep.csv (one row per run), ensemble.csv (means and
+//      standard errors over seeds per parameter point), theory_curves.csv, and the plots
+//      stability_diagram.png and rheology.png (python/granshear/sweep_plots.py).
+//
+// Run ids are N<N>_n<density>_a<alpha>_r<replica>, numbers in their shortest round-trip decimal
+// form (N500_n0.25_a0.7_r1). The seed of a run is derived from the base seed and the run's
+// parameters (derive_seed below; documented in docs/cluster.md), so adding points to a sweep
+// never changes the seeds, ids or results of the runs already in it.
+//
+// Exit status: 0 success; 2 invalid sweep file, run configuration or arguments; 1 snakemake or
+// the aggregate failed; 128 + signal when stopped by SIGINT / SIGTERM (forwarded to snakemake and
+// the runs, which write checkpoints; the same command continues).
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <toml++/toml.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <tuple>
+#include <vector>
+
+#include "analysis/run_analysis.hpp"
+#include "child_process.hpp"
+#include "commands.hpp"
+#include "granshear/version.hpp"
+#include "io/atomic_file.hpp"
+#include "io/config.hpp"
+#include "io/csv.hpp"
+#include "io/json.hpp"
+#include "io/number_format.hpp"
+#include "observables/verdict.hpp"
+#include "python_runner.hpp"
+#include "theory/enskog.hpp"
+#include "theory/stability.hpp"
+#include "theory/uniform_shear.hpp"
+
+#ifndef GRANSHEAR_PYTHON_DIR
+#define GRANSHEAR_PYTHON_DIR "python"
+#endif
+
+extern char** environ;
+
+namespace granshear::apps {
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+constexpr int kUsageExit = 2;
+
+// ------------------------------------------------------------------------------------------------
+// Errors: every problem with the sweep file names the key, the value and what is allowed.
+
+class SweepError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+std::string where(const toml::node& n) {
+  const toml::source_region& s = n.source();
+  if (s.begin.line == 0) return "";
+  std::string file = s.path ? *s.path : std::string("<sweep>");
+  return " (at " + file + ":" + std::to_string(s.begin.line) + ":" +
+         std::to_string(s.begin.column) + ")";
+}
+
+std::string describe(const toml::node& n) {
+  if (auto s = n.value_exact<std::string>()) return "string '" + *s + "'";
+  if (auto i = n.value_exact<std::int64_t>()) return "integer " + std::to_string(*i);
+  if (auto d = n.value_exact<double>()) return "number " + io::format_shortest(*d);
+  if (auto b = n.value_exact<bool>()) return std::string("boolean ") + (*b ? "true" : "false");
+  if (n.is_array()) return "an array";
+  if (n.is_table()) return "a table";
+  return "a date/time";
+}
+
+[[noreturn]] void fail(const std::string& message, const toml::node* at = nullptr) {
+  throw SweepError("sweep: " + message + (at ? where(*at) : ""));
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> d(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t prev = d[0];
+    d[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t cur = d[j];
+      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                        std::tolower(static_cast<unsigned char>(b[j - 1]));
+      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (same ? 0 : 1)});
+      prev = cur;
+    }
+  }
+  return d[b.size()];
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep = ", ") {
+  std::string s;
+  for (std::size_t k = 0; k < v.size(); ++k) s += (k ? sep : "") + v[k];
+  return s;
+}
+
+void check_keys(const toml::table& t, const std::string& section,
+                const std::vector<std::string>& allowed) {
+  for (const auto& [k, v] : t) {
+    const std::string key(k.str());
+    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    std::string hint;
+    std::size_t best = 3;
+    for (const auto& a : allowed) {
+      const std::size_t d = edit_distance(key, a);
+      if (d < best) {
+        best = d;
+        hint = " (did you mean '" + a + "'?)";
+      }
+    }
+    fail("unknown key '" + (section.empty() ? key : section + "." + key) + "'; allowed keys in " +
+             (section.empty() ? std::string("the sweep file") : "[" + section + "]") + ": " +
+             join(allowed) + hint,
+         &v);
+  }
+}
+
+double number_value(const toml::node& n, const std::string& key) {
+  if (auto i = n.value_exact<std::int64_t>()) return static_cast<double>(*i);
+  if (auto d = n.value_exact<double>()) {
+    if (!std::isfinite(*d)) fail(key + " = " + io::format_shortest(*d) + " must be finite", &n);
+    return *d;
+  }
+  fail(key + " must be a number, got " + describe(n), &n);
+}
+
+std::int64_t integer_value(const toml::node& n, const std::string& key) {
+  if (auto i = n.value_exact<std::int64_t>()) return *i;
+  if (auto d = n.value_exact<double>()) {
+    if (std::isfinite(*d) && *d == std::floor(*d) && std::fabs(*d) < 9.0e15) {
+      return static_cast<std::int64_t>(*d);
+    }
+    fail(key + " = " + io::format_shortest(*d) + " must be a whole number", &n);
+  }
+  fail(key + " must be an integer, got " + describe(n), &n);
+}
+
+// A value or an array of values (grid axes, selectors): the nodes with their display keys.
+std::vector<std::pair<const toml::node*, std::string>> value_list(const toml::node& n,
+                                                                  const std::string& key) {
+  std::vector<std::pair<const toml::node*, std::string>> out;
+  if (const toml::array* a = n.as_array()) {
+    if (a->empty()) fail(key + " is an empty array; give at least one value", &n);
+    for (std::size_t k = 0; k < a->size(); ++k) {
+      out.emplace_back(a->get(k), key + "[" + std::to_string(k) + "]");
+    }
+  } else {
+    out.emplace_back(&n, key);
+  }
+  return out;
+}
+
+double alpha_value(const toml::node& n, const std::string& key) {
+  const double a = number_value(n, key);
+  if (!(a > 0 && a <= 1)) {
+    fail(key + " = " + io::format_shortest(a) + " is out of range: must be in (0, 1]", &n);
+  }
+  return a;
+}
+
+double density_value(const toml::node& n, const std::string& key) {
+  const double d = number_value(n, key);
+  if (!(d > 0 && d <= io::kMaxDensity)) {
+    fail(key + " = " + io::format_shortest(d) + " is out of range: must be in (0, " +
+             io::format_shortest(io::kMaxDensity) + "]",
+         &n);
+  }
+  return d;
+}
+
+std::int64_t particles_value(const toml::node& n, const std::string& key) {
+  const std::int64_t v = integer_value(n, key);
+  if (v <= 0 || v > 2147483647) {
+    fail(key + " = " + std::to_string(v) + " is out of range: must be in 1 .. 2147483647", &n);
+  }
+  return v;
+}
+
+// seeds = 3 (replicas 1, 2, 3) or seeds = [1, 2, 5] (these replica numbers).
+std::vector<std::int64_t> seeds_value(const toml::node& n, const std::string& key) {
+  std::vector<std::int64_t> out;
+  if (const toml::array* a = n.as_array()) {
+    if (a->empty()) fail(key + " is an empty array; give replica numbers, e.g. [1, 2, 3]", &n);
+    for (std::size_t k = 0; k < a->size(); ++k) {
+      const std::string kk = key + "[" + std::to_string(k) + "]";
+      const std::int64_t r = integer_value(*a->get(k), kk);
+      if (r < 0) fail(kk + " = " + std::to_string(r) + " must be >= 0", a->get(k));
+      if (std::find(out.begin(), out.end(), r) != out.end()) {
+        fail(kk + " = " + std::to_string(r) + " repeats an earlier replica number", a->get(k));
+      }
+      out.push_back(r);
+    }
+    return out;
+  }
+  const std::int64_t count = integer_value(n, key);
+  if (count < 1 || count > 100000) {
+    fail(key + " = " + std::to_string(count) +
+             " is out of range: give a number of replicas in 1 .. 100000, or an array of replica "
+             "numbers",
+         &n);
+  }
+  for (std::int64_t r = 1; r <= count; ++r) out.push_back(r);
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Resources per run (Slurm: --cpus-per-task, --mem, --time).
+
+struct Resources {
+  int cores = 1;
+  std::int64_t mem_mb = 1000;
+  std::int64_t runtime_min = 60;
+};
+
+struct ResourceOverride {
+  std::optional<int> cores;
+  std::optional<std::int64_t> mem_mb, runtime_min;
+  void apply(Resources& r) const {
+    if (cores) r.cores = *cores;
+    if (mem_mb) r.mem_mb = *mem_mb;
+    if (runtime_min) r.runtime_min = *runtime_min;
+  }
+};
+
+int cores_value(const toml::node& n, const std::string& key) {
+  const std::int64_t c = integer_value(n, key);
+  if (c < 1 || c > 4096) {
+    fail(key + " = " + std::to_string(c) + " is out of range: must be in 1 .. 4096", &n);
+  }
+  return static_cast<int>(c);
+}
+
+// "500M", "4G", "1.5G", "2048" (MB) or an integer (MB). Units as Slurm: K, M, G, T = 1024^k bytes.
+std::int64_t memory_value(const toml::node& n, const std::string& key) {
+  const std::string allowed =
+      "give megabytes as an integer (4000) or a string with a unit K, M, G or T (\"500M\", "
+      "\"4G\")";
+  double mb = 0;
+  if (auto s = n.value_exact<std::string>()) {
+    std::string t = *s;
+    t.erase(std::remove_if(t.begin(), t.end(),
+                           [](char c) { return std::isspace(static_cast<unsigned char>(c)); }),
+            t.end());
+    std::string unit;
+    while (!t.empty() && std::isalpha(static_cast<unsigned char>(t.back()))) {
+      unit.insert(unit.begin(),
+                  static_cast<char>(std::toupper(static_cast<unsigned char>(t.back()))));
+      t.pop_back();
+    }
+    if (unit.size() > 1 && unit.back() == 'B') unit.pop_back();
+    if (unit.size() > 1 && unit.back() == 'I') unit.pop_back();
+    const auto v = io::parse_double(t);
+    double scale = 0;
+    if (unit.empty() || unit == "M")
+      scale = 1;
+    else if (unit == "K")
+      scale = 1.0 / 1024;
+    else if (unit == "G")
+      scale = 1024;
+    else if (unit == "T")
+      scale = 1024.0 * 1024;
+    if (!v || !std::isfinite(*v) || scale == 0)
+      fail(key + " = '" + *s + "' is not a memory size: " + allowed, &n);
+    mb = *v * scale;
+  } else if (n.is_number()) {
+    mb = number_value(n, key);
+  } else {
+    fail(key + " must be a memory size, got " + describe(n) + ": " + allowed, &n);
+  }
+  if (!(mb >= 1) || mb > 1.0e9) {
+    fail(key + " = " + describe(n).substr(describe(n).find(' ') + 1) +
+             " is out of range: must be at least 1 MB (and below 1 PB)",
+         &n);
+  }
+  return static_cast<std::int64_t>(std::ceil(mb));
+}
+
+// Slurm time formats: "MM", "MM:SS", "HH:MM:SS", "D-HH", "D-HH:MM", "D-HH:MM:SS", or an integer
+// number of minutes. Returned in whole minutes (rounded up).
+std::int64_t time_value(const toml::node& n, const std::string& key) {
+  const std::string allowed =
+      "give minutes as an integer (90) or a Slurm time string (\"01:30:00\", \"2-00:00:00\", "
+      "\"45\")";
+  double seconds = 0;
+  if (auto s = n.value_exact<std::string>()) {
+    const std::string& t = *s;
+    auto bad = [&]() { fail(key + " = '" + t + "' is not a time: " + allowed, &n); };
+    std::string rest = t;
+    double days = 0;
+    const std::size_t dash = rest.find('-');
+    const bool has_days = dash != std::string::npos;
+    if (has_days) {
+      const auto d = io::parse_int<std::int64_t>(rest.substr(0, dash));
+      if (!d || *d < 0) bad();
+      days = static_cast<double>(*d);
+      rest = rest.substr(dash + 1);
+    }
+    std::vector<double> f;
+    for (std::size_t pos = 0;;) {
+      const std::size_t c = rest.find(':', pos);
+      const auto v = io::parse_int<std::int64_t>(
+          rest.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
+      if (!v || *v < 0) bad();
+      f.push_back(static_cast<double>(*v));
+      if (c == std::string::npos) break;
+      pos = c + 1;
+    }
+    if (f.size() > 3) bad();
+    if (has_days) {  // D-HH, D-HH:MM, D-HH:MM:SS
+      seconds =
+          days * 86400 + f[0] * 3600 + (f.size() > 1 ? f[1] * 60 : 0) + (f.size() > 2 ? f[2] : 0);
+    } else if (f.size() == 1) {  // MM
+      seconds = f[0] * 60;
+    } else if (f.size() == 2) {  // MM:SS
+      seconds = f[0] * 60 + f[1];
+    } else {  // HH:MM:SS
+      seconds = f[0] * 3600 + f[1] * 60 + f[2];
+    }
+  } else if (n.is_number()) {
+    seconds = 60 * number_value(n, key);
+  } else {
+    fail(key + " must be a time, got " + describe(n) + ": " + allowed, &n);
+  }
+  if (!(seconds >= 1)) fail(key + " is out of range: must be at least one second", &n);
+  return static_cast<std::int64_t>(std::ceil(seconds / 60.0));
+}
+
+std::string slurm_time(std::int64_t minutes) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%lld-%02lld:%02lld:00", static_cast<long long>(minutes / 1440),
+                static_cast<long long>(minutes % 1440 / 60), static_cast<long long>(minutes % 60));
+  return buf;
+}
+
+ResourceOverride resource_keys(const toml::table& t, const std::string& section) {
+  ResourceOverride o;
+  if (const toml::node* n = t.get("cores")) o.cores = cores_value(*n, section + ".cores");
+  if (const toml::node* n = t.get("memory")) o.mem_mb = memory_value(*n, section + ".memory");
+  if (const toml::node* n = t.get("time")) o.runtime_min = time_value(*n, section + ".time");
+  return o;
+}
+
+// ------------------------------------------------------------------------------------------------
+// The sweep file.
+
+struct Point {
+  std::optional<std::int64_t> N;
+  std::optional<double> density, alpha;
+  std::vector<std::int64_t> replicas;
+  ResourceOverride resources;
+  std::string origin;  // "grid" or "point[3]"
+  std::string at;      // " (at file:line:col)" of its table in the sweep file
+};
+
+struct ResourceRule {
+  std::vector<std::int64_t> N;
+  std::vector<double> alpha, density;
+  ResourceOverride resources;
+  bool matches(std::int64_t n, double d, double a) const {
+    auto in = [](const auto& v, auto x) {
+      return v.empty() || std::find(v.begin(), v.end(), x) != v.end();
+    };
+    return in(N, n) && in(density, d) && in(alpha, a);
+  }
+};
+
+struct SweepSpec {
+  fs::path file;  // absolute
+  std::string text;
+  fs::path base;                         // absolute
+  std::optional<std::string> stage_key;  // as given (name or index)
+  std::optional<std::uint64_t> seed;
+  std::vector<std::string> sets;
+  std::vector<Point> points;
+  Resources resources;
+  std::vector<ResourceRule> rules;
+};
+
+SweepSpec read_sweep_file(const fs::path& path) {
+  SweepSpec s;
+  s.file = fs::absolute(path).lexically_normal();
+  try {
+    s.text = io::read_file(s.file);
+  } catch (const std::exception& e) {
+    throw SweepError(std::string("sweep: cannot read the sweep file: ") + e.what());
+  }
+  toml::table root;
+  try {
+    root = toml::parse(s.text, path.string());
+  } catch (const toml::parse_error& e) {
+    throw SweepError("sweep: " + path.string() + ":" + std::to_string(e.source().begin.line) + ":" +
+                     std::to_string(e.source().begin.column) +
+                     ": syntax error: " + std::string(e.description()));
+  }
+  check_keys(root, "", {"sweep", "grid", "point", "resources"});
+
+  const toml::table* sw = root["sweep"].as_table();
+  if (!sw) {
+    fail(
+        "the sweep file needs a [sweep] table with base = \"<run configuration>\" (see "
+        "docs/cluster.md)");
+  }
+  check_keys(*sw, "sweep", {"base", "stage", "seed", "set"});
+  const toml::node* base = sw->get("base");
+  if (!base)
+    fail(
+        "sweep.base is required: the run configuration the sweep varies (a path relative to the "
+        "sweep file)",
+        sw);
+  auto base_path = base->value_exact<std::string>();
+  if (!base_path || base_path->empty())
+    fail("sweep.base must be the path of a run configuration, got " + describe(*base), base);
+  s.base = fs::path(*base_path);
+  if (s.base.is_relative()) s.base = (s.file.parent_path() / s.base).lexically_normal();
+  if (!fs::is_regular_file(s.base)) {
+    fail("sweep.base = '" + *base_path + "': no such file " + s.base.string(), base);
+  }
+  if (const toml::node* st = sw->get("stage")) {
+    if (auto name = st->value_exact<std::string>()) {
+      s.stage_key = *name;
+    } else if (auto idx = st->value_exact<std::int64_t>()) {
+      if (*idx < 0)
+        fail("sweep.stage = " + std::to_string(*idx) +
+                 " must be a stage name or a 0-based index >= 0",
+             st);
+      s.stage_key = std::to_string(*idx);
+    } else {
+      fail("sweep.stage must be a stage name or 0-based index, got " + describe(*st), st);
+    }
+  }
+  if (const toml::node* sd = sw->get("seed")) {
+    const std::int64_t v = integer_value(*sd, "sweep.seed");
+    if (v < 0) fail("sweep.seed = " + std::to_string(v) + " must be >= 0", sd);
+    s.seed = static_cast<std::uint64_t>(v);
+  }
+  if (const toml::node* set = sw->get("set")) {
+    const toml::array* a = set->as_array();
+    if (!a) fail("sweep.set must be an array of \"key=value\" strings, got " + describe(*set), set);
+    for (std::size_t k = 0; k < a->size(); ++k) {
+      auto v = a->get(k)->value_exact<std::string>();
+      if (!v)
+        fail("sweep.set[" + std::to_string(k) + "] must be a \"key=value\" string, got " +
+                 describe(*a->get(k)),
+             a->get(k));
+      s.sets.push_back(*v);
+    }
+  }
+
+  std::vector<std::int64_t> default_replicas{1};
+  const toml::table* grid = root["grid"].as_table();
+  if (root.get("grid") && !grid) fail("grid must be a table ([grid])", root.get("grid"));
+  if (grid) {
+    check_keys(*grid, "grid", {"alpha", "N", "density", "seeds"});
+    std::vector<std::optional<double>> alphas{std::nullopt}, densities{std::nullopt};
+    std::vector<std::optional<std::int64_t>> ns{std::nullopt};
+    if (const toml::node* n = grid->get("alpha")) {
+      alphas.clear();
+      for (const auto& [node, key] : value_list(*n, "grid.alpha")) {
+        const double a = alpha_value(*node, key);
+        if (std::find(alphas.begin(), alphas.end(), a) != alphas.end())
+          fail(key + " = " + io::format_shortest(a) + " repeats an earlier value", node);
+        alphas.push_back(a);
+      }
+    }
+    if (const toml::node* n = grid->get("N")) {
+      ns.clear();
+      for (const auto& [node, key] : value_list(*n, "grid.N")) {
+        const std::int64_t v = particles_value(*node, key);
+        if (std::find(ns.begin(), ns.end(), v) != ns.end())
+          fail(key + " = " + std::to_string(v) + " repeats an earlier value", node);
+        ns.push_back(v);
+      }
+    }
+    if (const toml::node* n = grid->get("density")) {
+      densities.clear();
+      for (const auto& [node, key] : value_list(*n, "grid.density")) {
+        const double d = density_value(*node, key);
+        if (std::find(densities.begin(), densities.end(), d) != densities.end())
+          fail(key + " = " + io::format_shortest(d) + " repeats an earlier value", node);
+        densities.push_back(d);
+      }
+    }
+    if (const toml::node* n = grid->get("seeds")) default_replicas = seeds_value(*n, "grid.seeds");
+    for (const auto& d : densities) {
+      for (const auto& n : ns) {
+        for (const auto& a : alphas) {
+          Point p;
+          p.N = n;
+          p.density = d;
+          p.alpha = a;
+          p.replicas = default_replicas;
+          p.origin = "grid";
+          p.at = where(*grid);
+          s.points.push_back(p);
+        }
+      }
+    }
+  }
+  if (const toml::node* pts = root.get("point")) {
+    const toml::array* a = pts->as_array();
+    if (!a || !a->is_array_of_tables()) fail("point must be an array of tables ([[point]])", pts);
+    for (std::size_t k = 0; k < a->size(); ++k) {
+      const toml::table& t = *a->get(k)->as_table();
+      const std::string sec = "point[" + std::to_string(k) + "]";
+      check_keys(t, sec, {"alpha", "N", "density", "seeds", "cores", "memory", "time"});
+      Point p;
+      p.origin = sec;
+      p.at = where(t);
+      if (const toml::node* n = t.get("alpha")) p.alpha = alpha_value(*n, sec + ".alpha");
+      if (const toml::node* n = t.get("N")) p.N = particles_value(*n, sec + ".N");
+      if (const toml::node* n = t.get("density")) p.density = density_value(*n, sec + ".density");
+      p.replicas = t.get("seeds") ? seeds_value(*t.get("seeds"), sec + ".seeds") : default_replicas;
+      p.resources = resource_keys(t, sec);
+      s.points.push_back(p);
+    }
+  }
+  if (!grid && !root.get("point")) {
+    fail(
+        "the sweep file lists no runs: give a [grid] (alpha, N, density, seeds) or [[point]] "
+        "tables (see docs/cluster.md)");
+  }
+
+  if (const toml::node* r = root.get("resources")) {
+    const toml::table* t = r->as_table();
+    if (!t) fail("resources must be a table ([resources])", r);
+    check_keys(*t, "resources", {"cores", "memory", "time", "when"});
+    resource_keys(*t, "resources").apply(s.resources);
+    if (const toml::node* w = t->get("when")) {
+      const toml::array* a = w->as_array();
+      if (!a || !a->is_array_of_tables())
+        fail("resources.when must be an array of tables ([[resources.when]])", w);
+      for (std::size_t k = 0; k < a->size(); ++k) {
+        const toml::table& wt = *a->get(k)->as_table();
+        const std::string sec = "resources.when[" + std::to_string(k) + "]";
+        check_keys(wt, sec, {"N", "alpha", "density", "cores", "memory", "time"});
+        ResourceRule rule;
+        if (const toml::node* n = wt.get("N")) {
+          for (const auto& [node, key] : value_list(*n, sec + ".N"))
+            rule.N.push_back(particles_value(*node, key));
+        }
+        if (const toml::node* n = wt.get("alpha")) {
+          for (const auto& [node, key] : value_list(*n, sec + ".alpha"))
+            rule.alpha.push_back(alpha_value(*node, key));
+        }
+        if (const toml::node* n = wt.get("density")) {
+          for (const auto& [node, key] : value_list(*n, sec + ".density"))
+            rule.density.push_back(density_value(*node, key));
+        }
+        rule.resources = resource_keys(wt, sec);
+        if (!rule.resources.cores && !rule.resources.mem_mb && !rule.resources.runtime_min) {
+          fail(sec + " sets no resource: give cores, memory or time", &wt);
+        }
+        s.rules.push_back(rule);
+      }
+    }
+  }
+  return s;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Derived seeds.
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+std::uint64_t fnv1a64(const std::string& s) {
+  std::uint64_t h = 0xCBF29CE484222325ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 0x100000001B3ull;
+  }
+  return h;
+}
+
+// The run's parameters as text: the key of the seed and (with other separators) of the run id.
+std::string point_key(std::int64_t N, double density, double alpha, std::int64_t replica) {
+  return "N=" + std::to_string(N) + ",density=" + io::format_shortest(density) +
+         ",alpha=" + io::format_shortest(alpha) + ",replica=" + std::to_string(replica);
+}
+
+// seed = splitmix64(splitmix64(base_seed) XOR fnv1a64(key)) mod 2^53, key = point_key(...).
+// Deterministic, independent of the order of the points and of the other points of the sweep;
+// distinct seeds are checked for the whole table (a coincidence, probability ~ runs^2 / 2^54,
+// stops the sweep with an error). 2^53: exact in JSON readers and doubles.
+constexpr const char* kSeedRule =
+    "seed = splitmix64(splitmix64(base_seed) XOR fnv1a64(\"N=<N>,density=<density>,alpha=<alpha>,"
+    "replica=<replica>\")) mod 2^53, numbers in shortest round-trip decimal form";
+
+std::uint64_t derive_seed(std::uint64_t base_seed, std::int64_t N, double density, double alpha,
+                          std::int64_t replica) {
+  return splitmix64(splitmix64(base_seed) ^ fnv1a64(point_key(N, density, alpha, replica))) &
+         ((std::uint64_t{1} << 53) - 1);
+}
+
+std::string run_id(std::int64_t N, double density, double alpha, std::int64_t replica) {
+  return "N" + std::to_string(N) + "_n" + io::format_shortest(density) + "_a" +
+         io::format_shortest(alpha) + "_r" + std::to_string(replica);
+}
+
+// ------------------------------------------------------------------------------------------------
+// The run table.
+
+struct Run {
+  std::string id;
+  std::int64_t N = 0;
+  double density = 0, alpha = 0;
+  std::int64_t replica = 0;
+  std::uint64_t seed = 0;
+  Resources resources;
+  io::RunConfig config;
+};
+
+struct Plan {
+  SweepSpec spec;
+  std::string stage_name;
+  std::size_t stage_index = 0;
+  std::uint64_t base_seed = 0;
+  std::vector<Run> runs;
+};
+
+toml::table* stage_table(toml::table& root, std::size_t index) {
+  toml::array* a = root["stage"].as_array();
+  return a && index < a->size() ? a->get(index)->as_table() : nullptr;
+}
+
+Plan make_plan(const SweepSpec& spec) {
+  Plan plan;
+  plan.spec = spec;
+  toml::table base_root;
+  try {
+    base_root = toml::parse_file(spec.base.string());
+  } catch (const toml::parse_error& e) {
+    throw SweepError("sweep: base configuration " + spec.base.string() + ":" +
+                     std::to_string(e.source().begin.line) + ":" +
+                     std::to_string(e.source().begin.column) +
+                     ": syntax error: " + std::string(e.description()));
+  }
+  for (std::size_t k = 0; k < spec.sets.size(); ++k) {
+    try {
+      io::apply_override(base_root, spec.sets[k]);
+    } catch (const io::ConfigError& e) {
+      throw SweepError("sweep: sweep.set[" + std::to_string(k) + "]: " + e.what());
+    }
+  }
+  const fs::path base_dir = spec.base.parent_path();
+  io::RunConfig base;
+  try {
+    base = io::config_from_table(base_root, spec.base.string(), base_dir);
+  } catch (const io::ConfigError& e) {
+    throw SweepError(
+        std::string("sweep: the base configuration (with sweep.set applied) is not valid: ") +
+        e.what());
+  }
+  // The stage alpha applies to.
+  if (spec.stage_key) {
+    if (auto i = base.find_stage(*spec.stage_key)) {
+      plan.stage_index = *i;
+    } else if (auto idx = io::parse_int<std::size_t>(*spec.stage_key);
+               idx && *idx < base.stages.size()) {
+      plan.stage_index = *idx;
+    } else {
+      std::vector<std::string> names;
+      for (const auto& st : base.stages) names.push_back("'" + st.name + "'");
+      fail("sweep.stage = '" + *spec.stage_key + "' is not a stage of " + spec.base.string() +
+           "; its stages are " + join(names) + " (or 0-based indices 0 .. " +
+           std::to_string(base.stages.size() - 1) + ")");
+    }
+  } else {
+    plan.stage_index = base.stages.size() - 1;
+  }
+  plan.stage_name = base.stages[plan.stage_index].name;
+  plan.base_seed = spec.seed ? *spec.seed : base.system.seed;
+
+  std::map<std::string, std::string> seen;  // id -> origin
+  std::map<std::uint64_t, std::string> seeds;
+  for (const Point& p : spec.points) {
+    if (!p.N && !base.system.N) {
+      fail(p.origin +
+           ": N is not known (the base configuration takes N from system.init_file); give N in "
+           "the sweep file" +
+           p.at);
+    }
+    const std::int64_t N = p.N ? *p.N : *base.system.N;
+    double density = 0;
+    if (p.density) {
+      density = *p.density;
+    } else if (base.system.density) {
+      density = *base.system.density;
+    } else if (base.system.box) {
+      density = static_cast<double>(N) / std::pow(*base.system.box, 3);
+    } else {
+      fail(p.origin +
+           ": the density is not known (the base configuration takes the box from "
+           "system.init_file); give density in the sweep file" +
+           p.at);
+    }
+    const double alpha = p.alpha ? *p.alpha : base.stages[plan.stage_index].alpha;
+    for (std::int64_t r : p.replicas) {
+      Run run;
+      run.id = run_id(N, density, alpha, r);
+      run.N = N;
+      run.density = density;
+      run.alpha = alpha;
+      run.replica = r;
+      run.seed = derive_seed(plan.base_seed, N, density, alpha, r);
+      if (auto it = seen.find(run.id); it != seen.end()) {
+        fail(p.origin + " (N = " + std::to_string(N) + ", density = " +
+             io::format_shortest(density) + ", alpha = " + io::format_shortest(alpha) +
+             ", replica " + std::to_string(r) + ") repeats a run of " + it->second + p.at);
+      }
+      seen[run.id] = p.origin;
+      if (auto it = seeds.find(run.seed); it != seeds.end()) {
+        fail("runs " + it->second + " and " + run.id + " derive the same seed " +
+             std::to_string(run.seed) + "; change sweep.seed");
+      }
+      seeds[run.seed] = run.id;
+      run.resources = spec.resources;
+      for (const ResourceRule& rule : spec.rules) {
+        if (rule.matches(N, density, alpha)) rule.resources.apply(run.resources);
+      }
+      p.resources.apply(run.resources);
+
+      // The effective configuration: base + sweep.set + this run's values.
+      toml::table root = base_root;
+      if (!root.get("system")) root.insert("system", toml::table{});
+      toml::table* sys = root["system"].as_table();
+      if (!sys) fail("the base configuration's system is not a table");
+      if (p.N) sys->insert_or_assign("N", N);
+      if (p.density) {
+        sys->insert_or_assign("density", density);
+        sys->erase("box");
+      }
+      sys->insert_or_assign("seed", static_cast<std::int64_t>(run.seed));
+      if (p.alpha) stage_table(root, plan.stage_index)->insert_or_assign("alpha", alpha);
+      try {
+        run.config = io::config_from_table(root, spec.base.string(), base_dir);
+      } catch (const io::ConfigError& e) {
+        std::string msg = e.what();
+        if (msg.rfind("config: ", 0) == 0) msg = msg.substr(8);
+        throw SweepError("sweep: run " + run.id + " (" + p.origin + "): " + msg);
+      }
+      plan.runs.push_back(std::move(run));
+    }
+  }
+  return plan;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Files of the sweep directory.
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+// Shortest round-trip decimal; whole numbers below 2^53 as integers (2e5 -> 200000); empty for
+// NaN and infinities.
+std::string csv_number(double x) {
+  if (!std::isfinite(x)) return std::string();
+  if (x == std::floor(x) && std::fabs(x) < 9.0e15)
+    return std::to_string(static_cast<std::int64_t>(x));
+  return io::format_shortest(x);
+}
+
+const std::vector<std::string> kRunColumns = {"id",          "N",    "density", "alpha",
+                                              "replica",     "seed", "cores",   "mem_mb",
+                                              "runtime_min", "time", "config",  "dir"};
+
+std::string runs_csv(const Plan& plan) {
+  std::string o = join(kRunColumns, ",") + "\n";
+  for (const Run& r : plan.runs) {
+    o += join({r.id, std::to_string(r.N), io::format_shortest(r.density),
+               io::format_shortest(r.alpha), std::to_string(r.replica), std::to_string(r.seed),
+               std::to_string(r.resources.cores), std::to_string(r.resources.mem_mb),
+               std::to_string(r.resources.runtime_min), slurm_time(r.resources.runtime_min),
+               "configs/" + r.id + ".toml", "runs/" + r.id},
+              ",") +
+         "\n";
+  }
+  return o;
+}
+
+// The first line (outside [meta]) where two effective configurations differ.
+std::string first_difference(const io::RunConfig& a, const io::RunConfig& b) {
+  auto body = [](const io::RunConfig& c) {
+    std::vector<std::string> lines;
+    std::istringstream in(io::to_toml(c));
+    bool meta = false;
+    std::string section;
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      if (line[0] == '[') {
+        meta = line == "[meta]";
+        section = line;
+        continue;
+      }
+      if (!meta) lines.push_back(section + " " + line);
+    }
+    return lines;
+  };
+  const auto la = body(a), lb = body(b);
+  for (std::size_t k = 0; k < std::max(la.size(), lb.size()); ++k) {
+    const std::string x = k < la.size() ? la[k] : "(nothing)";
+    const std::string y = k < lb.size() ? lb[k] : "(nothing)";
+    if (x != y) return "'" + x + "' there, '" + y + "' now";
+  }
+  return "differences outside the printed keys";
+}
+
+std::string run_state(const fs::path& run_dir) {
+  const fs::path status = run_dir / "status.json";
+  if (!fs::exists(status))
+    return fs::exists(run_dir / "checkpoint.bin") ? "interrupted" : "not started";
+  try {
+    return io::read_json(status).value("state", "unknown");
+  } catch (...) {
+    return "unknown";
+  }
+}
+
+struct WriteCounts {
+  int finished = 0, resumable = 0, fresh = 0;
+};
+
+WriteCounts write_sweep_directory(const Plan& plan, const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir / "configs", ec);
+  if (!ec) fs::create_directories(dir / "runs", ec);
+  if (!ec) fs::create_directories(dir / "logs" / "slurm", ec);
+  if (ec)
+    throw SweepError("sweep: cannot create the sweep directory '" + dir.string() +
+                     "': " + ec.message());
+  WriteCounts counts;
+  // Check every existing run before writing anything: a run directory started with another
+  // configuration is never silently reused.
+  for (const Run& r : plan.runs) {
+    const fs::path run_dir = dir / "runs" / r.id;
+    if (fs::exists(run_dir / "config.toml")) {
+      io::RunConfig old;
+      try {
+        old = io::load_config(run_dir / "config.toml");
+      } catch (const std::exception& e) {
+        throw SweepError("sweep: run " + r.id + ": cannot read its configuration " +
+                         (run_dir / "config.toml").string() + ": " + e.what());
+      }
+      if (!(old == r.config)) {
+        throw SweepError("sweep: run " + r.id + " in " + run_dir.string() +
+                         " was started with another configuration than the sweep now gives (" +
+                         first_difference(old, r.config) +
+                         "); use another --out, or remove that run directory to start it again");
+      }
+    }
+    const std::string st = run_state(run_dir);
+    if (st == "finished")
+      ++counts.finished;
+    else if (fs::exists(run_dir / "checkpoint.bin"))
+      ++counts.resumable;
+    else
+      ++counts.fresh;
+  }
+  for (const Run& r : plan.runs) {
+    const fs::path cfg = dir / "configs" / (r.id + ".toml");
+    bool write = true;
+    if (fs::exists(cfg)) {
+      try {
+        write = !(io::load_config(cfg) == r.config);
+      } catch (...) {
+        write = true;
+      }
+    }
+    // Unchanged configurations are not rewritten (their mtimes stay as they are).
+    if (write) {
+      io::write_file_atomic(cfg,
+                            io::to_toml(r.config, {{"sweep_run", r.id},
+                                                   {"sweep_replica", std::to_string(r.replica)},
+                                                   {"sweep_file", plan.spec.file.string()}}));
+    }
+  }
+  io::write_file_atomic(dir / "runs.csv", runs_csv(plan));
+  const fs::path copy = dir / "sweep.toml";
+  if (!(fs::exists(copy) && fs::equivalent(copy, plan.spec.file, ec))) {
+    io::write_file_atomic(copy, plan.spec.text);
+  }
+  json j;
+  j["version"] = std::string(kVersion) + " (" + kGitDescribe + ")";
+  j["sweep_file"] = plan.spec.file.string();
+  j["base"] = plan.spec.base.string();
+  j["stage"] = plan.stage_name;
+  j["stage_index"] = plan.stage_index;
+  j["base_seed"] = plan.base_seed;
+  j["seed_rule"] = kSeedRule;
+  j["set"] = plan.spec.sets;
+  j["runs"] = plan.runs.size();
+  io::write_json_atomic(dir / "sweep.json", j);
+  return counts;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Snakemake.
+
+// Absolute, normalised, without a trailing separator ("DIR/." and "DIR/" give "DIR").
+fs::path normal_directory(const fs::path& p) {
+  fs::path d = fs::absolute(p).lexically_normal();
+  if (d.filename().empty() && d.has_parent_path() && d != d.root_path()) d = d.parent_path();
+  return d;
+}
+
+fs::path repo_root() {
+  return fs::path(GRANSHEAR_PYTHON_DIR).parent_path();
+}
+
+std::optional<fs::path> find_in_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  if (!path) return std::nullopt;
+  std::string p = path;
+  for (std::size_t pos = 0;;) {
+    const std::size_t c = p.find(':', pos);
+    const std::string dir = p.substr(pos, c == std::string::npos ? std::string::npos : c - pos);
+    const fs::path cand = fs::path(dir.empty() ? "." : dir) / name;
+    if (access(cand.c_str(), X_OK) == 0 && fs::is_regular_file(cand)) return cand;
+    if (c == std::string::npos) break;
+    pos = c + 1;
+  }
+  return std::nullopt;
+}
+
+// Start argv in a process group of its own, so a stop signal reaches snakemake and the runs it
+// started (but not whoever started us) through one killpg.
+int run_in_own_group(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
+  std::fflush(stdout);
+  std::fflush(stderr);
+  ForwardingStopGuard guard;
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, args[0], nullptr, &attr, args.data(), environ);
+  posix_spawnattr_destroy(&attr);
+  if (rc != 0) {
+    std::fprintf(stderr, "granshear sweep: cannot start %s: %s\n", argv[0].c_str(),
+                 std::strerror(rc));
+    return 1;
+  }
+  int forwarded = 0;
+  int status = 0;
+  for (;;) {
+    const pid_t w = waitpid(pid, &status, 0);
+    if (w == pid) break;
+    if (w < 0 && errno == EINTR) {
+      const int sig = ForwardingStopGuard::signal_received();
+      if (sig != 0 && forwarded == 0) {
+        std::fprintf(stderr,
+                     "\n[sweep] signal %d: stopping snakemake and the runs (they write "
+                     "checkpoints) ...\n",
+                     sig);
+        killpg(pid, sig);
+        forwarded = sig;
+      }
+      continue;
+    }
+    std::fprintf(stderr, "granshear sweep: waitpid: %s\n", std::strerror(errno));
+    return 1;
+  }
+  if (forwarded) return 128 + forwarded;
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return 1;
+}
+
+std::string resolve_profile(const std::string& profile) {
+  std::error_code ec;
+  if (fs::is_directory(profile, ec)) return fs::absolute(profile).lexically_normal().string();
+  const fs::path shipped = repo_root() / "workflow" / "profiles" / profile;
+  if (fs::is_directory(shipped / "", ec)) return shipped.string();
+  return profile;  // snakemake looks in ~/.config/snakemake and /etc/xdg/snakemake
+}
+
+struct SweepArgs {
+  std::string sweep_file;
+  std::string out;
+  std::string aggregate;
+  int cores = 0;
+  std::string profile;
+  bool dry_run = false;
+  bool unlock = false;
+};
+
+std::vector<std::string> snakemake_command(const SweepArgs& a, const fs::path& snakemake,
+                                           const fs::path& dir) {
+  const fs::path snakefile = repo_root() / "workflow" / "Snakefile";
+  std::vector<std::string> argv = {snakemake.string(), "--snakefile", snakefile.string(),
+                                   "--directory", dir.string()};
+  if (a.unlock) {
+    argv.push_back("--unlock");
+    return argv;
+  }
+  if (!a.profile.empty()) {
+    argv.insert(argv.end(), {"--profile", resolve_profile(a.profile)});
+  }
+  if (a.cores > 0) {
+    argv.insert(argv.end(), {"--cores", std::to_string(a.cores)});
+  } else if (a.profile.empty()) {
+    argv.insert(argv.end(),
+                {"--cores", std::to_string(std::max(1u, std::thread::hardware_concurrency()))});
+  }
+  if (a.dry_run) argv.push_back("--dry-run");
+  // Finished runs are never redone: a job is due only when its runs/<id>/done marker is missing
+  // (no rule inputs, and only modification times and input sets trigger reruns, not a changed
+  // executable path or Snakefile). Runs are independent: one failure does not stop the others.
+  argv.insert(argv.end(), {"--keep-going", "--rerun-incomplete", "--rerun-triggers", "mtime",
+                           "input", "--config", "granshear=" + self_executable().string()});
+  return argv;
+}
+
+std::string quoted_command(const std::vector<std::string>& argv) {
+  std::string s;
+  for (const auto& a : argv) {
+    const bool plain =
+        a.find_first_not_of(
+            "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-./=:+,@%") ==
+        std::string::npos;
+    if (!s.empty()) s += ' ';
+    if (plain && !a.empty()) {
+      s += a;
+    } else {
+      s += '\'';
+      for (char c : a) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      s += '\'';
+    }
+  }
+  return s;
+}
+
+int sweep_command(const SweepArgs& a) {
+  const fs::path snakefile = repo_root() / "workflow" / "Snakefile";
+  if (!fs::is_regular_file(snakefile)) {
+    std::fprintf(stderr,
+                 "granshear sweep: the workflow %s is missing (granshear was built from %s)\n",
+                 snakefile.c_str(), repo_root().c_str());
+    return 1;
+  }
+  const SweepSpec spec = read_sweep_file(a.sweep_file);
+  const Plan plan = make_plan(spec);
+  const fs::path dir =
+      normal_directory(a.out.empty() ? fs::path(a.sweep_file).stem() : fs::path(a.out));
+  const auto snakemake = find_in_path("snakemake");
+  if (!snakemake) {
+    std::fprintf(stderr,
+                 "granshear sweep: snakemake is not on PATH (Debian: apt install snakemake)\n");
+    return 1;
+  }
+  if (a.unlock) return run_in_own_group(snakemake_command(a, *snakemake, dir));
+  const WriteCounts c = write_sweep_directory(plan, dir);
+  std::fprintf(stderr,
+               "[sweep] %zu runs (%d finished, %d to resume from checkpoints, %d to start) in %s; "
+               "alpha varies stage '%s'\n",
+               plan.runs.size(), c.finished, c.resumable, c.fresh, dir.c_str(),
+               plan.stage_name.c_str());
+  const std::vector<std::string> argv = snakemake_command(a, *snakemake, dir);
+  std::fprintf(stderr, "[sweep] %s\n", quoted_command(argv).c_str());
+  const int rc = run_in_own_group(argv);
+  if (rc >= 128) {
+    std::fprintf(
+        stderr,
+        "[sweep] stopped; runs in progress wrote checkpoints. Run the same command again "
+        "to continue (if snakemake then reports a locked directory: add --unlock once).\n");
+    return rc;
+  }
+  if (rc != 0) {
+    std::fprintf(stderr,
+                 "[sweep] snakemake failed (exit %d); see %s/logs/<id>.log of the failed runs. "
+                 "Running the same command again resumes the unfinished runs.\n",
+                 rc, dir.c_str());
+    return 1;
+  }
+  if (!a.dry_run)
+    std::fprintf(stderr,
+                 "[sweep] done: %s/sweep.csv, ensemble.csv, stability_diagram.png, rheology.png\n",
+                 dir.c_str());
+  return 0;
+}
+
+// ------------------------------------------------------------------------------------------------
+// The aggregate.
+
+struct Stat {
+  double mean = NAN, error = NAN;
+};
+
+Stat stat_of(const json& stage, const char* key) {
+  Stat s;
+  if (!stage.contains(key) || !stage[key].is_object()) return s;
+  const json& j = stage[key];
+  if (j.contains("mean") && j["mean"].is_number()) s.mean = j["mean"].get<double>();
+  if (j.contains("error") && j["error"].is_number()) s.error = j["error"].get<double>();
+  return s;
+}
+
+double json_number(const json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
+}
+
+const std::vector<std::string> kSweepColumns = {"id",
+                                                "N",
+                                                "density",
+                                                "alpha",
+                                                "replica",
+                                                "seed",
+                                                "state",
+                                                "dir",
+                                                "production_collisions",
+                                                "shear_rate",
+                                                "T_mean",
+                                                "T_relative_std",
+                                                "T_over_a2",
+                                                "T_over_a2_err",
+                                                "a_star",
+                                                "a_star_err",
+                                                "eta_star",
+                                                "eta_star_err",
+                                                "N1",
+                                                "N1_err",
+                                                "N2",
+                                                "N2_err",
+                                                "max_ux_thermal",
+                                                "max_uy_thermal",
+                                                "max_uz_thermal",
+                                                "max_n_over_floor",
+                                                "max_T_over_floor",
+                                                "growing_mode",
+                                                "measured_growth_rate",
+                                                "measured_growth_rate_error",
+                                                "predicted_growth_rate",
+                                                "N_c",
+                                                "alpha_c",
+                                                "verdict",
+                                                "verdict_detail"};
+
+// The quantities averaged over seeds in ensemble.csv.
+const std::vector<std::string> kEnsembleQuantities = {
+    "T_mean", "T_relative_std", "T_over_a2",           "a_star", "eta_star", "N1",
+    "N2",     "max_ux_thermal", "measured_growth_rate"};
+
+struct RunResult {
+  std::map<std::string, std::string> cell;  // column -> text
+  std::map<std::string, double> value;      // numeric columns
+  bool finished = false, analysed = false, unstable = false;
+};
+
+struct Theory {
+  double N_c = NAN, alpha_c = NAN, T_over_a2 = NAN, eta_star = NAN, a_star = NAN,
+         growth_rate_T1 = NAN;
+};
+
+// Navier-Stokes (Enskog) rheology of the energy-balance state at T = 1: T/a^2 = 1 / a^2,
+// a* = a / nu0 with nu0 = (16/5) n sqrt(pi T) (observables/pressure.hpp), eta* = eta / eta0.
+void rheology_theory(double density, double alpha, Theory& t) {
+  try {
+    const double a = theory::energy_balance_shear_rate(density, 1.0, alpha);
+    if (a > 0) {
+      t.T_over_a2 = 1.0 / (a * a);
+      t.a_star = a / ((16.0 / 5.0) * density * std::sqrt(std::numbers::pi));
+    }
+    t.eta_star = theory::reduced_coefficients(density, alpha).eta_star;
+  } catch (const std::exception&) {
+  }
+}
+
+// The above plus the linear stability of a cube of N particles.
+Theory theory_at(double density, double alpha, double N) {
+  Theory t;
+  rheology_theory(density, alpha, t);
+  try {
+    const theory::StabilitySummary s = theory::stability_summary(density, alpha, N);
+    t.N_c = s.N_c;
+    t.alpha_c = s.alpha_c;
+    t.growth_rate_T1 = s.growth_rate;
+  } catch (const std::exception&) {
+  }
+  return t;
+}
+
+int aggregate_command(const fs::path& dir_arg) {
+  const fs::path dir = normal_directory(dir_arg);
+  if (!fs::is_regular_file(dir / "runs.csv")) {
+    std::fprintf(stderr,
+                 "granshear sweep --aggregate: %s has no runs.csv (not a sweep directory?)\n",
+                 dir.c_str());
+    return kUsageExit;
+  }
+  io::CsvTable table;
+  try {
+    table = io::read_csv(dir / "runs.csv");
+    for (const char* c : {"id", "N", "density", "alpha", "replica", "seed", "dir"})
+      table.column_index(c);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "granshear sweep --aggregate: %s/runs.csv: %s\n", dir.c_str(), e.what());
+    return kUsageExit;
+  }
+  auto cell = [&](const std::vector<std::string>& row, const char* c) {
+    return row[table.column_index(c)];
+  };
+
+  std::vector<RunResult> results;
+  std::vector<std::string> unfinished;
+  for (const auto& row : table.rows) {
+    RunResult r;
+    for (const char* c : {"id", "N", "density", "alpha", "replica", "seed", "dir"})
+      r.cell[c] = cell(row, c);
+    for (const char* c : {"N", "density", "alpha"})
+      r.value[c] = io::parse_double(r.cell[c]).value_or(NAN);
+    const fs::path run_dir = dir / r.cell["dir"];
+    const std::string state = run_state(run_dir);
+    r.cell["state"] = state;
+    r.finished = state == "finished";
+    if (!r.finished) {
+      unfinished.push_back(r.cell["id"] + " (" + state + ")");
+      results.push_back(r);
+      continue;
+    }
+    try {
+      const analysis::RunAnalysis ra = analysis::analyse_run(run_dir, r.cell["id"]);
+      const json summary = io::read_json(run_dir / "summary.json");
+      json stage;
+      for (const auto& s : summary.at("stages")) {
+        if (s.value("complete", false)) stage = s;  // the last stage with samples: the analysed one
+      }
+      auto put = [&](const std::string& col, double x) {
+        r.value[col] = x;
+        r.cell[col] = csv_number(x);
+      };
+      put("production_collisions", ra.production_collisions);
+      put("shear_rate", ra.shear_rate);
+      put("T_mean", ra.T_mean);
+      put("T_relative_std", ra.T_relative_std);
+      for (const char* q : {"T_over_a2", "a_star", "eta_star", "N1", "N2"}) {
+        const Stat s = stat_of(stage, q);
+        put(q, s.mean);
+        put(std::string(q) + "_err", s.error);
+      }
+      const json modes = stage.contains("max_mode_amplitudes_k1") ? stage["max_mode_amplitudes_k1"]
+                                                                  : json::object();
+      auto mode = [&](const char* f, const char* k) {
+        return modes.contains(f) ? json_number(modes[f], k) : NAN;
+      };
+      put("max_ux_thermal", ra.max_mode_ux);
+      put("max_uy_thermal", mode("uy", "max_thermal_units"));
+      put("max_uz_thermal", mode("uz", "max_thermal_units"));
+      put("max_n_over_floor", mode("n", "max_over_floor"));
+      put("max_T_over_floor", mode("T", "max_over_floor"));
+      r.cell["growing_mode"] = ra.growing_mode ? *ra.growing_mode : "";
+      put("measured_growth_rate", ra.growth.ok ? ra.growth.rate : NAN);
+      put("measured_growth_rate_error", ra.growth.ok ? ra.growth.rate_error : NAN);
+      put("predicted_growth_rate", ra.predicted_growth_rate);
+      put("N_c", ra.N_c);
+      put("alpha_c", ra.alpha_c);
+      r.cell["verdict"] = ra.verdict.verdict();
+      r.cell["verdict_detail"] = ra.verdict.reason;
+      r.unstable = ra.verdict.unstable;
+      r.analysed = true;
+    } catch (const std::exception& e) {
+      r.cell["state"] = "error";
+      std::fprintf(stderr, "[aggregate] cannot analyse %s: %s\n", r.cell["id"].c_str(), e.what());
+    }
+    results.push_back(r);
+  }
+
+  // sweep.csv
+  {
+    std::string o = join(kSweepColumns, ",") + "\n";
+    for (const RunResult& r : results) {
+      std::vector<std::string> f;
+      for (const auto& c : kSweepColumns) {
+        auto it = r.cell.find(c);
+        f.push_back(csv_field(it == r.cell.end() ? std::string() : it->second));
+      }
+      o += join(f, ",") + "\n";
+    }
+    io::write_file_atomic(dir / "sweep.csv", o);
+  }
+
+  // ensemble.csv: per (density, N, alpha), over the analysed runs (the seeds).
+  std::map<std::tuple<double, double, double>, std::vector<const RunResult*>> groups;
+  for (const RunResult& r : results) {
+    groups[{r.value.at("density"), r.value.at("N"), r.value.at("alpha")}].push_back(&r);
+  }
+  {
+    std::vector<std::string> cols = {"N",        "density",           "alpha",  "runs", "analysed",
+                                     "unstable", "unstable_fraction", "verdict"};
+    for (const auto& q : kEnsembleQuantities) {
+      cols.push_back(q + "_mean");
+      cols.push_back(q + "_sem");
+      if (q == "measured_growth_rate") cols.push_back(q + "_n");
+    }
+    for (const char* c : {"theory_N_c", "theory_alpha_c", "theory_T_over_a2", "theory_eta_star",
+                          "theory_a_star", "theory_growth_rate_T1"}) {
+      cols.push_back(c);
+    }
+    std::string o = join(cols, ",") + "\n";
+    for (const auto& [key, members] : groups) {
+      const auto& [density, N, alpha] = key;
+      int analysed = 0, unstable = 0;
+      for (const RunResult* r : members) {
+        if (r->analysed) {
+          ++analysed;
+          unstable += r->unstable ? 1 : 0;
+        }
+      }
+      std::vector<std::string> f = {
+          csv_number(N),
+          csv_number(density),
+          csv_number(alpha),
+          std::to_string(members.size()),
+          std::to_string(analysed),
+          std::to_string(unstable),
+          analysed ? csv_number(static_cast<double>(unstable) / analysed) : "",
+          analysed == 0          ? ""
+          : unstable == 0        ? "stable"
+          : unstable == analysed ? "unstable"
+                                 : "mixed"};
+      for (const auto& q : kEnsembleQuantities) {
+        std::vector<double> x;
+        for (const RunResult* r : members) {
+          if (!r->analysed) continue;
+          auto it = r->value.find(q);
+          if (it != r->value.end() && std::isfinite(it->second)) x.push_back(it->second);
+        }
+        double mean = NAN, sem = NAN;
+        if (!x.empty()) {
+          mean = 0;
+          for (double v : x) mean += v;
+          mean /= static_cast<double>(x.size());
+        }
+        if (x.size() >= 2) {
+          double ss = 0;
+          for (double v : x) ss += (v - mean) * (v - mean);
+          sem = std::sqrt(ss / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()));
+        }
+        f.push_back(csv_number(mean));
+        f.push_back(csv_number(sem));
+        if (q == "measured_growth_rate") f.push_back(std::to_string(x.size()));
+      }
+      const Theory t = theory_at(density, alpha, N);
+      for (double v : {t.N_c, t.alpha_c, t.T_over_a2, t.eta_star, t.a_star, t.growth_rate_T1})
+        f.push_back(csv_number(v));
+      o += join(f, ",") + "\n";
+    }
+    io::write_file_atomic(dir / "ensemble.csv", o);
+  }
+
+  // theory_curves.csv: N_c(alpha), and the Navier-Stokes T/a^2 = 1 / a(T=1)^2, eta* and a* of the
+  // energy-balance state, for every density of the sweep.
+  {
+    std::set<double> densities;
+    double alpha_lo = 1;
+    for (const RunResult& r : results) {
+      densities.insert(r.value.at("density"));
+      alpha_lo = std::min(alpha_lo, r.value.at("alpha"));
+    }
+    alpha_lo = std::clamp(alpha_lo - 0.1, 0.05, 0.9);
+    std::string o = "density,alpha,k_c,N_c,T_over_a2,eta_star,a_star\n";
+    for (double density : densities) {
+      std::vector<theory::AlphaCurvePoint> curve;
+      try {
+        curve = theory::critical_curve_vs_alpha(density, 241, alpha_lo);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "[aggregate] no theory curve at density %g: %s\n", density, e.what());
+      }
+      for (const auto& p : curve) {
+        Theory t;
+        rheology_theory(density, p.alpha, t);
+        o += join({csv_number(density), csv_number(p.alpha), csv_number(p.k_c), csv_number(p.N_c),
+                   csv_number(t.T_over_a2), csv_number(t.eta_star), csv_number(t.a_star)},
+                  ",") +
+             "\n";
+      }
+    }
+    io::write_file_atomic(dir / "theory_curves.csv", o);
+  }
+
+  json info;
+  info["version"] = std::string(kVersion) + " (" + kGitDescribe + ")";
+  info["runs"] = results.size();
+  info["finished"] = results.size() - unfinished.size();
+  info["unfinished"] = unfinished;
+  info["verdict_rule"] = std::string(observables::stability_rule_text());
+  info["ensemble"] =
+      "means over the analysed runs (seeds) of each (N, density, alpha); sem = sample "
+      "standard deviation / sqrt(runs), empty with fewer than two runs";
+  info["theory"] =
+      "Enskog / Navier-Stokes (docs/theory.md): N_c(alpha) = n (2 pi / k_c)^3; T/a^2 = "
+      "1 / a(T=1)^2 at the energy-balance shear rate; eta* = eta / eta0; a* = a / nu0";
+  io::write_json_atomic(dir / "aggregate.json", info);
+
+  if (!unfinished.empty()) {
+    std::fprintf(
+        stderr,
+        "[aggregate] %zu of %zu runs are not finished and are left out of ensemble.csv and "
+        "the plots: %s\n",
+        unfinished.size(), results.size(), join(unfinished).c_str());
+  }
+  const int py = run_python_module("granshear.sweep_plots", {dir.string()});
+  if (py != 0) {
+    std::fprintf(stderr, "[aggregate] plots failed (exit %d)\n", py);
+    return 1;
+  }
+  std::fprintf(stderr,
+               "[aggregate] %s: sweep.csv (%zu runs), ensemble.csv (%zu points), "
+               "stability_diagram.png, rheology.png\n",
+               dir.c_str(), results.size(), groups.size());
+  return 0;
+}
+
+int dispatch(const SweepArgs& a) {
+  try {
+    if (!a.aggregate.empty()) return aggregate_command(a.aggregate);
+    if (a.sweep_file.empty()) {
+      std::fprintf(stderr, "granshear sweep: give a SWEEP.toml, or --aggregate DIR\n");
+      return kUsageExit;
+    }
+    return sweep_command(a);
+  } catch (const SweepError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kUsageExit;
+  } catch (const io::Error& e) {
+    std::fprintf(stderr, "granshear sweep: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "granshear sweep: error: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace
+
+void register_sweep_command(CLI::App& app) {
+  auto args = std::make_shared<SweepArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "sweep",
+      "Many runs over alpha, N, density and seeds through Snakemake (locally or on Slurm), and "
+      "their aggregate: stability diagram and rheology against the theory (docs/cluster.md)");
+  auto* file =
+      cmd->add_option("sweep_file", args->sweep_file, "Sweep file (TOML); see docs/cluster.md");
+  cmd->add_option("--out", args->out, "Sweep directory (default: the sweep file's name)");
+  cmd->add_option("--cores", args->cores,
+                  "Cores for local execution (default: all; with --profile: the profile's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--profile", args->profile,
+                  "Snakemake profile: 'local', 'slurm' (shipped in workflow/profiles), or a "
+                  "directory / installed profile name");
+  cmd->add_flag(
+      "--dry-run", args->dry_run,
+      "Write the run table and configurations, show what snakemake would run, run nothing");
+  cmd->add_flag("--unlock", args->unlock,
+                "Remove a stale snakemake lock on the sweep directory (after a crash) and exit");
+  auto* agg = cmd->add_option("--aggregate", args->aggregate,
+                              "Aggregate the sweep in DIR: sweep.csv, ensemble.csv, plots");
+  agg->excludes(file);
+  cmd->callback([args]() {
+    const int rc = dispatch(*args);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace granshear::apps
