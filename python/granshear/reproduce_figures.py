@@ -708,10 +708,18 @@ def comparison_paragraph(rj, runs):
     r7, r6 = by.get((13500, 0.7)), by.get((13500, 0.6))
     if r7 is not None and r6 is not None:
         s7, s6 = r7.entry.get("T_relative_std"), r6.entry.get("T_relative_std")
-        if s7 and s6:
-            parts.append(f"Temperature variations: the relative std of T is {fmt(s6)} at α = 0.6 "
-                         f"and {fmt(s7)} at α = 0.7, a ratio of {s6 / s7:.2f} (the study reports "
-                         "variations over 5 times larger at α = 0.6).")
+        m7, m6 = r7.entry.get("T_mean"), r6.entry.get("T_mean")
+        if s7 and s6 and m7 and m6:
+            # The study compares the temperature curves of its figure 1, i.e. absolute variations
+            # in units of the initial temperature (T0 = 1 here), not relative ones.
+            a7, a6 = s7 * m7, s6 * m6
+            parts.append(f"Temperature variations: the standard deviation of T over the production "
+                         f"(in units of the initial T = 1) is {fmt(a6)} at α = 0.6 and {fmt(a7)} "
+                         f"at α = 0.7, a ratio of {a6 / a7:.1f} (relative to the mean: {fmt(s6)} "
+                         f"and {fmt(s7)}, ratio {s6 / s7:.2f}). The study reports variations over "
+                         "5 times larger at α = 0.6; in absolute terms, as its figure 1 shows "
+                         "them, this reproduction "
+                         + ("agrees." if a6 / a7 > 5 else "finds a smaller ratio."))
     return "\n\n".join(parts)
 
 
