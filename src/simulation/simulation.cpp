@@ -257,6 +257,11 @@ struct Simulation::Impl {
     ds.last_temperature = T;
     ds.stage_begun = 1;
     sample();  // the stage's starting point (windowed quantities are NaN: empty window)
+    if (cfg.output.every_time) {
+      // Time samples continue from the stage's start (sampled just above).
+      const auto k = static_cast<std::uint64_t>(std::floor(s.time / *cfg.output.every_time));
+      ds.next_time_sample = std::max(ds.next_time_sample, k + 1);
+    }
     if (!opt.quiet) {
       std::fprintf(stderr,
                    "[%s] alpha = %g%s, shear rate a = %.6g%s, T = %.6g, N = %zu, L = %.6g\n",
@@ -314,8 +319,13 @@ struct Simulation::Impl {
                      sc.name.c_str());
         return Outcome::kFinished;
       }
+      // A stop at the time target means the clock stands exactly there, even when t_base + t_local
+      // rounds a hair below it: decide by which target was hit, not by comparing times.
+      const bool at_time = why == StopReason::kTime;
+      const double stage_end_time = sc.time ? ds.stage_start_time + *sc.time : kNaN;
       if (oc.every_time) {
-        if (t >= ds.next_time_sample * *oc.every_time) {
+        const double ts = ds.next_time_sample * *oc.every_time;
+        if ((at_time && ttarget == ts) || t >= ts) {
           sample();
           ++ds.next_time_sample;
         }
@@ -332,6 +342,7 @@ struct Simulation::Impl {
         stop_flag() = SIGTERM;
         return Outcome::kInterrupted;
       }
+      if (at_time && ttarget == stage_end_time) return Outcome::kFinished;
     }
   }
 

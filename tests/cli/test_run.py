@@ -177,6 +177,49 @@ class Resume(Base):
         self.assertIn("differs", r.stderr)
 
 
+class TimeSampling(Base):
+    def test_every_time_and_time_stages(self):
+        # Stages by time and samples by time: every sample on the grid k * dt (to round-off),
+        # the stage ends at its time, and an interrupted run resumes to identical outputs.
+        text = """
+[system]
+N = 500
+density = 0.25
+seed = 2
+
+[[stage]]
+name = "melt"
+alpha = 1.0
+time = 5.0
+
+[[stage]]
+name = "sheared"
+alpha = 0.8
+shear_rate = 0.5
+time = 7.5
+
+[output]
+every_time = 0.25
+snapshot_every_collisions = 0
+checkpoint_every_collisions = 2000
+"""
+        cfg = self.config(text)
+        a, b = self.dir / "a", self.dir / "b"
+        r = run(["run", str(cfg), "--out", str(a), "--quiet"], timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        ts = read_csv(a / "timeseries.csv")
+        t = ts["time"]
+        k = np.round(t / 0.25)
+        np.testing.assert_allclose(t, k * 0.25, atol=1e-9)
+        self.assertAlmostEqual(t[-1], 12.5, places=9)
+        # 0..12.5 in steps of 0.25 plus the repeated start row of the second stage.
+        self.assertEqual(len(t), 51 + 1)
+        r = run(["run", str(cfg), "--out", str(b), "--quiet", "--stop-at-collisions", "4000"])
+        self.assertEqual(r.returncode, 128 + signal.SIGTERM, r.stderr)
+        self.assertEqual(run(["run", "--resume", str(b), "--quiet"]).returncode, 0)
+        self.assert_same_run(a, b)
+
+
 class Signals(Base):
     def interrupt_and_resume(self, sig):
         cfg = self.config(BASE.format(melt=1000000, prod=3000000))
