@@ -32,6 +32,7 @@ struct EngineStats {
   std::uint64_t crossings = 0;    // cell crossings
   std::uint64_t rebuilds = 0;     // strain wraps / time rebasing (full re-binning and prediction)
   std::uint64_t pair_tests = 0;   // calls of the contact-time kernel
+  std::uint64_t promoted = 0;     // stale events answered by the second-best candidate
 };
 
 }  // namespace granshear

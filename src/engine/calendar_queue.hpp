@@ -7,6 +7,13 @@
 // buckets of the current "year" are unsorted intrusive doubly-linked lists, and events beyond the
 // year go to an overflow list that is redistributed when the year ends. Bucket assignment is
 // monotone in the key, so the pop order is exactly the order of (key, id) whatever the width.
+// (An unsorted array with a cached, SIMD-scanned minimum for the current bucket was measured
+// too: no faster.)
+//
+// CalendarCore keeps its per-id state (key, links, where) in nodes owned by the caller, so the
+// engine can put them in the same cache line as the rest of a sphere's event record: one event
+// then touches one line for its own bookkeeping. The heap holds (key, id) pairs, so ordering the
+// current bucket reads no node. CalendarQueue is the self-contained form (nodes of its own).
 #include <cassert>
 #include <cmath>
 #include <cstdint>
@@ -15,18 +22,27 @@
 
 namespace granshear {
 
-class CalendarQueue {
+// What CalendarCore needs in a node (any struct with these members will do).
+struct QueueNode {
+  double key;
+  std::int32_t qnext, qprev;  // bucket-list links; in the heap, qnext is the heap position
+  std::int32_t where;         // kAbsent, kHeap, kOverflow or the bucket
+};
+
+template <class Node>
+class CalendarCore {
  public:
   using Id = std::int32_t;
   static constexpr Id kNone = -1;
+  static constexpr Id kAbsent = -3, kHeap = -2, kOverflow = -1;  // where codes; >= 0: bucket
 
   // Empty queue for ids [0, n) with buckets [t0 + k w, t0 + (k + 1) w), k in [0, n_buckets).
-  void reset(Id n, double t0, double width, Id n_buckets) {
-    key_.assign(n, kInf);
-    next_.assign(n, kNone);
-    prev_.assign(n, kNone);
-    where_.assign(n, kAbsent);
-    heap_pos_.assign(n, kNone);
+  void reset(Node* nd, Id n, double t0, double width, Id n_buckets) {
+    for (Id i = 0; i < n; ++i) {
+      nd[i].key = kInf;
+      nd[i].qnext = nd[i].qprev = kNone;
+      nd[i].where = kAbsent;
+    }
     heap_.clear();
     heap_.reserve(64);
     n_buckets_ = n_buckets < 1 ? 1 : n_buckets;
@@ -40,101 +56,110 @@ class CalendarQueue {
   }
 
   Id size() const { return size_; }
-  bool contains(Id id) const { return where_[id] != kAbsent; }
-  double key(Id id) const { return key_[id]; }
   double bucket_width() const { return width_; }
   Id bucket_count() const { return n_buckets_; }
-  std::size_t bytes_per_id() const { return sizeof(double) + 4 * sizeof(Id); }
+  std::size_t bytes() const {
+    return head_.capacity() * sizeof(Id) + heap_.capacity() * sizeof(Entry);
+  }
 
   // Insert id, or move it if present, with the given key.
-  void set(Id id, double t) {
-    if (where_[id] != kAbsent) erase(id);
-    key_[id] = t;
+  void set(Node* nd, Id id, double t) {
+    Node& x = nd[id];
+    if (x.where != kAbsent) erase(nd, id);
+    x.key = t;
     ++size_;
     const double rel = (t - base_) * inv_width_;
     // Compare in floating point first: rel may be huge or infinite.
     if (rel < static_cast<double>(cur_ + 1)) {
-      heap_push(id);
+      heap_push(nd, id, t);
     } else if (rel < static_cast<double>(n_buckets_)) {
-      list_push(static_cast<Id>(rel), id);
+      list_push(nd, static_cast<Id>(rel), id);
     } else {
-      list_push(kOverflow, id);
+      list_push(nd, kOverflow, id);
     }
   }
 
-  void erase(Id id) {
-    const Id w = where_[id];
+  void erase(Node* nd, Id id) {
+    Node& x = nd[id];
+    const Id w = x.where;
     assert(w != kAbsent);
     if (w == kHeap) {
-      heap_erase(id);
+      heap_erase(nd, x.qnext);
     } else {
-      list_erase(w, id);
+      list_erase(nd, w, id);
     }
-    where_[id] = kAbsent;
+    x.where = kAbsent;
     --size_;
   }
 
   // The id with the smallest (key, id); kNone if empty. May advance the calendar.
-  Id top() {
+  Id top(Node* nd) {
     while (heap_.empty()) {
       if (size_ == 0) return kNone;
-      if (!advance_bucket()) return kNone;
+      if (!advance_bucket(nd)) return kNone;
     }
-    return heap_[0];
+    return heap_[0].id;
   }
-  double top_key() {
-    const Id id = top();
-    return id == kNone ? kInf : key_[id];
-  }
-  void pop() {
-    const Id id = top();
+  // The current bucket's smallest id (k = 0) and its heap children (k = 1, 2, one of which holds
+  // the second smallest), without advancing the calendar (kNone if absent): cheap guesses at the
+  // next events, for prefetching.
+  Id peek(std::size_t k = 0) const { return k < heap_.size() ? heap_[k].id : kNone; }
+  void pop(Node* nd) {
+    const Id id = top(nd);
     assert(id != kNone);
-    erase(id);
+    erase(nd, id);
   }
 
  private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
-  static constexpr Id kAbsent = -3, kHeap = -2, kOverflow = -1;  // where_ codes; >= 0: bucket
-
-  bool less(Id a, Id b) const {
-    return key_[a] < key_[b] || (key_[a] == key_[b] && a < b);
+  struct Entry {
+    double key;
+    Id id;
+  };
+  // Without short-circuit branches (key comparisons are coin tosses for the predictor).
+  static bool less(const Entry& a, const Entry& b) {
+    return (a.key < b.key) | ((a.key == b.key) & (a.id < b.id));
   }
 
-  void list_push(Id bucket, Id id) {
-    Id& head = bucket == kOverflow ? overflow_ : head_[bucket];
-    where_[id] = bucket;
-    prev_[id] = kNone;
-    next_[id] = head;
-    if (head != kNone) prev_[head] = id;
+  Id& head_of(Id bucket) { return bucket == kOverflow ? overflow_ : head_[bucket]; }
+
+  void list_push(Node* nd, Id bucket, Id id) {
+    Id& head = head_of(bucket);
+    Node& x = nd[id];
+    x.where = bucket;
+    x.qprev = kNone;
+    x.qnext = head;
+    if (head != kNone) nd[head].qprev = id;
     head = id;
   }
-  void list_erase(Id bucket, Id id) {
-    Id& head = bucket == kOverflow ? overflow_ : head_[bucket];
-    if (prev_[id] != kNone) {
-      next_[prev_[id]] = next_[id];
+  void list_erase(Node* nd, Id bucket, Id id) {
+    const Node& x = nd[id];
+    if (x.qprev != kNone) {
+      nd[x.qprev].qnext = x.qnext;
     } else {
-      head = next_[id];
+      head_of(bucket) = x.qnext;
     }
-    if (next_[id] != kNone) prev_[next_[id]] = prev_[id];
+    if (x.qnext != kNone) nd[x.qnext].qprev = x.qprev;
   }
 
   // Move to the next bucket (loading it into the heap); at the end of the year, start a new one
   // at the earliest overflow event. Returns false only when every remaining key is infinite.
-  bool advance_bucket() {
+  bool advance_bucket(Node* nd) {
     if (cur_ + 1 < n_buckets_) {
       ++cur_;
       Id id = head_[cur_];
       head_[cur_] = kNone;
       while (id != kNone) {
-        const Id nx = next_[id];
-        heap_push(id);
+        const Id nx = nd[id].qnext;
+        if (nx != kNone) __builtin_prefetch(&nd[nx]);
+        heap_push(nd, id, nd[id].key);
         id = nx;
       }
       return true;
     }
     // New year: everything left is in the overflow list.
     double tmin = kInf;
-    for (Id id = overflow_; id != kNone; id = next_[id]) tmin = key_[id] < tmin ? key_[id] : tmin;
+    for (Id id = overflow_; id != kNone; id = nd[id].qnext) tmin = nd[id].key < tmin ? nd[id].key : tmin;
     if (!(tmin < kInf)) return false;
     const double year = width_ * n_buckets_;
     const double next_base = base_ + year;
@@ -143,72 +168,97 @@ class CalendarQueue {
     Id id = overflow_;
     overflow_ = kNone;
     while (id != kNone) {
-      const Id nx = next_[id];
-      const double rel = (key_[id] - base_) * inv_width_;
+      const Id nx = nd[id].qnext;
+      const double rel = (nd[id].key - base_) * inv_width_;
       if (rel < static_cast<double>(n_buckets_)) {
-        list_push(rel < 0 ? 0 : static_cast<Id>(rel), id);
+        list_push(nd, rel < 0 ? 0 : static_cast<Id>(rel), id);
       } else {
-        list_push(kOverflow, id);
+        list_push(nd, kOverflow, id);
       }
       id = nx;
     }
     return true;
   }
 
-  void heap_push(Id id) {
-    where_[id] = kHeap;
-    heap_.push_back(id);
-    sift_up(static_cast<Id>(heap_.size()) - 1);
+  void heap_push(Node* nd, Id id, double key) {
+    nd[id].where = kHeap;
+    heap_.push_back({key, id});
+    sift_up(nd, static_cast<Id>(heap_.size()) - 1);
   }
-  void heap_erase(Id id) {
-    const Id pos = heap_pos_[id];
-    const Id last = heap_.back();
+  void heap_erase(Node* nd, Id pos) {
+    const Entry last = heap_.back();
     heap_.pop_back();
-    heap_pos_[id] = kNone;
-    if (last == id) return;
+    if (pos == static_cast<Id>(heap_.size())) return;  // it was the last
     heap_[pos] = last;
-    heap_pos_[last] = pos;
-    if (pos > 0 && less(last, heap_[(pos - 1) / 2])) {
-      sift_up(pos);
-    } else {
-      sift_down(pos);
-    }
+    nd[last.id].qnext = pos;
+    sift_down(nd, pos);
   }
-  void sift_up(Id pos) {
-    const Id id = heap_[pos];
+  void sift_up(Node* nd, Id pos) {
+    const Entry e = heap_[pos];
     while (pos > 0) {
       const Id parent = (pos - 1) / 2;
-      if (!less(id, heap_[parent])) break;
+      if (!less(e, heap_[parent])) break;
       heap_[pos] = heap_[parent];
-      heap_pos_[heap_[pos]] = pos;
+      nd[heap_[pos].id].qnext = pos;
       pos = parent;
     }
-    heap_[pos] = id;
-    heap_pos_[id] = pos;
+    heap_[pos] = e;
+    nd[e.id].qnext = pos;
   }
-  void sift_down(Id pos) {
+  // Floyd's bottom-up form: move the smaller child up all the way to a leaf (the loop runs to
+  // the depth of the heap, no data-dependent exit), then sift the element up from there. Also
+  // correct when the element belongs above pos (after an erase from the middle).
+  void sift_down(Node* nd, Id pos) {
     const Id n = static_cast<Id>(heap_.size());
-    const Id id = heap_[pos];
+    const Entry e = heap_[pos];
     for (;;) {
       Id child = 2 * pos + 1;
       if (child >= n) break;
-      if (child + 1 < n && less(heap_[child + 1], heap_[child])) ++child;
-      if (!less(heap_[child], id)) break;
+      child += (child + 1 < n) & less(heap_[child + 1], heap_[child]);
       heap_[pos] = heap_[child];
-      heap_pos_[heap_[pos]] = pos;
+      nd[heap_[pos].id].qnext = pos;
       pos = child;
     }
-    heap_[pos] = id;
-    heap_pos_[id] = pos;
+    heap_[pos] = e;
+    sift_up(nd, pos);
   }
 
-  std::vector<double> key_;
-  std::vector<Id> next_, prev_, where_, heap_pos_;
-  std::vector<Id> heap_;
+  std::vector<Entry> heap_;
   std::vector<Id> head_;
   Id overflow_ = kNone;
   double base_ = 0, width_ = 1, inv_width_ = 1;
   Id n_buckets_ = 1, cur_ = 0, size_ = 0;
+};
+
+// The self-contained queue: ids [0, n) with nodes of its own.
+class CalendarQueue {
+ public:
+  using Id = std::int32_t;
+  static constexpr Id kNone = -1;
+
+  void reset(Id n, double t0, double width, Id n_buckets) {
+    nodes_.assign(static_cast<std::size_t>(n), QueueNode{});
+    core_.reset(nodes_.data(), n, t0, width, n_buckets);
+  }
+  Id size() const { return core_.size(); }
+  bool contains(Id id) const { return nodes_[id].where != Core::kAbsent; }
+  double key(Id id) const { return nodes_[id].key; }
+  double bucket_width() const { return core_.bucket_width(); }
+  Id bucket_count() const { return core_.bucket_count(); }
+  std::size_t bytes_per_id() const { return sizeof(QueueNode); }
+  void set(Id id, double t) { core_.set(nodes_.data(), id, t); }
+  void erase(Id id) { core_.erase(nodes_.data(), id); }
+  Id top() { return core_.top(nodes_.data()); }
+  double top_key() {
+    const Id id = top();
+    return id == kNone ? std::numeric_limits<double>::infinity() : nodes_[id].key;
+  }
+  void pop() { core_.pop(nodes_.data()); }
+
+ private:
+  using Core = CalendarCore<QueueNode>;
+  std::vector<QueueNode> nodes_;
+  Core core_;
 };
 
 }  // namespace granshear

@@ -1,23 +1,37 @@
 #pragma once
 // The event-driven engine: inelastic hard spheres in a Lees-Edwards cell.
 //
-// Design (see ../shared/ENGINE.md):
+// Design (see ../shared/ENGINE.md and BENCHMARKS.md):
 // - Delayed states: every sphere keeps its own local time; only spheres in an event are advanced.
 // - One event per sphere in an O(1) calendar queue: the earlier of its best collision candidate
-//   (partner + the partner's collision counter, invalidated lazily) and its cell exit.
+//   (partner + the partner's collision counter, invalidated lazily) and its cell exit. Each
+//   sphere also keeps its second-best candidate, so a stale best (the partner collided with
+//   someone else first) usually costs no re-prediction at all.
 // - Cells in sheared coordinates follow the flow, so streaming costs no cell crossings; the
 //   Lees-Edwards images are plain periodic images of that grid. When the strain reaches 1/2 it
 //   wraps to -1/2 (the same boundary, since the offset is only defined mod L): all spheres are
 //   brought to the same time, time is rebased to zero, and the grid and predictions are rebuilt.
 //   Without shear the same rebuild rebases time every `rebase_every_collisions` collisions, so
-//   round-off does not grow with run length.
-// - The loop is written once, templated on the collision rule (no virtual calls, no allocation).
+//   round-off does not grow with run length. A rebuild tests every neighbouring pair once (not
+//   twice), and for large systems renumbers the spheres in cell order so that neighbours sit
+//   near each other in memory.
+// - Neighbourhood scans gather the member ids of a block of cells first and then run a
+//   branch-free pair kernel over them (pair_kernel.hpp). After a collision the two spheres are
+//   predicted together: one scan of the union of their neighbourhoods, each candidate loaded once.
+// - The loop is written once, templated on the collision rule and on whether the box is sheared
+//   (no virtual calls, no allocation).
 //
-// Every pair prediction and collision goes through the same kernels as the brute-force oracle
-// (pair_prediction.hpp, collision.hpp), and predictions are pure functions of the two records, so
-// the two engines produce the same collisions bit for bit; the tests rely on it.
+// Every pair prediction and collision is the same function as the brute-force oracle's
+// (pair_prediction.hpp, collision.hpp; pair_kernel.hpp is a bit-identical form of the former),
+// and predictions are pure functions of the two records, so the two engines produce the same
+// collisions bit for bit; the tests rely on it.
+//
+// Numbering: internally spheres may be renumbered (EngineOptions::renumber); everything public
+// (collision_count, snapshot, state, image) speaks the original ids. Only exact ties between
+// simultaneous events could be resolved differently under another numbering.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <csignal>
 #include <cstdint>
 #include <stdexcept>
@@ -29,7 +43,9 @@
 #include "engine/accumulators.hpp"
 #include "engine/calendar_queue.hpp"
 #include "engine/collision.hpp"
+#include "engine/huge_page_allocator.hpp"
 #include "engine/kinetic_integral.hpp"
+#include "engine/pair_kernel.hpp"
 #include "engine/pair_prediction.hpp"
 #include "engine/rebuild_schedule.hpp"
 #include "engine/sheared_cell_grid.hpp"
@@ -41,27 +57,58 @@ struct EngineOptions {
   double sigma = 1.0;                        // sphere diameter (the unit of length)
   std::uint64_t rebase_every_collisions = 0;  // 0: automatic (see rebuild_schedule.hpp)
   double events_per_bucket = 16;             // calendar-queue tuning
+  // Renumber the spheres in cell order at every rebuild (memory locality for large N):
+  // -1 automatic (N >= kRenumberAuto), 0 never, 1 always. Results do not depend on it (only
+  // the resolution of exact ties between simultaneous events could).
+  int renumber = -1;
+  // Fetch ahead for the next events, a sum of: 1 the records of the likely event after next,
+  // 2 the partner of the next collision, 4 the cells the next event will scan (the next event's
+  // own record is always fetched). -1: automatic (3, measured best at N = 13500 and 256000).
+  int prefetch = -1;
+  static constexpr std::size_t kRenumberAuto = 50000;
 };
 
 enum class StopReason { kCollisions, kTime, kSignal, kNoEvents };
 
-// The per-sphere event record: the best collision candidate and the cell exit.
+// The per-sphere event record: the best and second-best collision candidates and the cell exit.
 struct EventSlot {
-  double t_coll = kNever;   // candidate collision time (local clock)
+  static constexpr std::int32_t kUnknown = -2;  // partner2: second-best not known
+  double t_coll = kNever;   // best candidate collision time (local clock)
   double t_cross = kNever;  // cell exit time
-  std::int32_t partner = -1;
-  std::uint32_t partner_count = 0;  // partner's collision counter when predicted
-  std::int32_t face = 0;            // exit face: 2 * axis + (side > 0)
+  double t_coll2 = kNever;  // second-best candidate
+  std::int32_t partner = -1;           // -1: no candidate
+  std::uint32_t partner_count = 0;     // partner's collision counter when predicted
+  std::int32_t partner2 = kUnknown;    // -1: no second candidate; kUnknown: not known
+  std::uint32_t partner_count2 = 0;
+  std::int32_t face = 0;  // exit face: 2 * axis + (side > 0)
   std::int32_t pad = 0;
 };
-static_assert(sizeof(EventSlot) == 32);
+static_assert(sizeof(EventSlot) == 48);
+
+// The engine's own per-sphere event record: the EventSlot fields plus the calendar-queue node,
+// in one cache line (an event touches one line for its own bookkeeping).
+struct alignas(64) EventNode {
+  double t_coll = kNever, t_cross = kNever, t_coll2 = kNever;
+  double key = kNever;  // queue key
+  std::int32_t partner = -1;
+  std::uint32_t partner_count = 0;
+  std::int32_t partner2 = EventSlot::kUnknown;
+  std::uint32_t partner_count2 = 0;
+  std::int32_t qnext = -1, qprev = -1, where = -3;  // queue links (see calendar_queue.hpp)
+  std::int32_t face = 0;
+};
+static_assert(sizeof(EventNode) == 64);
 
 // Everything needed to continue a run exactly (the queue and grid are rebuilt from it).
+// All arrays are indexed by original sphere id; partner ids in `events` are original ids.
+// `order` is the engine's internal numbering (order[k] = original id of internal sphere k;
+// empty = identity), restored so that a continued run is bit for bit the run that never stopped.
 struct EngineImage {
   std::vector<Particle> particles;
   std::vector<EventSlot> events;
   std::vector<std::array<std::int32_t, 3>> image;
   std::vector<double> last_collision;  // local clock
+  std::vector<std::int32_t> order;
   LeesEdwards le;
   double t_now = 0, t_base = 0;
   Accumulators acc;  // without the free-flight tails of the spheres' current flights
@@ -90,69 +137,104 @@ class EventEngine {
       p_[i].v = s.v[i];
       p_[i].t = 0;
     }
-    image_ = s.image.size() == n ? s.image : std::vector<std::array<std::int32_t, 3>>(n, {0, 0, 0});
-    last_.assign(n, -kNever);
-    if (s.last_collision.size() == n) {
-      for (std::size_t i = 0; i < n; ++i) last_[i] = s.last_collision[i] - t_base_;
-    }
-    ev_.assign(n, EventSlot{});
+    cold_.assign(n, Cold{});
     for (std::size_t i = 0; i < n; ++i) {
-      wrap_into_cell(p_[i].r, p_[i].v, le_, le_.gamma0, &image_[i]);
+      if (s.image.size() == n) cold_[i].image = s.image[i];
+      if (s.last_collision.size() == n) cold_[i].last = s.last_collision[i] - t_base_;
+    }
+    ev_.assign(n, EventNode{});
+    identity_order(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      wrap_into_cell(p_[i].r, p_[i].v, le_, le_.gamma0, &cold_[i].image);
     }
     schedule_ = RebuildSchedule::make(le_, acc_.collisions, n, opt_.rebase_every_collisions);
-    rebuild_all();
+    if (sheared_) {
+      rebuild_all<true>();
+    } else {
+      rebuild_all<false>();
+    }
   }
 
   EventEngine(const EngineImage& img, const Rule& rule, const EngineOptions& opt = {})
       : rule_(rule), opt_(opt) {
     opt_.sigma = img.sigma;
     const std::size_t n = img.particles.size();
+    if (n < 2) throw std::invalid_argument("engine image: need at least 2 particles");
+    if (img.events.size() != n || img.image.size() != n || img.last_collision.size() != n ||
+        (!img.order.empty() && img.order.size() != n)) {
+      throw std::invalid_argument("engine image: particle arrays differ in length");
+    }
     setup_geometry(img.le.L, img.le.shear_rate, img.le.gamma0, n);
     le_ = img.le;
-    p_ = img.particles;
-    ev_ = img.events;
-    image_ = img.image;
-    last_ = img.last_collision;
+    identity_order(n);
+    if (!img.order.empty()) {
+      std::vector<char> seen(n, 0);
+      for (std::size_t k = 0; k < n; ++k) {
+        const Id o = img.order[k];
+        if (o < 0 || static_cast<std::size_t>(o) >= n || seen[o]) {
+          throw std::invalid_argument("engine image: order is not a permutation");
+        }
+        seen[o] = 1;
+        order_[k] = o;
+        rank_[o] = static_cast<Id>(k);
+      }
+    }
+    p_.resize(n);
+    ev_.resize(n);
+    cold_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Id o = order_[k];
+      p_[k] = img.particles[o];
+      ev_[k] = to_node(img.events[o]);
+      cold_[k].image = img.image[o];
+      cold_[k].last = img.last_collision[o];
+      EventNode& e = ev_[k];
+      if (e.partner >= 0) e.partner = rank_[e.partner];
+      if (e.partner2 >= 0) e.partner2 = rank_[e.partner2];
+    }
     t_now_ = img.t_now;
     t_base_ = img.t_base;
     acc_ = img.acc;
     stats_ = img.stats;
     schedule_ = img.schedule;
-    for (std::size_t i = 0; i < n; ++i) grid_.insert(static_cast<Id>(i), p_[i].cell);
+    for (std::size_t i = n; i-- > 0;) grid_.insert(static_cast<Id>(i), p_[i].cell);
     reset_queue();
   }
 
   EngineImage image() const {
-    return {p_, ev_, image_, last_, le_, t_now_, t_base_, acc_, stats_, schedule_, opt_.sigma};
+    const std::size_t n = p_.size();
+    EngineImage img;
+    img.particles.resize(n);
+    img.events.resize(n);
+    img.image.resize(n);
+    img.last_collision.resize(n);
+    img.order.assign(order_.begin(), order_.end());
+    for (std::size_t k = 0; k < n; ++k) {
+      const Id o = order_[k];
+      img.particles[o] = p_[k];
+      EventSlot e = to_slot(ev_[k]);
+      if (e.partner >= 0) e.partner = order_[e.partner];
+      if (e.partner2 >= 0) e.partner2 = order_[e.partner2];
+      img.events[o] = e;
+      img.image[o] = cold_[k].image;
+      img.last_collision[o] = cold_[k].last;
+    }
+    img.le = le_;
+    img.t_now = t_now_;
+    img.t_base = t_base_;
+    img.acc = acc_;
+    img.stats = stats_;
+    img.schedule = schedule_;
+    img.sigma = opt_.sigma;
+    return img;
   }
 
   // Process events until the collision count reaches `collision_target`, the absolute time
   // reaches `time_target` (the clock then stands exactly there), or *stop becomes non-zero.
   StopReason run(std::uint64_t collision_target, double time_target = kNever,
                  const volatile std::sig_atomic_t* stop = nullptr) {
-    std::uint32_t poll = 0;
-    for (;;) {
-      if (acc_.collisions >= collision_target) return StopReason::kCollisions;
-      if (stop != nullptr && (++poll & 1023u) == 0 && *stop != 0) return StopReason::kSignal;
-      const Id i = queue_.top();
-      const double te = i == CalendarQueue::kNone ? kNever : queue_.key(i);
-      const double tw = schedule_.wrap_time;
-      const double t_stop = time_target - t_base_;
-      if (te == kNever && tw == kNever) return StopReason::kNoEvents;
-      if (std::min(te, tw) > t_stop) {
-        if (t_stop > t_now_) t_now_ = t_stop;
-        return StopReason::kTime;
-      }
-      if (tw <= te) {
-        rebuild_at(tw, true);
-        continue;
-      }
-      queue_.pop();
-      if (te > t_now_) t_now_ = te;
-      ++stats_.events;
-      process(i);
-      if (acc_.collisions >= schedule_.rebase_at_collisions) rebuild_at(t_now_, false);
-    }
+    return sheared_ ? run_impl<true>(collision_target, time_target, stop)
+                    : run_impl<false>(collision_target, time_target, stop);
   }
 
   // --- Observation (read-only: never changes the trajectory) ---
@@ -163,11 +245,11 @@ class EventEngine {
   double shear_rate() const { return le_.shear_rate; }
   double strain() const { return le_.strain(t_now_); }
   const EngineStats& stats() const { return stats_; }
-  std::uint32_t collision_count(Id i) const { return p_[i].count; }
+  std::uint32_t collision_count(Id i) const { return p_[rank_[i]].count; }
   const Rule& rule() const { return rule_; }
   const ShearedCellGrid& grid() const { return grid_; }
 
-  // All spheres at the current time, in the primary cell.
+  // All spheres at the current time, in the primary cell (indexed by original id).
   void snapshot(Snapshot& out) const {
     const std::size_t n = p_.size();
     out.L = le_.L;
@@ -179,10 +261,11 @@ class EventEngine {
     out.v.resize(n);
     out.image.resize(n);
     const double gamma = le_.strain(t_now_);
-    for (std::size_t i = 0; i < n; ++i) {
-      out.r[i] = p_[i].position_at(t_now_);
-      out.v[i] = p_[i].v;
-      out.image[i] = image_[i];
+    for (std::size_t k = 0; k < n; ++k) {
+      const Id i = order_[k];
+      out.r[i] = p_[k].position_at(t_now_);
+      out.v[i] = p_[k].v;
+      out.image[i] = cold_[k].image;
       wrap_into_cell(out.r[i], out.v[i], le_, gamma, &out.image[i]);
     }
   }
@@ -204,7 +287,7 @@ class EventEngine {
     st.v = std::move(s.v);
     st.image = std::move(s.image);
     st.last_collision.resize(p_.size());
-    for (std::size_t i = 0; i < p_.size(); ++i) st.last_collision[i] = last_[i] + t_base_;
+    for (std::size_t k = 0; k < p_.size(); ++k) st.last_collision[order_[k]] = cold_[k].last + t_base_;
     return st;
   }
 
@@ -217,41 +300,215 @@ class EventEngine {
   }
 
   std::size_t bytes() const {
-    return p_.capacity() * sizeof(Particle) + ev_.capacity() * sizeof(EventSlot) +
-           image_.capacity() * sizeof(image_[0]) + last_.capacity() * sizeof(double) +
-           grid_.bytes() +
-           p_.size() * queue_.bytes_per_id() + queue_.bucket_count() * sizeof(Id);
+    return p_.capacity() * sizeof(Particle) + ev_.capacity() * sizeof(EventNode) +
+           cold_.capacity() * sizeof(Cold) +
+           (order_.capacity() + rank_.capacity()) * sizeof(Id) + grid_.bytes() +
+           queue_.bytes() + sizeof(buf_);
   }
   double bytes_per_particle() const { return static_cast<double>(bytes()) / p_.size(); }
 
  private:
+  // Best and second-best candidates of one sphere, ordered by (time, partner id).
+  // Times are >= 0 (local clocks start at 0 at every rebase), so their IEEE bit patterns order
+  // like the times themselves and the updates are integer selects, without branches (in a dense
+  // fluid half the candidates are finite and the order of arrival is a coin toss).
+  struct Best {
+    std::uint64_t t1 = kInfBits, t2 = kInfBits;
+    Id j1 = -1, j2 = -1;  // j2 == EventSlot::kUnknown: the second best is not known
+    std::uint32_t c1 = 0, c2 = 0;
+
+    static std::uint64_t bits(double t) { return std::bit_cast<std::uint64_t>(t); }
+    static double time(std::uint64_t b) { return std::bit_cast<double>(b); }
+
+    // Ties go to the smaller id so the choice does not depend on the order of the cell lists;
+    // offering kNever changes nothing.
+    void offer(double t, Id j, std::uint32_t c) {
+      const std::uint64_t tb = bits(t);
+      const bool finite = tb < kInfBits;
+      const bool lt1 = tb < t1 || (tb == t1 && finite && j < j1);
+      const bool known2 = j2 != EventSlot::kUnknown;
+      const bool lt2 = known2 && (tb < t2 || (tb == t2 && finite && j < j2));
+      // New second: the old best if t beats it, else t if it beats the second.
+      const std::uint64_t n2 = lt1 ? t1 : (lt2 ? tb : t2);
+      const Id m2 = lt1 ? j1 : (lt2 ? j : j2);
+      const std::uint32_t d2 = lt1 ? c1 : (lt2 ? c : c2);
+      t1 = lt1 ? tb : t1;
+      j1 = lt1 ? j : j1;
+      c1 = lt1 ? c : c1;
+      t2 = n2;
+      j2 = m2;
+      c2 = d2;
+    }
+  };
+  static constexpr std::uint64_t kInfBits = 0x7ff0000000000000ull;
+  static Best best_of(const EventNode& e) {
+    return {Best::bits(e.t_coll), Best::bits(e.t_coll2), e.partner, e.partner2, e.partner_count,
+            e.partner_count2};
+  }
+  static void store(EventNode& e, const Best& b) {
+    e.t_coll = Best::time(b.t1);
+    e.partner = b.j1;
+    e.partner_count = b.c1;
+    e.t_coll2 = Best::time(b.t2);
+    e.partner2 = b.j2;
+    e.partner_count2 = b.c2;
+  }
+
+  // Upper bound on the members of one cell (hard spheres: 8 in a cell of side < 1.155 sigma;
+  // generous for round-off and overlapping starts) times the largest block (4 x 4 x 4 cells).
+  static constexpr int kBuf = 2048;
+
+  static constexpr Id kNoId = -1;
+
+  static EventNode to_node(const EventSlot& s) {
+    EventNode e;
+    e.t_coll = s.t_coll;
+    e.t_cross = s.t_cross;
+    e.t_coll2 = s.t_coll2;
+    e.partner = s.partner;
+    e.partner_count = s.partner_count;
+    e.partner2 = s.partner2;
+    e.partner_count2 = s.partner_count2;
+    e.face = s.face;
+    return e;
+  }
+  static EventSlot to_slot(const EventNode& e) {
+    EventSlot s;
+    s.t_coll = e.t_coll;
+    s.t_cross = e.t_cross;
+    s.t_coll2 = e.t_coll2;
+    s.partner = e.partner;
+    s.partner_count = e.partner_count;
+    s.partner2 = e.partner2;
+    s.partner_count2 = e.partner_count2;
+    s.face = e.face;
+    return s;
+  }
+
   void setup_geometry(double L, double shear_rate, double strain, std::size_t n) {
     if (!(L > 0)) throw std::invalid_argument("engine: box side must be positive");
+    if (n > static_cast<std::size_t>(INT32_MAX / 2)) throw std::invalid_argument("engine: too many particles");
     le_ = LeesEdwards{L, shear_rate, reduced_strain(strain)};
     inv_L_ = 1.0 / L;
     sigma2_ = opt_.sigma * opt_.sigma;
     // A static offset (a = 0, strain != 0) needs the sheared cell widths too.
-    grid_.init(L, shear_rate != 0 || le_.gamma0 != 0, opt_.sigma, static_cast<Id>(n));
+    sheared_ = shear_rate != 0 || le_.gamma0 != 0;
+    grid_.init(L, sheared_, opt_.sigma, static_cast<Id>(n));
+    renumber_ = opt_.renumber > 0 || (opt_.renumber < 0 && n >= EngineOptions::kRenumberAuto);
+    // Beyond the caches, fetching ahead for the next events pays; within them it only costs.
+    prefetch_level_ = opt_.prefetch >= 0 ? opt_.prefetch : 3;
   }
 
-  void process(Id i) {
-    EventSlot& e = ev_[i];
+  void identity_order(std::size_t n) {
+    order_.resize(n);
+    rank_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) order_[i] = rank_[i] = static_cast<Id>(i);
+  }
+
+  template <bool S>
+  PairKernel<S> kernel() const {
+    return PairKernel<S>::make(le_, inv_L_, sigma2_);
+  }
+
+  template <bool S>
+  StopReason run_impl(std::uint64_t collision_target, double time_target,
+                      const volatile std::sig_atomic_t* stop) {
+    std::uint32_t poll = 0;
+    PairKernel<S> k = kernel<S>();
+    for (;;) {
+      if (acc_.collisions >= collision_target) return StopReason::kCollisions;
+      if (stop != nullptr && (++poll & 1023u) == 0 && *stop != 0) return StopReason::kSignal;
+      const Id i = queue_.top(ev_.data());
+      const double te = i == kNoId ? kNever : ev_[i].key;
+      const double tw = schedule_.wrap_time;
+      const double t_stop = time_target - t_base_;
+      if (te == kNever && tw == kNever) return StopReason::kNoEvents;
+      if (std::min(te, tw) > t_stop) {
+        if (t_stop > t_now_) t_now_ = t_stop;
+        return StopReason::kTime;
+      }
+      if (tw <= te) {
+        rebuild_at<S>(tw, true);
+        k = kernel<S>();
+        continue;
+      }
+      queue_.pop(ev_.data());
+      anticipate();
+      if (te > t_now_) t_now_ = te;
+      ++stats_.events;
+      process(k, i);
+      if (acc_.collisions >= schedule_.rebase_at_collisions) {
+        rebuild_at<S>(t_now_, false);
+        k = kernel<S>();
+      }
+    }
+  }
+
+  // Software pipelining across events: while this event is processed, fetch what the next ones
+  // will touch. The next event is most likely the current bucket's heap top, the one after it one
+  // of the top's children: their records are requested now; for the top, whose record was
+  // requested one event ago, also its partner's record and the cells its event will scan.
+  // Only hints: a wrong guess costs a little bandwidth, never a result.
+  void anticipate() {
+    const Id nx = queue_.peek(0);
+    if (nx == kNoId) return;
+    __builtin_prefetch(&ev_[nx]);
+    __builtin_prefetch(&p_[nx]);
+    if (prefetch_level_ < 1) return;
+    if (prefetch_level_ & 1) {
+      for (std::size_t c = 1; c <= 2; ++c) {
+        const Id m = queue_.peek(c);
+        if (m == kNoId) break;
+        __builtin_prefetch(&ev_[m]);
+        __builtin_prefetch(&p_[m]);
+      }
+    }
+    const EventNode& e = ev_[nx];
+    if (e.t_coll <= e.t_cross) {
+      if ((prefetch_level_ & 2) && e.partner >= 0) {
+        __builtin_prefetch(&p_[e.partner]);
+        __builtin_prefetch(&ev_[e.partner]);
+      }
+      if (prefetch_level_ & 4) grid_.prefetch(grid_.block_around(p_[nx].cell));
+    } else if (prefetch_level_ & 4) {
+      const Id cell = p_[nx].cell;
+      grid_.prefetch(grid_.block_entering(grid_.neighbour(cell, e.face), e.face));
+    }
+  }
+
+  template <bool S>
+  void process(const PairKernel<S>& k, Id i) {
+    EventNode& e = ev_[i];
     if (e.t_coll <= e.t_cross) {
       const Id j = e.partner;
       if (p_[j].count != e.partner_count) {
         ++stats_.stale;
-        predict(i);
+        if (!promote_second(e)) predict_one(k, i);
         schedule(i);
         return;
       }
       collide_pair(i, j, t_now_);
-      predict(i);
-      predict(j);
+      predict_two(k, i, j);
       schedule(i);
       schedule(j);
     } else {
-      cross(i);
+      cross(k, i);
     }
+  }
+
+  // The best candidate is stale: the second best becomes the best if it is known and still
+  // valid. Every pair i tested since its last full prediction is in (best, second), and every
+  // pair tested since by the other sphere is held by that sphere, so nothing is missed.
+  bool promote_second(EventNode& e) {
+    const Id k = e.partner2;
+    if (k == EventSlot::kUnknown || (k >= 0 && p_[k].count != e.partner_count2)) return false;
+    e.t_coll = e.t_coll2;
+    e.partner = k;
+    e.partner_count = e.partner_count2;
+    e.t_coll2 = kNever;
+    e.partner2 = EventSlot::kUnknown;
+    ++stats_.promoted;
+    return true;
   }
 
   void advance(Id i, double t) {
@@ -262,49 +519,118 @@ class EventEngine {
       p.r += p.v * dt;
     }
     p.t = t;
-    wrap_into_cell(p.r, p.v, le_, le_.strain(t), &image_[i]);
+    wrap_into_cell(p.r, p.v, le_, le_.strain(t), &cold_[i].image);
   }
 
   void collide_pair(Id i, Id j, double t) {
     advance(i, t);
     advance(j, t);
     const CollisionOutcome out =
-        collide(p_[i], p_[j], t, le_, inv_L_, rule_, t - last_[i], t - last_[j]);
-    last_[i] = t;
-    last_[j] = t;
+        collide(p_[i], p_[j], t, le_, inv_L_, rule_, t - cold_[i].last, t - cold_[j].last);
+    cold_[i].last = t;
+    cold_[j].last = t;
     ++acc_.collisions;
     ++stats_.collisions;
     acc_.energy_loss += out.loss;
     acc_.virial += Sym3::outer(out.contact, out.impulse);
   }
 
-  // Consider j as i's collision partner; ties go to the smaller id so the choice does not depend
-  // on the order of the cell lists.
-  void offer(Id i, Id j, double& best_t, Id& best_j) {
-    const double t = predict_pair(p_[i], p_[j], le_, inv_L_, sigma2_);
-    ++stats_.pair_tests;
-    if (t < best_t || (t == best_t && t != kNever && j < best_j)) {
-      best_t = t;
-      best_j = j;
+  // The members of a block of cells (in buf_; in big_ in the pathological case of more).
+  const Id* collect(const ShearedCellGrid::Block& blk, Id& n) {
+    n = grid_.gather(blk, buf_.data(), kBuf);
+    if (n >= 0) return buf_.data();
+    big_.resize(p_.size());
+    n = grid_.gather(blk, big_.data(), static_cast<Id>(big_.size()));
+    return big_.data();
+  }
+
+  void prefetch(const Id* ids, Id n) const {
+    for (Id m = 0; m < n; ++m) __builtin_prefetch(&p_[ids[m]]);
+  }
+
+  // Offer the candidates ids[0, n) to sphere i (at any local time <= t_now).
+  template <bool S>
+  void scan_one(const PairKernel<S>& k, Id i, const Id* ids, Id n, Best& b) {
+    const Particle& pi = p_[i];
+    Id m = 0;
+#if defined(__SSE2__)
+    for (; m + 1 < n; m += 2) {
+      const Id j1 = ids[m], j2 = ids[m + 1];
+      const Particle& p1 = p_[j1];
+      const Particle& p2 = p_[j2];
+      const __m128d t = k.one2(pi, p1, p2);
+      const int finite = _mm_movemask_pd(_mm_cmplt_pd(t, _mm_set1_pd(kNever)));
+      if (finite == 0) continue;
+      if (finite & 1) b.offer(_mm_cvtsd_f64(t), j1, p1.count);
+      if (finite & 2) b.offer(_mm_cvtsd_f64(_mm_unpackhi_pd(t, t)), j2, p2.count);
     }
+#endif
+    for (; m < n; ++m) {
+      const Id j = ids[m];
+      const Particle& pj = p_[j];
+      b.offer(k(pi, pj), j, pj.count);
+    }
+    stats_.pair_tests += static_cast<std::uint64_t>(n);
   }
 
   // Full prediction for i: the 27 cells around it, and its cell exit.
-  void predict(Id i) {
-    double best_t = kNever;
-    Id best_j = -1;
-    grid_.for_each_near(p_[i].cell, [&](Id j) {
-      if (j != i) offer(i, j, best_t, best_j);
-    });
-    set_candidate(i, best_t, best_j);
+  template <bool S>
+  void predict_one(const PairKernel<S>& k, Id i) {
+    Best b;
+    const auto blk = grid_.block_around(p_[i].cell);
+    Id n;
+    const Id* ids = collect(blk, n);
+    scan_one(k, i, ids, n, b);
+    --stats_.pair_tests;  // i itself (the kernel gives kNever for a sphere against itself)
+    store(ev_[i], b);
     set_exit(i);
   }
 
-  void set_candidate(Id i, double t, Id j) {
-    EventSlot& e = ev_[i];
-    e.t_coll = t;
-    e.partner = j;
-    e.partner_count = j >= 0 ? p_[j].count : 0;
+  // Both spheres of a collision, now at t_now: one scan of the union of their neighbourhoods.
+  // Their cells are equal or adjacent along every axis (contact distance <= cell width); the
+  // union block is 3 or 4 cells per axis, and every candidate is tested against both (a
+  // superset of the pairs needed is harmless: each test is an exact prediction).
+  template <bool S>
+  void predict_two(const PairKernel<S>& k, Id i, Id j) {
+    ShearedCellGrid::Block blk;
+    if (!grid_.block_union(p_[i].cell, p_[j].cell, blk)) {
+      predict_one(k, i);
+      predict_one(k, j);
+      return;
+    }
+    Id n;
+    const Id* ids = collect(blk, n);
+    prefetch(ids, n);
+    Best bi, bj;
+    const Particle& pi = p_[i];
+    const Particle& pj = p_[j];
+    const double t = t_now_;
+#if defined(__SSE2__)
+    const auto P = PairKernel<S>::pair2(pi, pj, t);
+    for (Id m = 0; m < n; ++m) {
+      const Id c = ids[m];
+      const Particle& pc = p_[c];
+      const __m128d r = k.two2(P, t, pc);
+      const int finite = _mm_movemask_pd(_mm_cmplt_pd(r, _mm_set1_pd(kNever)));
+      if (finite == 0) continue;
+      if (finite & 1) bi.offer(_mm_cvtsd_f64(r), c, pc.count);
+      if (finite & 2) bj.offer(_mm_cvtsd_f64(_mm_unpackhi_pd(r, r)), c, pc.count);
+    }
+#else
+    for (Id m = 0; m < n; ++m) {
+      const Id c = ids[m];
+      const Particle& pc = p_[c];
+      double ti, tj;
+      k.two(pi, pj, t, pc, ti, tj);
+      bi.offer(ti, c, pc.count);
+      bj.offer(tj, c, pc.count);
+    }
+#endif
+    stats_.pair_tests += 2 * static_cast<std::uint64_t>(n) - 2;
+    store(ev_[i], bi);
+    store(ev_[j], bj);
+    set_exit(i);
+    set_exit(j);
   }
 
   void set_exit(Id i) {
@@ -316,26 +642,29 @@ class EventEngine {
   }
 
   void schedule(Id i) {
-    const EventSlot& e = ev_[i];
+    const EventNode& e = ev_[i];
     const double t = std::min(e.t_coll, e.t_cross);
-    queue_.set(i, t > t_now_ ? t : t_now_);
+    queue_.set(ev_.data(), i, t > t_now_ ? t : t_now_);
   }
 
-  void cross(Id i) {
+  template <bool S>
+  void cross(const PairKernel<S>& k, Id i) {
     ++stats_.crossings;
-    EventSlot& e = ev_[i];
+    EventNode& e = ev_[i];
     Particle& p = p_[i];
     const Id to = grid_.neighbour(p.cell, e.face);
     grid_.remove(i, p.cell);
     grid_.insert(i, to);
     p.cell = to;
-    if (e.partner >= 0 && p_[e.partner].count != e.partner_count) {
-      predict(i);  // the candidate is stale: nothing to build on
+    if (e.partner >= 0 && p_[e.partner].count != e.partner_count && !promote_second(e)) {
+      predict_one(k, i);  // the candidates are stale: nothing to build on
     } else {
-      double best_t = e.t_coll;
-      Id best_j = e.partner;
-      grid_.for_each_entering(to, e.face, [&](Id j) { offer(i, j, best_t, best_j); });
-      set_candidate(i, best_t, best_j);
+      Best b = best_of(e);
+      const auto blk = grid_.block_entering(to, e.face);
+      Id n;
+      const Id* ids = collect(blk, n);
+      scan_one(k, i, ids, n, b);
+      store(e, b);
       set_exit(i);
     }
     schedule(i);
@@ -343,6 +672,7 @@ class EventEngine {
 
   // Bring every sphere to local time t, make t the new time origin, wrap the strain if it has
   // reached 1/2, and rebuild the grid, the predictions and the queue.
+  template <bool S>
   void rebuild_at(double t, bool wrap) {
     ++stats_.rebuilds;
     const std::size_t n = p_.size();
@@ -351,23 +681,120 @@ class EventEngine {
     t_base_ += t;
     for (std::size_t i = 0; i < n; ++i) {
       p_[i].t = 0;
-      last_[i] -= t;
+      cold_[i].last -= t;
     }
     t_now_ = 0;
     schedule_ = RebuildSchedule::make(le_, acc_.collisions, n, opt_.rebase_every_collisions);
-    rebuild_all();
+    rebuild_all<S>();
   }
 
+  // All spheres are at t_now (their local times equal it). Bin them (renumbering in cell order if
+  // enabled), then predict every sphere from one pass over the neighbouring cell pairs, each
+  // pair tested once.
+  template <bool S>
   void rebuild_all() {
     const std::size_t n = p_.size();
-    grid_.clear();
     const double gamma = le_.strain(t_now_);
+    for (std::size_t i = 0; i < n; ++i) p_[i].cell = grid_.cell_of(p_[i].position_at(t_now_), gamma);
+    if (renumber_) renumber_by_cell();
+    grid_.clear();
+    // Insert in reverse so each cell's list runs in increasing id.
+    for (std::size_t i = n; i-- > 0;) grid_.insert(static_cast<Id>(i), p_[i].cell);
+    const PairKernel<S> k = kernel<S>();
     for (std::size_t i = 0; i < n; ++i) {
-      p_[i].cell = grid_.cell_of(p_[i].position_at(t_now_), gamma);
-      grid_.insert(static_cast<Id>(i), p_[i].cell);
+      EventNode& e = ev_[i];
+      e.t_coll = e.t_coll2 = kNever;
+      e.partner = e.partner2 = -1;
+      e.partner_count = e.partner_count2 = 0;
     }
-    for (std::size_t i = 0; i < n; ++i) predict(static_cast<Id>(i));
+    // Cell by cell: each sphere against the later members of its own cell and every member of
+    // the 13 forward neighbours, so every neighbouring pair is tested once.
+    const auto& dims = grid_.dims();
+    if (rb_later_.size() < 2 * static_cast<std::size_t>(kBuf)) rb_later_.resize(2 * kBuf);
+    for (int cz = 0; cz < dims[2]; ++cz) {
+      for (int cy = 0; cy < dims[1]; ++cy) {
+        for (int cx = 0; cx < dims[0]; ++cx) {
+          const Id c = ShearedCellGrid::pack(cx, cy, cz);
+          if (grid_.head(c) == ShearedCellGrid::kNone) continue;
+          // Members of the forward blocks after the cell's own members.
+          std::vector<Id>& ids = rb_later_;
+          Id nown = 0;
+          for (Id m = grid_.head(c); m != ShearedCellGrid::kNone; m = grid_.next(m)) {
+            if (static_cast<std::size_t>(nown) == ids.size()) ids.resize(2 * ids.size());
+            ids[nown++] = m;
+          }
+          std::size_t nall = static_cast<std::size_t>(nown);
+          for (const auto& blk : grid_.forward_half(c)) {
+            Id nb;
+            const Id* got = collect(blk, nb);
+            if (ids.size() < nall + static_cast<std::size_t>(nb)) ids.resize(2 * (nall + nb));
+            std::copy(got, got + nb, ids.begin() + static_cast<std::ptrdiff_t>(nall));
+            nall += static_cast<std::size_t>(nb);
+          }
+          for (Id a = 0; a < nown; ++a) {
+            const Id ia = ids[a];
+            Best ba = best_of(ev_[ia]);
+            pairs_into(k, p_[ia], ia, ids.data() + a + 1, nall - a - 1, ba);
+            store(ev_[ia], ba);
+            stats_.pair_tests += nall - a - 1;
+          }
+        }
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) set_exit(static_cast<Id>(i));
     reset_queue();
+  }
+
+  // Pairs of the rebuild (a against each of ids), offered to both spheres; most never meet, and
+  // only those that do touch the other sphere's record.
+  template <bool S>
+  void pairs_into(const PairKernel<S>& k, const Particle& pa, Id ia, const Id* ids, std::size_t n,
+                  Best& ba) {
+    auto give = [&](double tt, Id ib, const Particle& pb) {
+      ba.offer(tt, ib, pb.count);
+      Best bb = best_of(ev_[ib]);
+      bb.offer(tt, ia, pa.count);
+      store(ev_[ib], bb);
+    };
+    std::size_t m = 0;
+#if defined(__SSE2__)
+    for (; m + 1 < n; m += 2) {
+      const Particle& p1 = p_[ids[m]];
+      const Particle& p2 = p_[ids[m + 1]];
+      const __m128d t = k.one2(pa, p1, p2);
+      const int finite = _mm_movemask_pd(_mm_cmplt_pd(t, _mm_set1_pd(kNever)));
+      if (finite == 0) continue;
+      if (finite & 1) give(_mm_cvtsd_f64(t), ids[m], p1);
+      if (finite & 2) give(_mm_cvtsd_f64(_mm_unpackhi_pd(t, t)), ids[m + 1], p2);
+    }
+#endif
+    for (; m < n; ++m) {
+      const Particle& pb = p_[ids[m]];
+      const double tt = k(pa, pb);
+      if (tt < kNever) give(tt, ids[m], pb);
+    }
+  }
+
+  // Permute the internal arrays so that internal ids run in cell order.
+  void renumber_by_cell() {
+    const std::size_t n = p_.size();
+    const std::size_t cells = static_cast<std::size_t>(grid_.cell_count());
+    std::vector<Id> start(cells + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++start[grid_.slot(p_[i].cell) + 1];
+    for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+    std::vector<Id> to(n);
+    for (std::size_t i = 0; i < n; ++i) to[i] = start[grid_.slot(p_[i].cell)]++;
+    permute(p_, to);
+    permute(cold_, to);
+    permute(order_, to);
+    for (std::size_t k = 0; k < n; ++k) rank_[order_[k]] = static_cast<Id>(k);
+    // Events are recomputed by the caller.
+  }
+  template <class V>
+  static void permute(V& v, const std::vector<Id>& to) {
+    V out(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) out[to[i]] = v[i];
+    v.swap(out);
   }
 
   // Queue sized from the current predictions: buckets holding ~events_per_bucket events, a year
@@ -376,7 +803,7 @@ class EventEngine {
     const std::size_t n = p_.size();
     double sum = 0;
     std::size_t finite = 0;
-    for (const EventSlot& e : ev_) {
+    for (const EventNode& e : ev_) {
       const double t = std::min(e.t_coll, e.t_cross);
       if (t < kNever) {
         sum += std::max(0.0, t - t_now_);
@@ -387,24 +814,35 @@ class EventEngine {
     const double width = opt_.events_per_bucket * mean / static_cast<double>(n);
     const double year = 6.0 * mean;
     const Id buckets = static_cast<Id>(std::clamp(year / width, 16.0, 4.0 * n + 16));
-    queue_.reset(static_cast<Id>(n), t_now_, width, buckets);
+    queue_.reset(ev_.data(), static_cast<Id>(n), t_now_, width, buckets);
     for (std::size_t i = 0; i < n; ++i) schedule(static_cast<Id>(i));
   }
 
   Rule rule_;
   EngineOptions opt_;
   LeesEdwards le_;
+  bool sheared_ = false, renumber_ = false;
+  int prefetch_level_ = 0;
   double inv_L_ = 1, sigma2_ = 1;
   double t_now_ = 0, t_base_ = 0;
-  std::vector<Particle> p_;
-  std::vector<EventSlot> ev_;
-  std::vector<std::array<std::int32_t, 3>> image_;
-  std::vector<double> last_;
+  HugeVector<Particle> p_;
+  HugeVector<EventNode> ev_;
+  // What only a collision touches, in one line: image counters and the last collision time.
+  struct Cold {
+    std::array<std::int32_t, 3> image{0, 0, 0};
+    double last = -kNever;  // local clock
+  };
+  static_assert(sizeof(Cold) == 24);
+  HugeVector<Cold> cold_;
+  std::vector<Id> order_, rank_;  // internal -> original id, original -> internal
   ShearedCellGrid grid_;
-  CalendarQueue queue_;
+  CalendarCore<EventNode> queue_;
   Accumulators acc_;
   EngineStats stats_;
   RebuildSchedule schedule_;
+  std::array<Id, kBuf> buf_{};
+  std::vector<Id> big_;                         // overflow of buf_
+  std::vector<Id> rb_later_;                    // rebuild scratch
 };
 
 }  // namespace granshear

@@ -5,15 +5,26 @@
 // price: a pair in contact has |ds_x| <= sigma sqrt(1 + gamma^2), so cells are that wide in x
 // for |gamma| <= 1/2; the engine re-bins everything when gamma wraps (once per unit strain).
 //
-// Membership is an intrusive doubly-linked list per cell (O(1) moves).
+// Storage, chosen for the scans (a dilute fluid has ~0.3 spheres per cell, a dense one ~1):
+// - A cell is named by its packed coordinates (10 bits per axis), so neighbours and exits need
+//   no integer division.
+// - Membership is an intrusive singly-linked list per cell (removal walks a few links at most).
+// - Scans gather the member ids of a block of cells into a buffer (no work between the dependent
+//   loads), so the pair tests that follow can overlap their record loads.
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "engine/crossing_time.hpp"
+#include "engine/huge_page_allocator.hpp"
 
 namespace granshear {
 
@@ -22,38 +33,51 @@ class ShearedCellGrid {
   using Id = std::int32_t;
   static constexpr Id kNone = -1;
   static constexpr double kMaxStrain = 0.5;  // |gamma| between re-binnings
+  static constexpr int kBits = 10;           // per axis in a cell name
+  static constexpr int kMaxCells = 1 << kBits;
 
   void init(double L, bool sheared, double sigma, Id n_particles) {
     L_ = L;
     inv_L_ = 1.0 / L;
+    sheared_ = sheared;
     const double slack = 1.0 + 1e-9;  // contact distance plus round-off
     const double min_w[3] = {sigma * slack * (sheared ? std::sqrt(1 + kMaxStrain * kMaxStrain) : 1.0),
                              sigma * slack, sigma * slack};
     for (int a = 0; a < 3; ++a) {
-      n_[a] = static_cast<int>(std::floor(L / min_w[a]));
-      if (n_[a] < 4) {
+      const double cells = std::floor(L / min_w[a]);
+      if (cells < 4) {
         throw std::invalid_argument(
             "box side L = " + std::to_string(L) + " is too small for the cell grid: need L >= " +
             std::to_string(4 * min_w[a]) + " (4 cells of at least " + std::to_string(min_w[a]) +
             " sigma); use more particles or a lower density");
       }
+      // Larger boxes just get wider cells (correct, a little slower).
+      n_[a] = cells > kMaxCells - 1 ? kMaxCells - 1 : static_cast<int>(cells);
       w_[a] = L / n_[a];
-      inv_w_[a] = 1.0 / w_[a];
+      lo_[a] = -0.5 * L;
     }
     head_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], kNone);
-    next_.assign(n_particles, kNone);
-    prev_.assign(n_particles, kNone);
+    link_.assign(static_cast<std::size_t>(n_particles) + 1, kNone);
+    // Mean occupancy of a cell: above ~0.5 cells of three are common enough for a third slot.
+    dense_ = static_cast<double>(n_particles) / head_.size() > 0.5;
   }
 
   Id cell_count() const { return static_cast<Id>(head_.size()); }
   const std::array<int, 3>& dims() const { return n_; }
   const std::array<double, 3>& widths() const { return w_; }
-  std::size_t bytes() const { return (head_.size() + next_.size() + prev_.size()) * sizeof(Id); }
+  std::size_t bytes() const {
+    return head_.capacity() * sizeof(Id) + link_.capacity() * sizeof(Id);
+  }
 
-  Id index(int ix, int iy, int iz) const { return (iz * n_[1] + iy) * n_[0] + ix; }
-  std::array<int, 3> coords(Id c) const {
-    return {static_cast<int>(c % n_[0]), static_cast<int>((c / n_[0]) % n_[1]),
-            static_cast<int>(c / (n_[0] * n_[1]))};
+  // Cell names (packed coordinates) and their slots in [0, cell_count()).
+  static Id pack(int ix, int iy, int iz) { return ix | (iy << kBits) | (iz << (2 * kBits)); }
+  static std::array<int, 3> coords(Id c) {
+    constexpr Id m = kMaxCells - 1;
+    return {c & m, (c >> kBits) & m, c >> (2 * kBits)};
+  }
+  Id slot(Id c) const {
+    const auto ic = coords(c);
+    return (ic[2] * n_[1] + ic[1]) * n_[0] + ic[0];
   }
 
   // Cell of a point (unwrapped positions are fine: s_x is invariant mod L under a LE wrap).
@@ -66,29 +90,37 @@ class ShearedCellGrid {
       int k = static_cast<int>(frac * n_[a]);
       i[a] = k >= n_[a] ? n_[a] - 1 : (k < 0 ? 0 : k);
     }
-    return index(i[0], i[1], i[2]);
+    return pack(i[0], i[1], i[2]);
   }
 
   // Time until a particle at r (now, strain gamma) with velocity v leaves cell c, and which face:
   // face = 2 * axis + (side > 0). Along x the sheared coordinate moves on a parabola:
-  // s_x(tau) = s_x + (v_x - a y - gamma v_y) tau - a v_y tau^2.
+  // s_x(tau) = s_x + (v_x - a y - gamma v_y) tau - a v_y tau^2; the other axes are linear.
   struct CellExit {
     double dt;
     int face;
   };
   CellExit exit(Id c, const Vec3& r, const Vec3& v, double gamma, double shear_rate) const {
+    return shear_rate != 0 ? exit_of<true>(c, r, v, gamma, shear_rate)
+                           : exit_of<false>(c, r, v, gamma, shear_rate);
+  }
+  // The same; Curved says whether the sheared x coordinate moves on a parabola (shear_rate != 0).
+  template <bool Curved>
+  CellExit exit_of(Id c, const Vec3& r, const Vec3& v, double gamma, double shear_rate) const {
     const auto ic = coords(c);
-    const double s[3] = {r.x - gamma * r.y, r.y, r.z};
-    const double b[3] = {v.x - shear_rate * r.y - gamma * v.y, v.y, v.z};
-    const double q[3] = {-shear_rate * v.y, 0.0, 0.0};
     CellExit best{kNever, 0};
-    for (int a = 0; a < 3; ++a) {
-      const double lo = -0.5 * L_ + ic[a] * w_[a];
-      const double centre = lo + 0.5 * w_[a];
-      const double s0 = s[a] - L_ * round_nearest((s[a] - centre) * inv_L_);
-      const Exit e = interval_exit(s0, b[a], q[a], lo, lo + w_[a]);
-      if (e.dt < best.dt) best = {e.dt, 2 * a + (e.side > 0 ? 1 : 0)};
+    const double sx = r.x - gamma * r.y;
+    const double bx = v.x - shear_rate * r.y - gamma * v.y;
+    if constexpr (Curved) {
+      const double lo = lo_[0] + ic[0] * w_[0];
+      const double s0 = sx - L_ * round_nearest((sx - (lo + 0.5 * w_[0])) * inv_L_);
+      const Exit e = interval_exit(s0, bx, -shear_rate * v.y, lo, lo + w_[0]);
+      best = {e.dt, e.side > 0 ? 1 : 0};
+    } else {
+      linear_exit(0, sx, bx, ic[0], best);
     }
+    linear_exit(1, r.y, v.y, ic[1], best);
+    linear_exit(2, r.z, v.z, ic[2], best);
     return best;
   }
 
@@ -96,67 +128,259 @@ class ShearedCellGrid {
     auto ic = coords(c);
     const int a = face / 2;
     ic[a] = wrap(ic[a] + ((face & 1) ? 1 : -1), n_[a]);
-    return index(ic[0], ic[1], ic[2]);
+    return pack(ic[0], ic[1], ic[2]);
   }
 
   void insert(Id id, Id c) {
-    prev_[id] = kNone;
-    next_[id] = head_[c];
-    if (head_[c] != kNone) prev_[head_[c]] = id;
-    head_[c] = id;
+    Id& h = head_[slot(c)];
+    next_ref(id) = h;
+    h = id;
   }
   void remove(Id id, Id c) {
-    if (prev_[id] != kNone) {
-      next_[prev_[id]] = next_[id];
-    } else {
-      head_[c] = next_[id];
-    }
-    if (next_[id] != kNone) prev_[next_[id]] = prev_[id];
+    Id* link = &head_[slot(c)];
+    while (*link != id) link = &next_ref(*link);
+    *link = next_of(id);
   }
-  void clear() { std::fill(head_.begin(), head_.end(), kNone); }
+  void clear() {
+    std::fill(head_.begin(), head_.end(), kNone);
+  }
+  Id head(Id c) const { return head_[slot(c)]; }
+  Id next(Id id) const { return next_of(id); }
+
+  // A block of cells: nx consecutive x coordinates from x0 (unwrapped, >= -n), and lists of
+  // wrapped y and z coordinates.
+  struct Block {
+    int x0, nx, ny, nz;
+    int y[4], z[4];
+  };
+  // The 27 cells around c.
+  Block block_around(Id c) const {
+    const auto ic = coords(c);
+    Block b;
+    b.x0 = ic[0] - 1;
+    b.nx = b.ny = b.nz = 3;
+    for (int k = 0; k < 3; ++k) {
+      b.y[k] = wrap(ic[1] + k - 1, n_[1]);
+      b.z[k] = wrap(ic[2] + k - 1, n_[2]);
+    }
+    return b;
+  }
+  // The 9 cells that entered the neighbourhood when a particle moved into c through `face`
+  // (the far layer of c's 27-cell block in that direction).
+  Block block_entering(Id c, int face) const {
+    Block b = block_around(c);
+    const int a = face / 2;
+    const int k = (face & 1) ? 2 : 0;
+    if (a == 0) {
+      b.x0 += k;
+      b.nx = 1;
+    } else if (a == 1) {
+      b.y[0] = b.y[k];
+      b.ny = 1;
+    } else {
+      b.z[0] = b.z[k];
+      b.nz = 1;
+    }
+    return b;
+  }
+  // The "forward" half of the 26 neighbours of c, as three blocks: the 9 cells above in z, the 3
+  // ahead in y at the same z, the one ahead in x. Every pair of neighbouring cells is a cell and
+  // one of its forward neighbours exactly once.
+  std::array<Block, 3> forward_half(Id c) const {
+    const Block a = block_around(c);
+    std::array<Block, 3> f{a, a, a};
+    f[0].z[0] = a.z[2];
+    f[0].nz = 1;
+    f[1].z[0] = a.z[1];
+    f[1].nz = 1;
+    f[1].y[0] = a.y[2];
+    f[1].ny = 1;
+    f[2] = f[1];
+    f[2].y[0] = a.y[1];
+    f[2].x0 = a.x0 + 2;
+    f[2].nx = 1;
+    return f;
+  }
+
+  // The union of the blocks around two cells that are equal or adjacent along every axis;
+  // false if they are not.
+  bool block_union(Id c1, Id c2, Block& b) const {
+    const auto i1 = coords(c1), i2 = coords(c2);
+    int lo[3], cnt[3];
+    for (int a = 0; a < 3; ++a) {
+      int d = i2[a] - i1[a];
+      if (d > 1) d -= n_[a];
+      if (d < -1) d += n_[a];
+      if (d > 1 || d < -1) return false;
+      lo[a] = i1[a] + (d < 0 ? d : 0) - 1;
+      cnt[a] = d == 0 ? 3 : 4;
+    }
+    b.x0 = lo[0];
+    b.nx = cnt[0];
+    b.ny = cnt[1];
+    b.nz = cnt[2];
+    for (int k = 0; k < cnt[1]; ++k) b.y[k] = wrap(lo[1] + k, n_[1]);
+    for (int k = 0; k < cnt[2]; ++k) b.z[k] = wrap(lo[2] + k, n_[2]);
+    return true;
+  }
+
+  // Write the members of every cell of the block to out[0, cap); returns their number, or -1
+  // if there are more than cap (only possible from a heavily overlapping start).
+  // Branch-free for cells of up to two (dilute grids) or three (dense grids) members, i.e. all
+  // but a few: every cell costs a few loads from lines that are mostly in cache, and no
+  // mispredicted branch. The loops are unrolled for each block shape.
+  Id gather(const Block& b, Id* out, Id cap) const {
+    if (cap < 3 * 64) return gather_checked(b, out, cap);
+    const int shape = (b.nx - 1) * 16 + (b.ny - 1) * 4 + (b.nz - 1);
+    return dense_ ? gather_shape<3>(shape, b, out, cap) : gather_shape<2>(shape, b, out, cap);
+  }
+
+  template <int M>
+  Id gather_shape(int shape, const Block& b, Id* out, Id cap) const {
+    switch (shape) {
+      case 2 * 16 + 2 * 4 + 2: return gather_of<M, 3, 3, 3>(b, out, cap);
+      case 2 * 16 + 2 * 4 + 3: return gather_of<M, 3, 3, 4>(b, out, cap);
+      case 2 * 16 + 3 * 4 + 2: return gather_of<M, 3, 4, 3>(b, out, cap);
+      case 2 * 16 + 3 * 4 + 3: return gather_of<M, 3, 4, 4>(b, out, cap);
+      case 3 * 16 + 2 * 4 + 2: return gather_of<M, 4, 3, 3>(b, out, cap);
+      case 3 * 16 + 2 * 4 + 3: return gather_of<M, 4, 3, 4>(b, out, cap);
+      case 3 * 16 + 3 * 4 + 2: return gather_of<M, 4, 4, 3>(b, out, cap);
+      case 3 * 16 + 3 * 4 + 3: return gather_of<M, 4, 4, 4>(b, out, cap);
+      case 0 * 16 + 2 * 4 + 2: return gather_of<M, 1, 3, 3>(b, out, cap);
+      case 2 * 16 + 0 * 4 + 2: return gather_of<M, 3, 1, 3>(b, out, cap);
+      case 2 * 16 + 2 * 4 + 0: return gather_of<M, 3, 3, 1>(b, out, cap);
+      case 2 * 16 + 0 * 4 + 0: return gather_of<M, 3, 1, 1>(b, out, cap);
+      case 0: return gather_of<M, 1, 1, 1>(b, out, cap);
+      default: return gather_checked(b, out, cap);
+    }
+  }
+
+  // M member slots per cell.
+  template <int M, int NX, int NY, int NZ>
+  Id gather_of(const Block& b, Id* out, Id cap) const {
+    static_assert(M * NX * NY * NZ <= 3 * 64);
+    const Id* nxt = link_.data() + 1;  // nxt[kNone] == kNone
+    std::ptrdiff_t k = 0;
+    std::ptrdiff_t xs[NX];
+#pragma GCC unroll 4
+    for (int m = 0; m < NX; ++m) xs[m] = wrap(b.x0 + m, n_[0]);
+#pragma GCC unroll 4
+    for (int iz = 0; iz < NZ; ++iz) {
+#pragma GCC unroll 4
+      for (int iy = 0; iy < NY; ++iy) {
+        const Id* heads = head_.data() + (static_cast<std::ptrdiff_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
+#pragma GCC unroll 4
+        for (int ix = 0; ix < NX; ++ix) {
+          Id j = heads[xs[ix]];
+#pragma GCC unroll 3
+          for (int m = 0; m < M; ++m) {
+            out[k] = j;
+            k += j >= 0;
+            j = nxt[j];
+          }
+          if (j >= 0) [[unlikely]] {
+            // More members than slots (rare): redo the block with bounds checks.
+            return gather_checked(b, out, cap);
+          }
+        }
+      }
+    }
+    return static_cast<Id>(k);
+  }
+
+  // Ask for the head lines of a block's rows (a hint for the memory system; no effect otherwise).
+  void prefetch(const Block& b) const {
+    const int x = wrap(b.x0 + 1, n_[0]);
+    for (int iz = 0; iz < b.nz; ++iz) {
+      for (int iy = 0; iy < b.ny; ++iy) {
+        __builtin_prefetch(head_.data() + (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0] + x);
+      }
+    }
+  }
 
   // Visit every particle in the 27 cells around c (c included).
   template <class F>
   void for_each_near(Id c, F&& f) const {
-    const auto ic = coords(c);
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int z = wrap(ic[2] + dz, n_[2]);
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int y = wrap(ic[1] + dy, n_[1]);
-        const Id row = (z * n_[1] + y) * n_[0];
-        for (int dx = -1; dx <= 1; ++dx) {
-          for (Id j = head_[row + wrap(ic[0] + dx, n_[0])]; j != kNone; j = next_[j]) f(j);
+    for_each_in(block_around(c), f);
+  }
+  // Visit the particles in the 9 cells entered through `face` (see block_entering).
+  template <class F>
+  void for_each_entering(Id c, int face, F&& f) const {
+    for_each_in(block_entering(c, face), f);
+  }
+  template <class F>
+  void for_each_in(const Block& b, F&& f) const {
+    for (int iz = 0; iz < b.nz; ++iz) {
+      for (int iy = 0; iy < b.ny; ++iy) {
+        const Id* heads = head_.data() + (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
+        for (int ix = 0; ix < b.nx; ++ix) {
+          for (Id j = heads[wrap(b.x0 + ix, n_[0])]; j != kNone; j = next_of(j)) f(j);
         }
       }
     }
   }
 
-  // Visit the particles in the 9 cells that entered the neighbourhood when a particle moved into
-  // cell c through `face` (the far layer of c's 27-cell block in that direction).
-  template <class F>
-  void for_each_entering(Id c, int face, F&& f) const {
-    const auto ic = coords(c);
-    const int a = face / 2;
-    const int dir = (face & 1) ? 1 : -1;
-    const int u = a == 0 ? 1 : 0, w = a == 2 ? 1 : 2;  // the two other axes
-    int k[3];
-    k[a] = wrap(ic[a] + dir, n_[a]);
-    for (int du = -1; du <= 1; ++du) {
-      k[u] = wrap(ic[u] + du, n_[u]);
-      for (int dw = -1; dw <= 1; ++dw) {
-        k[w] = wrap(ic[w] + dw, n_[w]);
-        for (Id j = head_[index(k[0], k[1], k[2])]; j != kNone; j = next_[j]) f(j);
-      }
-    }
-  }
-
- private:
   static int wrap(int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); }
 
+ private:
+  // interval_exit() along an axis without curvature, in closed form (the same values): the face
+  // ahead, now if already (by round-off) past it, never without motion. Keeps the earlier exit.
+  void linear_exit(int a, double s, double b, int ic, CellExit& best) const {
+    const double lo = lo_[a] + ic * w_[a];
+    const double s0 = s - L_ * round_nearest((s - (lo + 0.5 * w_[a])) * inv_L_);
+    const double hi = lo + w_[a];
+    const bool up = b > 0;
+#if defined(__SSE2__)
+    // Branch-free (the direction of motion is a coin toss for the branch predictor).
+    const __m128d vb = _mm_set_sd(b), zero = _mm_setzero_pd();
+    const __m128d m_up = _mm_cmpgt_sd(vb, zero);
+    const __m128d num = _mm_or_pd(_mm_and_pd(m_up, _mm_set_sd(hi - s0)),
+                                  _mm_andnot_pd(m_up, _mm_set_sd(lo - s0)));
+    const __m128d q = _mm_max_sd(_mm_div_sd(num, vb), zero);  // q > 0 ? q : +0
+    const __m128d m_still = _mm_cmpeq_sd(vb, zero);
+    const double dt = _mm_cvtsd_f64(
+        _mm_or_pd(_mm_and_pd(m_still, _mm_set_sd(kNever)), _mm_andnot_pd(m_still, q)));
+#else
+    const double q = (up ? hi - s0 : lo - s0) / b;
+    const double dt = b == 0 ? kNever : (q > 0 ? q : 0.0);
+#endif
+    // Keep the earlier exit, without a branch (which axis goes first is a coin toss too).
+    const int earlier = -static_cast<int>(dt < best.dt);
+    best.face ^= (best.face ^ (2 * a + static_cast<int>(up))) & earlier;
+#if defined(__SSE2__)
+    best.dt = _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(dt), _mm_set_sd(best.dt)));  // dt < best ? dt : best
+#else
+    best.dt = dt < best.dt ? dt : best.dt;
+#endif
+  }
+
+  // link_[id + 1] is the member after id; link_[0] (the link of kNone) is kNone, so chains can
+  // be followed without a test.
+  Id& next_ref(Id id) { return link_[static_cast<std::size_t>(id + 1)]; }
+  Id next_of(Id id) const { return link_[static_cast<std::size_t>(id + 1)]; }
+
+  Id gather_checked(const Block& b, Id* out, Id cap) const {
+    Id k = 0;
+    for (int iz = 0; iz < b.nz; ++iz) {
+      for (int iy = 0; iy < b.ny; ++iy) {
+        const Id* heads = head_.data() + (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
+        for (int ix = 0; ix < b.nx; ++ix) {
+          for (Id j = heads[wrap(b.x0 + ix, n_[0])]; j >= 0; j = next_of(j)) {
+            if (k == cap) return -1;
+            out[k++] = j;
+          }
+        }
+      }
+    }
+    return k;
+  }
+
   double L_ = 1, inv_L_ = 1;
+  bool sheared_ = false;
   std::array<int, 3> n_{};
-  std::array<double, 3> w_{}, inv_w_{};
-  std::vector<Id> head_, next_, prev_;
+  std::array<double, 3> w_{}, lo_{};
+  HugeVector<Id> head_, link_;
+  bool dense_ = false;
 };
 
 }  // namespace granshear

@@ -13,9 +13,10 @@ namespace granshear {
 namespace {
 
 template <class Rule>
-void compare_with_oracle(const SystemState& s, const Rule& rule, int events) {
-  EventEngine<Rule> fast(s, rule);
-  BruteForceEngine<Rule> slow(s, rule);
+void compare_with_oracle(const SystemState& s, const Rule& rule, int events,
+                         const EngineOptions& opt = {}) {
+  EventEngine<Rule> fast(s, rule, opt);
+  BruteForceEngine<Rule> slow(s, rule, opt);  // the same rebasing schedule
   for (int k = 0; k < events; ++k) {
     CollisionRecord ref;
     ASSERT_TRUE(slow.next_collision(ref));
@@ -52,6 +53,23 @@ TEST(Oracle, InelasticSheared) {
 TEST(Oracle, TcModelShearedDense) {
   compare_with_oracle(testing::melted_fluid(108, 0.6, 1.0, 15, 0), TCModel{0.6, 0.01}, 10000);
 }
+// The engine renumbers spheres in cell order at rebuilds (by default only for large N): the
+// public ids and the collisions must not change.
+EngineOptions renumbering() {
+  EngineOptions opt;
+  opt.renumber = 1;
+  return opt;
+}
+TEST(Oracle, RenumberedSheared) {
+  compare_with_oracle(testing::melted_fluid(108, 0.25, 1.0, 17, 0), ConstantAlpha{0.8}, 10000,
+                      renumbering());
+}
+TEST(Oracle, RenumberedRebasingUnsheared) {
+  EngineOptions opt = renumbering();
+  opt.rebase_every_collisions = 700;
+  compare_with_oracle(testing::melted_fluid(108, 0.5, 0.0, 18, 0), ConstantAlpha{1.0}, 10000, opt);
+}
+
 TEST(Oracle, RebasingWithoutShear) {
   // Rebase every 500 collisions: the oracle follows the same schedule.
   SystemState s = testing::melted_fluid(108, 0.25, 0.0, 16, 0);

@@ -1,0 +1,129 @@
+// Engine benchmark: collisions per CPU-second, ns per collision, events per collision by kind,
+// stale fraction and bytes per particle, for the systems of issue 6. Every system starts from a
+// melted (or steadily sheared) state, never from the crystal transient; only the measured window
+// is timed, in CPU seconds of this process (the machines are shared). Prints one JSON object per
+// line. Usage: engine_bench [--quick] [--scale S] [--only NAME] [--list]
+//   --quick     a tenth of the collisions (a few minutes for the whole table)
+//   --scale S   S times the default numbers of collisions
+//   --only NAME one system (see --list)
+// The whole table with a summary: bench/run_all.sh [--quick].
+#include <sys/resource.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "engine/event_engine.hpp"
+#include "engine/initial_state.hpp"
+#include "rules/constant_alpha.hpp"
+
+using namespace granshear;
+
+namespace {
+
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec +
+         1e-6 * u.ru_stime.tv_usec;
+}
+
+struct System {
+  const char* name;
+  double target;  // issue 6: collisions per CPU-second
+  std::int64_t n;
+  double density;
+  double alpha;
+  double shear_rate;
+  double prepare_per_particle;  // collisions per particle before timing (melt / shear transient)
+  double measure_per_particle;  // timed collisions per particle
+};
+
+void run(const System& sys, double scale) {
+  SystemState s = fcc_lattice(sys.n, sys.density);
+  maxwell_velocities(s, 1.0, 1);
+  {
+    EventEngine<ConstantAlpha> melt(s, ConstantAlpha{1.0});
+    melt.run(static_cast<std::uint64_t>(sys.prepare_per_particle * scale * sys.n));
+    s = melt.state();
+  }
+  set_shear_rate(s, sys.shear_rate);
+  EventEngine<ConstantAlpha> e(s, ConstantAlpha{sys.alpha});
+  if (sys.shear_rate != 0 || sys.alpha != 1) {
+    // Reach the steady (or cooling) regime of the measured rule first.
+    e.run(e.collisions() + static_cast<std::uint64_t>(sys.prepare_per_particle * scale * sys.n));
+  }
+  const EngineStats st0 = e.stats();
+  const std::uint64_t c0 = e.collisions();
+  const double t0 = cpu_seconds();
+  e.run(c0 + static_cast<std::uint64_t>(sys.measure_per_particle * scale * sys.n));
+  const double cpu = cpu_seconds() - t0;
+  const EngineStats st = e.stats();
+  const double coll = static_cast<double>(e.collisions() - c0);
+  const double events = static_cast<double>(st.events - st0.events);
+  const SystemState out = e.state();
+  std::printf(
+      "{\"system\": \"%s\", \"N\": %lld, \"density\": %.6g, \"packing_fraction\": %.6g, "
+      "\"alpha\": %.6g, \"shear_rate\": %.6g, \"collisions\": %.0f, \"cpu_seconds\": %.4f, "
+      "\"collisions_per_cpu_second\": %.4g, \"ns_per_collision\": %.1f, "
+      "\"events_per_collision\": {\"total\": %.3f, \"collision\": %.3f, \"stale\": %.3f, "
+      "\"cell_crossing\": %.3f, \"rebuild\": %.5f}, \"stale_fraction\": %.4f, "
+      "\"pair_tests_per_collision\": %.2f, \"second_best_used_per_collision\": %.3f, "
+      "\"bytes_per_particle\": %.1f, \"temperature\": %.4f, \"target_collisions_per_cpu_second\": %.3g}\n",
+      sys.name, static_cast<long long>(sys.n), sys.density, M_PI * sys.density / 6, sys.alpha,
+      sys.shear_rate, coll, cpu, coll / cpu, 1e9 * cpu / coll, events / coll,
+      (st.collisions - st0.collisions) / coll, (st.stale - st0.stale) / coll,
+      (st.crossings - st0.crossings) / coll, (st.rebuilds - st0.rebuilds) / coll,
+      (st.stale - st0.stale) / events, (st.pair_tests - st0.pair_tests) / coll,
+      (st.promoted - st0.promoted) / coll, e.bytes_per_particle(), profile_temperature(out), sys.target);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double scale = 1.0;
+  std::string only;
+  bool list = false;
+  for (int k = 1; k < argc; ++k) {
+    if (!std::strcmp(argv[k], "--quick")) {
+      scale = 0.1;
+    } else if (!std::strcmp(argv[k], "--only") && k + 1 < argc) {
+      only = argv[++k];
+    } else if (!std::strcmp(argv[k], "--scale") && k + 1 < argc) {
+      scale = std::atof(argv[++k]);
+    } else if (!std::strcmp(argv[k], "--list")) {
+      list = true;
+    } else {
+      std::fprintf(stderr, "usage: %s [--quick] [--scale S] [--only NAME] [--list]\n", argv[0]);
+      return 2;
+    }
+  }
+  // N = 10976 = 4 * 14^3 stands for "N = 10^4" (FCC start); N = 1000188 = 4 * 63^3 for 10^6.
+  const std::vector<System> systems = {
+      {"dilute_elastic", 3e6, 13500, 0.25, 1.0, 0.0, 20, 100},
+      {"dilute_sheared", 2e6, 13500, 0.25, 0.7, 1.0, 20, 100},
+      {"dense_elastic", 2.5e6, 13500, 0.85, 1.0, 0.0, 20, 100},
+      {"phi049_elastic", 2.5e6, 10976, 0.49 * 6 / M_PI, 1.0, 0.0, 50, 100},
+      {"large_dilute_elastic", 1.2e6, 256000, 0.25, 1.0, 0.0, 10, 20},
+      {"huge_dilute_sheared", 1e6, 1000188, 0.25, 0.7, 1.0, 5, 10},
+  };
+  if (list) {
+    for (const System& sys : systems) std::printf("%s\n", sys.name);
+    return 0;
+  }
+  bool found = false;
+  for (const System& sys : systems) {
+    if (only.empty() || only == sys.name) {
+      run(sys, scale);
+      found = true;
+    }
+  }
+  if (!found) {
+    std::fprintf(stderr, "no system named '%s' (see --list)\n", only.c_str());
+    return 2;
+  }
+  return 0;
+}
