@@ -33,7 +33,10 @@ std::string join_command_line(const RunArgs& a) {
   return s;
 }
 
-int run_command(const RunArgs& a) {
+// Set-up (configuration, initial state, output directory, checkpoint): a problem here is bad
+// input, exit 2, and nothing has been written (or, for --resume, nothing changed).
+std::optional<simulation::Simulation> set_up(const RunArgs& a, int& rc) {
+  rc = 0;
   try {
     simulation::RunOptions opt;
     opt.quiet = a.quiet;
@@ -43,33 +46,48 @@ int run_command(const RunArgs& a) {
         std::fprintf(stderr,
                      "granshear run: --set cannot be combined with --resume (a resumed "
                      "run continues with the configuration it was started with)\n");
-        return 2;
+        rc = 2;
+        return std::nullopt;
       }
       opt.out_dir = a.resume;
       std::optional<io::RunConfig> expected;
       if (!a.config.empty()) expected = io::load_config(a.config);
-      simulation::Simulation sim = simulation::Simulation::resume(opt, expected);
-      return sim.run();
+      return simulation::Simulation::resume(opt, expected);
     }
     if (a.config.empty()) {
       std::fprintf(stderr, "granshear run: a CONFIG.toml is required (or --resume DIR)\n");
-      return 2;
+      rc = 2;
+      return std::nullopt;
     }
     io::RunConfig cfg = io::load_config(a.config, a.sets);
     opt.out_dir =
         a.out.empty() ? std::filesystem::path(a.config).stem() : std::filesystem::path(a.out);
     opt.command_line = join_command_line(a);
-    simulation::Simulation sim = simulation::Simulation::create(std::move(cfg), opt);
-    return sim.run();
+    return simulation::Simulation::create(std::move(cfg), opt);
   } catch (const io::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return 2;
+    rc = 2;
   } catch (const simulation::SetupError& e) {
     std::fprintf(stderr, "granshear run: %s\n", e.what());
-    return 2;
+    rc = 2;
   } catch (const io::Error& e) {
     std::fprintf(stderr, "granshear run: %s\n", e.what());
-    return 2;
+    rc = 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "granshear run: error: %s\n", e.what());
+    rc = 1;
+  }
+  return std::nullopt;
+}
+
+int run_command(const RunArgs& a) {
+  int rc = 0;
+  std::optional<simulation::Simulation> sim = set_up(a, rc);
+  if (!sim) return rc;
+  // The run itself: whatever goes wrong now (inelastic collapse, a full disk, ...) is a
+  // failure, exit 1, after the driver saved what it could (checkpoint, outputs, status.json).
+  try {
+    return sim->run();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "granshear run: error: %s\n", e.what());
     return 1;

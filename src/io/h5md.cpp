@@ -59,9 +59,16 @@ class Handle {
 };
 
 // Silences HDF5's automatic error printing while granshear code runs; errors become exceptions.
+// Every entry point makes one first, so it is also where the library is told not to run its
+// own clean-up at process exit (H5dont_atexit, which must precede every other HDF5 call): after
+// a failed write (a full disk) HDF5 1.10 cannot close that file, and its exit handler then
+// crashes closing it again (SIGSEGV instead of the run's exit code 1). Writers close their
+// files in their destructors, before exit, so the handler has nothing left to do otherwise.
 class QuietErrors {
  public:
   QuietErrors() {
+    static const bool no_atexit = (H5dont_atexit(), true);
+    (void)no_atexit;
     H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   }
@@ -80,17 +87,31 @@ herr_t collect_error(unsigned n, const H5E_error2_t* err, void* data) {
   return 0;
 }
 
+// The HDF5 error stack in one line. A failed system call (a full disk: "file write failed: time
+// = ..., errno = 28, error message = 'No space left on device', buf = ...") is put first as its
+// system message, without the multi-line dump of addresses.
 std::string hdf5_detail() {
   std::vector<std::string> msgs;
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect_error, &msgs);
   H5Eclear2(H5E_DEFAULT);
-  std::string s;
-  for (const auto& m : msgs) {
+  std::string system_error, s;
+  for (std::string m : msgs) {
+    const std::size_t k = m.find("error message = '");
+    if (k != std::string::npos) {
+      const std::size_t b = k + 17, e = m.find('\'', b);
+      if (system_error.empty() && e != std::string::npos) system_error = m.substr(b, e - b);
+      const std::size_t t = m.find(": time = ");
+      if (t != std::string::npos) m.resize(t);
+    }
+    for (char& c : m) {
+      if (c == '\n' || c == '\r') c = ' ';
+    }
     if (m.empty()) continue;
     if (!s.empty()) s += "; ";
     s += m;
   }
-  return s.empty() ? "HDF5 error" : s;
+  if (s.empty()) s = "HDF5 error";
+  return system_error.empty() ? s : system_error + " (HDF5: " + s + ")";
 }
 
 struct Context {

@@ -21,10 +21,13 @@
 #include "io/h5md.hpp"
 #include "io/json.hpp"
 #include "io/xyz.hpp"
+#include "observables/temperature.hpp"
 #include "rules/constant_alpha.hpp"
 #include "rules/tc_model.hpp"
+#include "simulation/collapse_detector.hpp"
 #include "simulation/progress.hpp"
 #include "simulation/sampler.hpp"
+#include "simulation/state_check.hpp"
 #include "simulation/stop_signal.hpp"
 #include "simulation/summary.hpp"
 #include "theory/uniform_shear.hpp"
@@ -84,6 +87,17 @@ struct EngineScalars {
   RebuildSchedule schedule;
 };
 
+// The engine's internal numbering, for engines whose EngineImage has one (nullptr otherwise):
+// restored on resume so that a continued run is bit for bit the one that never stopped.
+template <class Image>
+auto* engine_order(Image& img) {
+  if constexpr (requires { img.order; }) {
+    return &img.order;
+  } else {
+    return static_cast<std::vector<std::int32_t>*>(nullptr);
+  }
+}
+
 using AnyEngine = std::variant<EventEngine<ConstantAlpha>, EventEngine<TCModel>>;
 
 // Dispatch once per call on the rule type; the event loop itself is a template instance.
@@ -128,6 +142,7 @@ struct Simulation::Impl {
   Progress progress{true};
   double stage_cpu_start = 0;
   Snapshot snap;  // scratch
+  std::optional<CollapseDetector> collapse;  // watches the stage for inelastic collapse
 
   std::size_t particle_count = 0;
   double box = 0;
@@ -153,6 +168,7 @@ struct Simulation::Impl {
       initial = state_from_snapshot(s);
       initial.time = 0;
       initial.collisions = 0;
+      check_initial_state(*cfg.system.init_file);
     } else {
       const std::int64_t N = *cfg.system.N;
       const double density =
@@ -172,6 +188,25 @@ struct Simulation::Impl {
       probe.init(box, sheared, 1.0, 1);
     } catch (const std::invalid_argument& e) {
       throw io::ConfigError("system", std::string("config: system: ") + e.what());
+    }
+  }
+
+  // A state from a file must be one the engine can run: two grains at least, none overlapping.
+  void check_initial_state(const std::string& file) {
+    if (initial.size() < 2) {
+      throw io::ConfigError("system.init_file", "config: system.init_file '" + file + "' holds " +
+                                                    std::to_string(initial.size()) +
+                                                    " grain(s); a run needs at least 2");
+    }
+    if (const std::optional<Overlap> o = find_overlap(initial)) {
+      char d[32];
+      std::snprintf(d, sizeof d, "%.10g", o->distance);
+      throw io::ConfigError(
+          "system.init_file",
+          "config: system.init_file '" + file + "': grains " + std::to_string(o->i) + " and " +
+              std::to_string(o->j) + " overlap (centre distance " + d +
+              " < sigma = 1, Lees-Edwards minimum image); hard spheres must not overlap: fix "
+              "the state (or the box side Lattice= and LeesEdwardsOffset=) in that file");
     }
   }
 
@@ -290,6 +325,7 @@ struct Simulation::Impl {
                                                : oc.snapshot_every_collisions;
     // Progress granularity: collisions between checks of the clock (cheap; no output).
     const std::uint64_t chunk = std::max<std::uint64_t>(10000, 20 * particle_count);
+    start_collapse_window();
     for (;;) {
       std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
       double t = with_engine(engine, [](auto& e) { return e.time(); });
@@ -335,6 +371,7 @@ struct Simulation::Impl {
       if (oc.snapshot_every_collisions && c % oc.snapshot_every_collisions == 0) snapshot();
       if (trajectory_every && c % trajectory_every == 0) frame();
       if (oc.checkpoint_every_collisions && c % oc.checkpoint_every_collisions == 0) checkpoint();
+      check_collapse();
       const double done = sc.collisions ? static_cast<double>(c - ds.stage_start_collisions)
                                         : t - ds.stage_start_time;
       progress.update(done, c, ds.last_temperature);
@@ -354,6 +391,47 @@ struct Simulation::Impl {
     write_summary();
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
     progress.finish_stage(c, ds.last_temperature, cpu_seconds() - stage_cpu_start);
+  }
+
+  // --- inelastic collapse (collapse_detector.hpp) --------------------------------------------
+  // Observation only: a snapshot into the scratch and the grains' collision counters.
+
+  double current_temperature() {
+    take_snapshot();
+    return observables::kinetic_temperature(snap).T;
+  }
+
+  void start_collapse_window() {
+    if (ds.alpha >= 1.0) return;  // elastic collisions cannot collapse
+    if (!collapse) collapse.emplace(particle_count, particle_count / (box * box * box));
+    const double T = current_temperature();
+    with_engine(engine, [&](auto& e) {
+      collapse->start(e.collisions(), e.time(), collision_counts(e), T);
+    });
+  }
+
+  // On collapse: write a sample, snapshot and frame of the collapsed state, then throw a
+  // CollapseError (run() writes the checkpoint, summary and status "failed"; exit 1).
+  void check_collapse() {
+    if (ds.alpha >= 1.0 || !collapse) return;
+    if (!collapse->due(with_engine(engine, [](auto& e) { return e.collisions(); }))) return;
+    const double T = current_temperature();
+    const std::optional<CollapseReport> r = with_engine(engine, [&](auto& e) {
+      return collapse->check(e.collisions(), e.time(), collision_counts(e), T, e.shear_rate());
+    });
+    if (!r) return;
+    sample();
+    snapshot();
+    frame();
+    std::string where = "The state at the collapse is saved (" + (dir / "checkpoint.bin").string();
+    if (cfg.output.xyz) {
+      char name[64];
+      std::snprintf(name, sizeof name, "snapshot_%012llu.xyz",
+                    static_cast<unsigned long long>(r->collisions));
+      where += ", " + (dir / "snapshots" / name).string();
+    }
+    where += "); status.json says \"failed\".";
+    throw CollapseError(*r, collapse_message(*r, stage_cfg().name, ds.stage, ds.tc, where));
   }
 
   // --- outputs --------------------------------------------------------------------------------
@@ -464,10 +542,17 @@ struct Simulation::Impl {
     if (h5) h5->flush();
   }
 
+  // Flush and fsync: after a power loss the outputs still hold what the checkpoint expects.
+  void sync_outputs() {
+    if (timeseries) timeseries->sync();
+    if (profiles) profiles->sync();
+    if (h5) h5->sync();
+  }
+
   void checkpoint() {
     if (!ds.stage_begun) return;
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
-    flush_outputs();  // outputs on disk first, so they always hold what the checkpoint expects
+    sync_outputs();  // outputs on disk first, so they always hold what the checkpoint expects
     io::CheckpointBuilder b;
     b.put("config", config_toml);
     b.put("driver", ds);
@@ -480,6 +565,7 @@ struct Simulation::Impl {
       b.put("events", img.events);
       b.put("image", img.image);
       b.put("last_collision", img.last_collision);
+      if (const auto* order = engine_order(img)) b.put("order", *order);
     });
     b.write(dir / "checkpoint.bin");
     ds.last_checkpoint_collisions = c;
@@ -537,6 +623,9 @@ struct Simulation::Impl {
     img.events = r.get_vector<EventSlot>("events");
     img.image = r.get_vector<std::array<std::int32_t, 3>>("image");
     img.last_collision = r.get_vector<double>("last_collision");
+    if (auto* order = engine_order(img); order && r.has("order")) {
+      *order = r.get_vector<std::int32_t>("order");
+    }
     const std::size_t n = img.particles.size();
     if (img.events.size() != n || img.image.size() != n || img.last_collision.size() != n) {
       throw SetupError("checkpoint " + (dir / "checkpoint.bin").string() +
@@ -598,10 +687,21 @@ struct Simulation::Impl {
       write_status("finished");
       return 0;
     } catch (const std::exception& e) {
-      // Save what can be saved, then report the original problem.
+      // Save what can be saved, then report the original problem. A checkpoint is written only
+      // where the state is known to be consistent: a CollapseError is thrown between two chunks,
+      // after that point's outputs. After any other error (a full disk in the middle of a
+      // sample, an engine error in the middle of an event) the last periodic checkpoint stays:
+      // a resume repeats the work since then and writes exactly what an uninterrupted run
+      // writes. Each step on its own, so that status.json says "failed" whatever else fails.
       try {
-        if (ds.stage_begun) checkpoint();
+        if (ds.stage_begun && dynamic_cast<const CollapseError*>(&e)) checkpoint();
+      } catch (...) {
+      }
+      try {
         write_summary();
+      } catch (...) {
+      }
+      try {
         write_status("failed", e.what());
       } catch (...) {
       }
@@ -645,8 +745,10 @@ Simulation Simulation::resume(const RunOptions& options,
   impl->opt = options;
   impl->dir = options.out_dir;
   const fs::path cfg_path = impl->dir / "config.toml";
-  if (!fs::exists(impl->dir / "checkpoint.bin")) {
-    throw SetupError("cannot resume: no checkpoint.bin in '" + impl->dir.string() + "'");
+  const bool have_checkpoint = fs::exists(impl->dir / "checkpoint.bin");
+  if (!have_checkpoint && !fs::exists(cfg_path)) {
+    throw SetupError("cannot resume: no checkpoint.bin and no config.toml in '" +
+                     impl->dir.string() + "' (not the output directory of a granshear run)");
   }
   impl->config_toml = io::read_file(cfg_path);
   impl->cfg = io::parse_config(impl->config_toml, {}, cfg_path.string(), impl->dir);
@@ -656,6 +758,16 @@ Simulation Simulation::resume(const RunOptions& options,
                      cfg_path.string() + ")");
   }
   impl->set_engine_options();
+  if (!have_checkpoint) {
+    // Stopped (e.g. killed) before its first checkpoint: there is nothing to continue, and a run
+    // is a pure function of its configuration, so it starts again in place from config.toml.
+    impl->build_initial_state();
+    impl->make_sampler();
+    std::error_code ec;
+    fs::create_directories(impl->dir / "snapshots", ec);
+    impl->open_outputs_fresh();
+    return Simulation(std::move(impl));
+  }
   impl->load_checkpoint();
   impl->make_sampler();
   return Simulation(std::move(impl));

@@ -50,8 +50,10 @@ class Simulation {
   ~Simulation();
 
   // Run to the end (returns 0) or until SIGINT/SIGTERM (returns 128 + signal) after writing the
-  // checkpoint and flushing every output. On an exception the checkpoint and outputs are written
-  // first (when the state allows), then the exception propagates.
+  // checkpoint and flushing every output. On an exception the outputs are flushed, status.json
+  // says "failed" and the exception propagates; a checkpoint is written first only when the
+  // state is known to be consistent (inelastic collapse, a CollapseError), otherwise the last
+  // periodic one stays (simulation.cpp, run()).
   int run();
 
   const io::RunConfig& config() const;

@@ -15,3 +15,10 @@ add_test(NAME cli_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.sh
          $<TARGET_FILE:granshear> ${CMAKE_CURRENT_BINARY_DIR}/sweep_scratch)
 set_tests_properties(cli_sweep PROPERTIES LABELS cli TIMEOUT 600 RUN_SERIAL TRUE
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}")
+
+# Fault tests (issue 8): random SIGKILLs + resume, damaged checkpoints, a full disk, inelastic
+# collapse; and every kind of bad input with its message (docs/errors.md).
+add_test(NAME cli_faults COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.py)
+add_test(NAME cli_errors COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_errors.py)
+set_tests_properties(cli_faults cli_errors PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 900)

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The unit tests under AddressSanitizer + UndefinedBehaviorSanitizer (issue 8; CI runs this).
+#
+#   scripts/test-sanitizers.sh [ctest arguments]      e.g. scripts/test-sanitizers.sh -R Checkpoint
+#
+# Configures build-asan with -DGRANSHEAR_SANITIZE=ON (-fsanitize=address,undefined,
+# -fno-sanitize-recover=undefined: any UB report fails the test), builds only the unit-test
+# executables (tests/unit/*_test.cpp) and runs ctest -L unit. Leak checking is on. Build
+# directory and job count: GRANSHEAR_ASAN_BUILD_DIR (default build-asan), GRANSHEAR_JOBS
+# (default nproc).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${GRANSHEAR_ASAN_BUILD_DIR:-build-asan}
+jobs=${GRANSHEAR_JOBS:-$(nproc 2>/dev/null || echo 2)}
+
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANSHEAR_SANITIZE=ON \
+  -DGRANSHEAR_BUILD_BENCH=OFF -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
+
+targets=()
+for f in tests/unit/*_test.cpp; do
+  targets+=("$(basename "$f" .cpp)")
+done
+
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+
+echo "test-sanitizers: building ${#targets[@]} unit-test programs in $build (ASan + UBSan)"
+cmake --build "$build" -j "$jobs" --target "${targets[@]}"
+ctest --test-dir "$build" -L unit --output-on-failure -j "$jobs" "$@"
