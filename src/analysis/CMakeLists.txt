@@ -1,2 +1,2 @@
-add_library(granshear_analysis STATIC run_analysis.cpp)
+add_library(granshear_analysis STATIC run_analysis.cpp mode_analysis.cpp)
 target_link_libraries(granshear_analysis PUBLIC granshear_simulation)
