@@ -11,5 +11,6 @@ void register_theory_command(CLI::App& app);
 void register_reproduce_command(CLI::App& app);
 void register_plot_command(CLI::App& app);
 void register_sweep_command(CLI::App& app);
+void register_modes_command(CLI::App& app);
 
 }  // namespace granshear::apps

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   granshear::apps::register_reproduce_command(app);
   granshear::apps::register_plot_command(app);
   granshear::apps::register_sweep_command(app);
+  granshear::apps::register_modes_command(app);
   CLI11_PARSE(app, argc, argv);
   return 0;
 }
