@@ -5,8 +5,10 @@
 // productions from the melted states at the energy-balance shear rate, independent runs in
 // parallel up to --jobs; each run is a `granshear run` in DIR/runs/<name>, so an interrupted
 // reproduction continues from the runs' checkpoints when started again. Then the analysis of every
-// production with one stability rule (reproduce.json), the theory outputs (DIR/theory), and the
-// figures and report.md (python/granshear/reproduce_figures.py).
+// production with one stability rule (reproduce.json), with per run a "modes" block (the mode
+// analysis of `granshear modes`, docs/modes.md: which mode leaves its noise floor first, its rate,
+// the theory's eigenvalue and transient gain), the theory outputs (DIR/theory), and the figures
+// and report.md (python/granshear/reproduce_figures.py).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -23,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "analysis/mode_analysis.hpp"
 #include "analysis/run_analysis.hpp"
 #include "child_process.hpp"
 #include "commands.hpp"
@@ -344,6 +347,13 @@ int reproduce(const Args& a) {
       json j = analysis::to_json(ra);
       j["dir"] = "runs/" + name;
       j["finished"] = finished(rd);
+      // Mode by mode against the linear theory (issue 9, docs/modes.md): which mode leaves its
+      // noise floor first, its rate, the theory's eigenvalue and transient gain. Never throws.
+      j["modes"] = analysis::reproduce_modes_block(rd);
+      if (j["modes"].contains("error")) {
+        std::fprintf(stderr, "[reproduce] mode analysis of %s failed: %s\n", name.c_str(),
+                     j["modes"]["error"].get<std::string>().c_str());
+      }
       jr.push_back(j);
       ++analysed;
     } catch (const std::exception& e) {
@@ -380,6 +390,20 @@ int reproduce(const Args& a) {
                    r["T_mean"].is_number() ? r["T_mean"].get<double>() : NAN,
                    r["max_mode_ux"].is_number() ? r["max_mode_ux"].get<double>() : NAN,
                    r["verdict"].get<std::string>().c_str());
+    }
+    if (r.contains("modes") && r["modes"].is_object() && r["modes"].contains("first_departure") &&
+        r["modes"]["first_departure"].is_object()) {
+      const json& fd = r["modes"]["first_departure"];
+      const json& lam = fd["theory_eigenvalue"];
+      std::fprintf(stderr, "  %-16s first to depart: %s (m = %d) at t = %.4g, rate %s; theory %s "
+                           "Re lambda = %.3g, lift-up gain %.3g\n",
+                   "", fd["field"].get<std::string>().c_str(), fd["m"].get<int>(),
+                   fd["departure_time"].is_number() ? fd["departure_time"].get<double>() : NAN,
+                   fd["rate"].is_number() ? std::to_string(fd["rate"].get<double>()).c_str()
+                                          : "not fitted",
+                   fd["theory_branch"].get<std::string>().c_str(),
+                   lam.is_object() && lam["re"].is_number() ? lam["re"].get<double>() : NAN,
+                   fd["lift_up_gain"].is_number() ? fd["lift_up_gain"].get<double>() : NAN);
     }
   }
   return (rc == 0 && analysed == static_cast<int>(runs.size())) ? 0 : 1;

@@ -20,6 +20,10 @@ reads DIR/reproduce.json and the run directories DIR/runs/<name>/ and writes, in
                              fitted u_x(z)
   report.md, figures.json
 
+report.md also has, from the "modes" block of every run in reproduce.json (granshear modes,
+docs/modes.md), which mode departs from its noise floor first, its measured rate, and the
+theory's eigenvalue and transient gain next to it (modes_plots.modes_report_lines).
+
 Snapshot choice (explained in the report): the production T series of the reference run is
 smoothed by a centred moving average whose width comes from the series itself (half the
 autocorrelation time of the detrended series, at least 3 samples); minima of the smoothed
@@ -47,7 +51,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from granshear import plot_run, rundir  # noqa: E402
+from granshear import modes_plots, plot_run, rundir  # noqa: E402
 
 DPI = 110
 LABELS = "abcd"
@@ -819,6 +823,8 @@ def write_report(root, rj, runs, ref, ref_note, choice, picked_records, lines, f
         L.append(f"| {fmt(e.get('N'))} | {fmt(e.get('alpha'))} | {STUDY.get(key, '–')} | "
                  f"{here} |")
     L.append("")
+    # Mode by mode (issue 9): the "modes" block of every run in reproduce.json.
+    L.extend(modes_plots.modes_report_lines(rj.get("runs", [])))
     L.append("## Snapshot choice")
     L.append("")
     if ref is None:

@@ -3,10 +3,21 @@
 reproduce.json with every field for every run, report.md present and saying it is quick; and a
 second invocation reuses the finished runs.
 
+Issue 9: every run of reproduce.json carries a "modes" block (the mode analysis of
+`granshear modes`): the first mode to leave its noise floor, with its measured rate, the theory's
+eigenvalue of its branch and the transient gains, and report.md shows them. Checked: the keys; the
+first departure is the earliest of all departures; for a field of the shear branch (u_x, u_y) the
+theory's eigenvalue is real and negative (-nu k^2) and the u_y -> u_x lift-up gain is the
+analytic a / (e nu k^2) at t = 1 / (nu k^2), within 1 % (the gain is maximised numerically).
+The quick reproduction must also stay within 180 CPU seconds (its own and its children's,
+getrusage), the 3-minute budget measured so that a loaded machine does not fail it.
+
 usage: test_reproduce_quick.py   with GRANSHEAR_EXECUTABLE=path/to/granshear
 """
 import json
+import math
 import os
+import resource
 import subprocess
 import tempfile
 import time
@@ -25,6 +36,12 @@ FIGURES = ["fig1_temperature.png", "fig2_vx_vs_y.png", "fig3_peculiar_vx_vs_z.pn
 RUN_KEYS = ["N", "alpha", "density", "shear_rate", "T_mean", "T_relative_std", "max_mode_ux",
             "measured_growth_rate", "predicted_growth_rate", "verdict"]
 
+MODES_KEYS = ["window", "theory", "sampling", "first_departure", "first_departure_k1",
+              "longitudinal", "departures", "branches", "shear", "notes"]
+FIRST_KEYS = ["m", "k", "field", "departs", "departure_time", "departure_collisions", "rate",
+              "rate_error", "growth_fit", "theory_branch", "theory_eigenvalue", "lift_up_gain",
+              "lift_up_time", "gain_bounded", "max_gain", "heat_eigenvalue"]
+
 
 class ReproduceQuick(unittest.TestCase):
     @classmethod
@@ -32,9 +49,12 @@ class ReproduceQuick(unittest.TestCase):
         cls.tmp = tempfile.TemporaryDirectory(prefix="granshear-repro-")
         cls.dir = Path(cls.tmp.name) / "quick"
         t0 = time.time()
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         cls.result = subprocess.run([EXE, "reproduce", "--quick", "--out", str(cls.dir), "--jobs", "2"],
                                     capture_output=True, text=True)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         cls.seconds = time.time() - t0
+        cls.cpu_seconds = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
     @classmethod
     def tearDownClass(cls):
@@ -43,6 +63,7 @@ class ReproduceQuick(unittest.TestCase):
     def test_exit_code_and_time(self):
         self.assertEqual(self.result.returncode, 0, self.result.stderr[-3000:])
         self.assertLess(self.seconds, 600, "quick reproduction should take a few minutes")
+        self.assertLess(self.cpu_seconds, 180, "quick reproduction: at most 180 CPU seconds")
 
     def test_figures_are_valid_pngs(self):
         for name in FIGURES:
@@ -69,6 +90,53 @@ class ReproduceQuick(unittest.TestCase):
             self.assertTrue(r["finished"])
         self.assertIn("verdict_rule", d)
         self.assertIn("production_reason", d)
+
+    def test_modes_block(self):
+        d = json.loads((self.dir / "reproduce.json").read_text())
+        for r in d["runs"]:
+            with self.subTest(r["name"]):
+                m = r["modes"]
+                self.assertNotIn("error", m)
+                for k in MODES_KEYS:
+                    self.assertIn(k, m)
+                self.assertTrue(m["window"]["ok"])
+                self.assertEqual([e["m"] for e in m["longitudinal"]], [1, 2, 3])
+                fd = m["first_departure"]
+                if fd is None:
+                    self.assertEqual(m["departures"], [])
+                    continue
+                for k in FIRST_KEYS:
+                    self.assertIn(k, fd)
+                self.assertIn(fd["field"], ("n", "T", "ux", "uy", "uz"))
+                self.assertIn(fd["m"], (1, 2, 3))
+                self.assertTrue(fd["departs"])
+                self.assertGreaterEqual(fd["departure_time"], 0.0)
+                self.assertAlmostEqual(fd["k"] * r["box"] / (2 * math.pi * fd["m"]), 1.0,
+                                       places=9)
+                # The first departure is the earliest of all.
+                self.assertAlmostEqual(fd["departure_time"],
+                                       min(e["departure_time"] for e in m["departures"]))
+                lam = fd["theory_eigenvalue"]
+                self.assertTrue(math.isfinite(lam["re"]) and math.isfinite(lam["im"]))
+                if fd["rate"] is not None:
+                    self.assertTrue(math.isfinite(fd["rate"]))
+                a = m["theory"]["shear_rate"]
+                self.assertAlmostEqual(a, r["shear_rate"], delta=1e-9 * abs(a))
+                for e in m["departures"]:
+                    if not e["theory_branch"].startswith("shear"):
+                        continue
+                    lam = e["theory_eigenvalue"]
+                    self.assertEqual(lam["im"], 0.0)
+                    self.assertLess(lam["re"], 0.0)
+                    nuk2 = -lam["re"]
+                    self.assertAlmostEqual(e["lift_up_gain"] / (a / (math.e * nuk2)), 1.0,
+                                           delta=0.01)
+                    self.assertAlmostEqual(e["lift_up_time"] * nuk2, 1.0, delta=0.01)
+        text = (self.dir / "report.md").read_text()
+        self.assertIn("## Which mode departs from noise first", text)
+        table = text.split("## Which mode departs from noise first", 1)[1]
+        for r in d["runs"]:
+            self.assertIn("| " + r["name"] + " |", table)
 
     def test_report(self):
         text = (self.dir / "report.md").read_text()
