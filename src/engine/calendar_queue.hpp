@@ -53,6 +53,9 @@ class CalendarCore {
     inv_width_ = 1.0 / width_;
     cur_ = 0;
     size_ = 0;
+    n_ids_ = n;
+    pre_ = kNone;
+    pre_bucket_ = -1;
   }
 
   Id size() const { return size_; }
@@ -104,6 +107,22 @@ class CalendarCore {
   // the second smallest), without advancing the calendar (kNone if absent): cheap guesses at the
   // next events, for prefetching.
   Id peek(std::size_t k = 0) const { return k < heap_.size() ? heap_[k].id : kNone; }
+  // Walk the next bucket's list one node per call, fetching ahead, so that its nodes are in
+  // cache when the bucket is loaded into the heap (otherwise a chain of dependent misses). Call
+  // once per event. Only a hint: the lists may change under the walk (a node that moved sends
+  // the walk elsewhere, always to a valid id), which can cost a useless fetch, never a result.
+  void prewalk(const Node* nd) {
+    if (pre_bucket_ != cur_ + 1) {  // the calendar moved on: start on the new next bucket
+      pre_bucket_ = cur_ + 1;
+      pre_ = pre_bucket_ < n_buckets_ ? head_[pre_bucket_] : kNone;
+      if (pre_ != kNone) __builtin_prefetch(&nd[pre_]);
+      return;
+    }
+    if (pre_ == kNone) return;
+    const Id nx = nd[pre_].qnext;  // fetched one call ago
+    if (nx >= 0 && nx < n_ids_) __builtin_prefetch(&nd[nx]);
+    pre_ = nx >= 0 && nx < n_ids_ ? nx : kNone;
+  }
   void pop(Node* nd) {
     const Id id = top(nd);
     assert(id != kNone);
@@ -165,6 +184,7 @@ class CalendarCore {
     const double next_base = base_ + year;
     base_ = tmin < next_base + year ? next_base : tmin;  // skip empty years
     cur_ = -1;
+    pre_bucket_ = -1;
     Id id = overflow_;
     overflow_ = kNone;
     while (id != kNone) {
@@ -228,6 +248,7 @@ class CalendarCore {
   Id overflow_ = kNone;
   double base_ = 0, width_ = 1, inv_width_ = 1;
   Id n_buckets_ = 1, cur_ = 0, size_ = 0;
+  Id n_ids_ = 0, pre_ = kNone, pre_bucket_ = -1;  // prewalk() state
 };
 
 // The self-contained queue: ids [0, n) with nodes of its own.

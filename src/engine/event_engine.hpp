@@ -450,6 +450,7 @@ class EventEngine {
   // requested one event ago, also its partner's record and the cells its event will scan.
   // Only hints: a wrong guess costs a little bandwidth, never a result.
   void anticipate() {
+    queue_.prewalk(ev_.data());
     const Id nx = queue_.peek(0);
     if (nx == kNoId) return;
     __builtin_prefetch(&ev_[nx]);
@@ -468,6 +469,9 @@ class EventEngine {
       if ((prefetch_level_ & 2) && e.partner >= 0) {
         __builtin_prefetch(&p_[e.partner]);
         __builtin_prefetch(&ev_[e.partner]);
+        // A collision writes both cold records (last collision time).
+        __builtin_prefetch(&cold_[nx], 1);
+        __builtin_prefetch(&cold_[e.partner], 1);
       }
       if (prefetch_level_ & 4) grid_.prefetch(grid_.block_around(p_[nx].cell));
     } else if (prefetch_level_ & 4) {
@@ -519,7 +523,13 @@ class EventEngine {
       p.r += p.v * dt;
     }
     p.t = t;
-    wrap_into_cell(p.r, p.v, le_, le_.strain(t), &cold_[i].image);
+    // The image counters change only when the sphere wraps (rarely): count into a local and
+    // touch the cold record only then (it is usually not in cache).
+    std::array<std::int32_t, 3> d{0, 0, 0};
+    wrap_into_cell(p.r, p.v, le_, le_.strain(t), &d);
+    if ((d[0] | d[1] | d[2]) != 0) [[unlikely]] {
+      for (int a = 0; a < 3; ++a) cold_[i].image[a] += d[a];
+    }
   }
 
   void collide_pair(Id i, Id j, double t) {
