@@ -105,8 +105,41 @@ class ShearedCellGrid {
                            : exit_of<false>(c, r, v, gamma, shear_rate);
   }
   // The same; Curved says whether the sheared x coordinate moves on a parabola (shear_rate != 0).
+  // Two of the linear axes run as the two lanes of one SSE2 computation (x and y without shear,
+  // y and z with it): each lane performs exactly the operations of linear_exit(), so the result
+  // is bit for bit exit_reference() (checked in tests/unit/engine_cell_grid_test.cpp).
   template <bool Curved>
   CellExit exit_of(Id c, const Vec3& r, const Vec3& v, double gamma, double shear_rate) const {
+#if defined(__SSE2__)
+    const auto ic = coords(c);
+    CellExit best{kNever, 0};
+    const double sx = r.x - gamma * r.y;
+    const double bx = v.x - shear_rate * r.y - gamma * v.y;
+    if constexpr (Curved) {
+      const double lo = lo_[0] + ic[0] * w_[0];
+      const double s0 = sx - L_ * round_nearest((sx - (lo + 0.5 * w_[0])) * inv_L_);
+      const Exit e = interval_exit(s0, bx, -shear_rate * v.y, lo, lo + w_[0]);
+      best = {e.dt, e.side > 0 ? 1 : 0};
+      int up;
+      const __m128d dt = linear_dt2(_mm_set_pd(r.z, r.y), _mm_set_pd(v.z, v.y), 1, ic[1], ic[2], up);
+      keep_earlier(best, _mm_cvtsd_f64(dt), 2 + (up & 1));
+      keep_earlier(best, _mm_cvtsd_f64(_mm_unpackhi_pd(dt, dt)), 4 + (up >> 1));
+    } else {
+      int up;
+      const __m128d dt = linear_dt2(_mm_set_pd(r.y, sx), _mm_set_pd(v.y, bx), 0, ic[0], ic[1], up);
+      keep_earlier(best, _mm_cvtsd_f64(dt), up & 1);
+      keep_earlier(best, _mm_cvtsd_f64(_mm_unpackhi_pd(dt, dt)), 2 + (up >> 1));
+      linear_exit(2, r.z, v.z, ic[2], best);
+    }
+    return best;
+#else
+    return exit_reference<Curved>(c, r, v, gamma, shear_rate);
+#endif
+  }
+
+  // exit_of() one axis at a time (the definition; kept for the tests).
+  template <bool Curved>
+  CellExit exit_reference(Id c, const Vec3& r, const Vec3& v, double gamma, double shear_rate) const {
     const auto ic = coords(c);
     CellExit best{kNever, 0};
     const double sx = r.x - gamma * r.y;
@@ -353,6 +386,34 @@ class ShearedCellGrid {
     best.dt = dt < best.dt ? dt : best.dt;
 #endif
   }
+
+#if defined(__SSE2__)
+  // linear_exit()'s exit times along axes a and a + 1 (lanes 0 and 1) for cell coordinates i0,
+  // i1; up gets the "moving up" bits. Lane by lane the same operations as linear_exit().
+  __m128d linear_dt2(__m128d s, __m128d b, int a, int i0, int i1, int& up) const {
+    const __m128d w = _mm_set_pd(w_[a + 1], w_[a]);
+    const __m128d lo = _mm_add_pd(_mm_set_pd(lo_[a + 1], lo_[a]),
+                                  _mm_mul_pd(_mm_set_pd(static_cast<double>(i1), static_cast<double>(i0)), w));
+    const __m128d k = _mm_set1_pd(0x1.8p52);  // round_nearest()
+    const __m128d centre = _mm_add_pd(lo, _mm_mul_pd(_mm_set1_pd(0.5), w));
+    const __m128d nr = _mm_sub_pd(_mm_add_pd(_mm_mul_pd(_mm_sub_pd(s, centre), _mm_set1_pd(inv_L_)), k), k);
+    const __m128d s0 = _mm_sub_pd(s, _mm_mul_pd(_mm_set1_pd(L_), nr));
+    const __m128d hi = _mm_add_pd(lo, w);
+    const __m128d zero = _mm_setzero_pd();
+    const __m128d m_up = _mm_cmpgt_pd(b, zero);
+    const __m128d num = _mm_or_pd(_mm_and_pd(m_up, _mm_sub_pd(hi, s0)), _mm_andnot_pd(m_up, _mm_sub_pd(lo, s0)));
+    const __m128d q = _mm_max_pd(_mm_div_pd(num, b), zero);
+    const __m128d m_still = _mm_cmpeq_pd(b, zero);
+    up = _mm_movemask_pd(m_up);
+    return _mm_or_pd(_mm_and_pd(m_still, _mm_set1_pd(kNever)), _mm_andnot_pd(m_still, q));
+  }
+  // linear_exit()'s final step: keep the earlier exit (ties to the axis offered first).
+  static void keep_earlier(CellExit& best, double dt, int face) {
+    const int earlier = -static_cast<int>(dt < best.dt);
+    best.face ^= (best.face ^ face) & earlier;
+    best.dt = _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(dt), _mm_set_sd(best.dt)));
+  }
+#endif
 
   // link_[id + 1] is the member after id; link_[0] (the link of kNone) is kNone, so chains can
   // be followed without a test.

@@ -2,6 +2,9 @@
 // of the exact trajectory, and the neighbourhood contains every sphere that can touch.
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cstdint>
+
 #include "core/rng.hpp"
 #include "engine/crossing_time.hpp"
 #include "engine/sheared_cell_grid.hpp"
@@ -46,6 +49,34 @@ TEST(ShearedCellGrid, ExitMatchesSampledTrajectory) {
     const double t = ex.dt * (1 + 1e-9) + 1e-12;
     const Vec3 rt = r + v * t;
     EXPECT_EQ(g.cell_of(rt, gamma + a * t), g.neighbour(c, ex.face)) << "k=" << k;
+  }
+}
+
+// The two-lane exit computation is the one-axis-at-a-time definition bit for bit (tolerance
+// zero: the engine's results must not depend on which form runs), including the edge cases of
+// positions on or just past a face, unwrapped positions (a box away) and zero velocities.
+TEST(ShearedCellGrid, FastExitIsBitIdenticalToReference) {
+  Rng rng(7);
+  for (const bool sheared : {false, true}) {
+    ShearedCellGrid g;
+    const double L = 11.7, a = sheared ? 0.8 : 0.0;
+    g.init(L, sheared, 1.0, 1);
+    for (int k = 0; k < 20000; ++k) {
+      const double gamma = sheared ? -0.5 + rng.uniform() : 0.0;
+      Vec3 r{(rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L};
+      Vec3 v{rng.normal(), rng.normal(), rng.normal()};
+      const auto c = g.cell_of(r, gamma);
+      if (k % 5 == 1) r.y = g.coords(c)[1] * g.widths()[1] - 0.5 * L;  // on the low y face
+      if (k % 5 == 2) r.z += L;                                         // a box away
+      if (k % 7 == 3) v.y = 0;
+      if (k % 11 == 4) v = Vec3{0, 0, 0};
+      const auto fast = sheared ? g.exit_of<true>(c, r, v, gamma, a) : g.exit_of<false>(c, r, v, gamma, a);
+      const auto ref = sheared ? g.exit_reference<true>(c, r, v, gamma, a)
+                               : g.exit_reference<false>(c, r, v, gamma, a);
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(fast.dt), std::bit_cast<std::uint64_t>(ref.dt))
+          << "k=" << k << " sheared=" << sheared;
+      ASSERT_EQ(fast.face, ref.face) << "k=" << k << " sheared=" << sheared;
+    }
   }
 }
 
