@@ -259,13 +259,15 @@ class ShearedCellGrid {
 
   // Write the members of every cell of the block to out[0, cap); returns their number, or -1
   // if there are more than cap (only possible from a heavily overlapping start).
-  // Branch-free for cells of up to two (dilute grids) or three (dense grids) members, i.e. all
-  // but a few: every cell costs a few loads from lines that are mostly in cache, and no
-  // mispredicted branch. The loops are unrolled for each block shape.
+  // Branch-free for cells of up to one (dilute grids: 97 % of the cells at n = 0.25) or three
+  // (dense grids) members; the rest are appended by a short, rarely taken loop. Every cell costs
+  // a few loads from lines that are mostly in cache. The loops are unrolled for each block shape.
+  // (Two branch-free slots for dilute grids were measured too: 5 % more instructions, and
+  // 13-20 % slower at N = 256000.)
   Id gather(const Block& b, Id* out, Id cap) const {
     if (cap < 3 * 64) return gather_checked(b, out, cap);
     const int shape = (b.nx - 1) * 16 + (b.ny - 1) * 4 + (b.nz - 1);
-    return dense_ ? gather_shape<3>(shape, b, out, cap) : gather_shape<2>(shape, b, out, cap);
+    return dense_ ? gather_shape<3>(shape, b, out, cap) : gather_shape<1>(shape, b, out, cap);
   }
 
   template <int M>
@@ -312,8 +314,12 @@ class ShearedCellGrid {
             j = nxt[j];
           }
           if (j >= 0) [[unlikely]] {
-            // More members than slots (rare): redo the block with bounds checks.
-            return gather_checked(b, out, cap);
+            // More members than slots (rare): take them one by one, within the buffer.
+            do {
+              if (k == cap) return gather_checked(b, out, cap);
+              out[k++] = j;
+              j = nxt[j];
+            } while (j >= 0);
           }
         }
       }
