@@ -2,10 +2,12 @@
 // stale fraction and bytes per particle, for the systems of issue 6. Every system starts from a
 // melted (or steadily sheared) state, never from the crystal transient; only the measured window
 // is timed, in CPU seconds of this process (the machines are shared). Prints one JSON object per
-// line. Usage: engine_bench [--quick] [--scale S] [--only NAME] [--list]
+// line. Usage: engine_bench [--quick] [--scale S] [--only NAME] [--n N] [--list]
 //   --quick     a tenth of the collisions (a few minutes for the whole table)
 //   --scale S   S times the default numbers of collisions
 //   --only NAME one system (see --list)
+//   --n N       N = 4 M^3 spheres instead of the system's own (e.g. 500: everything in cache,
+//               the compute floor of the same fluid); the system name gets a suffix _nN
 // The whole table with a summary: bench/run_all.sh [--quick].
 #include <sys/resource.h>
 
@@ -41,7 +43,12 @@ struct System {
   double measure_per_particle;  // timed collisions per particle
 };
 
-void run(const System& sys, double scale) {
+void run(System sys, double scale, std::int64_t n_override) {
+  std::string name = sys.name;
+  if (n_override > 0) {
+    sys.n = n_override;
+    name += "_n" + std::to_string(n_override);
+  }
   SystemState s = fcc_lattice(sys.n, sys.density);
   maxwell_velocities(s, 1.0, 1);
   {
@@ -72,7 +79,7 @@ void run(const System& sys, double scale) {
       "\"cell_crossing\": %.3f, \"rebuild\": %.5f}, \"stale_fraction\": %.4f, "
       "\"pair_tests_per_collision\": %.2f, \"second_best_used_per_collision\": %.3f, "
       "\"bytes_per_particle\": %.1f, \"temperature\": %.4f, \"target_collisions_per_cpu_second\": %.3g}\n",
-      sys.name, static_cast<long long>(sys.n), sys.density, M_PI * sys.density / 6, sys.alpha,
+      name.c_str(), static_cast<long long>(sys.n), sys.density, M_PI * sys.density / 6, sys.alpha,
       sys.shear_rate, coll, cpu, coll / cpu, 1e9 * cpu / coll, events / coll,
       (st.collisions - st0.collisions) / coll, (st.stale - st0.stale) / coll,
       (st.crossings - st0.crossings) / coll, (st.rebuilds - st0.rebuilds) / coll,
@@ -87,6 +94,7 @@ int main(int argc, char** argv) {
   double scale = 1.0;
   std::string only;
   bool list = false;
+  std::int64_t n_override = 0;
   for (int k = 1; k < argc; ++k) {
     if (!std::strcmp(argv[k], "--quick")) {
       scale = 0.1;
@@ -94,10 +102,16 @@ int main(int argc, char** argv) {
       only = argv[++k];
     } else if (!std::strcmp(argv[k], "--scale") && k + 1 < argc) {
       scale = std::atof(argv[++k]);
+    } else if (!std::strcmp(argv[k], "--n") && k + 1 < argc) {
+      n_override = std::atoll(argv[++k]);
+      if (!fcc_cells(n_override)) {
+        std::fprintf(stderr, "--n: N must be 4 M^3 (500, 864, 4000, ...)\n");
+        return 2;
+      }
     } else if (!std::strcmp(argv[k], "--list")) {
       list = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--quick] [--scale S] [--only NAME] [--list]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--quick] [--scale S] [--only NAME] [--n N] [--list]\n", argv[0]);
       return 2;
     }
   }
@@ -117,7 +131,7 @@ int main(int argc, char** argv) {
   bool found = false;
   for (const System& sys : systems) {
     if (only.empty() || only == sys.name) {
-      run(sys, scale);
+      run(sys, scale, n_override);
       found = true;
     }
   }
