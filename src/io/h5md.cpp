@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <type_traits>
 
@@ -900,10 +901,56 @@ void H5mdWriter::truncate_to_step(std::uint64_t step) {
   truncate(c);
 }
 
+namespace {
+
+// A write that failed for lack of space (ENOSPC, EFBIG) can leave an HDF5 file shorter than the
+// end-of-file address its superblock records: the superblock (at offset 0) was rewritten, the
+// file could not be extended to the space HDF5 had allocated. HDF5 then refuses to open the
+// file ("truncated file"), although everything written up to the last checkpoint was flushed
+// and fsynced before it. Extend such a file with zeros to the recorded end (the missing tail only
+// ever held data written after the last checkpoint, which a resume does not read; a structure
+// pointing into it fails its signature check instead of reading zeros). Only superblocks of
+// version 2 and 3 (the ones this writer creates, libver 1.8) at offset 0 with 8-byte addresses
+// are recognised; anything else is left to HDF5 to judge. Returns whether the file was extended.
+bool extend_to_recorded_eof(const std::filesystem::path& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  unsigned char sb[48];
+  const std::size_t got = std::fread(sb, 1, sizeof sb, f);
+  std::fclose(f);
+  static constexpr unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  if (got < sizeof sb || std::memcmp(sb, kSignature, 8) != 0) return false;
+  if ((sb[8] != 2 && sb[8] != 3) || sb[9] != 8 || sb[10] != 8) return false;
+  auto address = [&](int at) {
+    std::uint64_t v = 0;
+    for (int k = 7; k >= 0; --k) v = (v << 8) | sb[at + k];
+    return v;
+  };
+  if (address(12) != 0) return false;  // base address
+  const std::uint64_t eof = address(28);
+  std::error_code ec;
+  const std::uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec || eof <= size || eof > (std::uint64_t{1} << 50)) return false;
+  std::filesystem::resize_file(path, eof, ec);
+  return !ec;
+}
+
+}  // namespace
+
 H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_particles,
-                              const H5mdCounts& c) {
+                              const H5mdCounts& c, std::uint64_t bytes_at_checkpoint) {
   const std::filesystem::path tmp = temporary_path_for(path);
   try {
+    if (bytes_at_checkpoint > 0) {
+      std::error_code ec;
+      const std::uint64_t size = std::filesystem::file_size(path, ec);
+      if (!ec && size < bytes_at_checkpoint) {
+        throw H5mdError("h5md " + path.string() + ": the file is shorter (" +
+                        std::to_string(size) + " bytes) than when the checkpoint was written (" +
+                        std::to_string(bytes_at_checkpoint) + " bytes): truncated or damaged");
+      }
+      if (!ec) extend_to_recorded_eof(path);
+    }
     H5mdWriter old = open_impl(path, n_particles, false);
     QuietErrors quiet;
     Impl& o = *old.impl_;

@@ -87,8 +87,14 @@ class H5mdWriter {
   // continuation, and a crash during resume() leaves the old file as it was. Content (every
   // dataset and attribute) equals a run that was never interrupted; the cost is one copy of the
   // trajectory per resume.
+  // `bytes_at_checkpoint` (0 = unknown): the file's size when the checkpoint was written (after
+  // sync()). A file now shorter than that is damaged (refused without handing it to HDF5, which
+  // does not survive every truncated file). A file at least that long but shorter than the end
+  // its superblock records was cut off by a failed write (full disk, file size limit) after the
+  // checkpoint: it is extended with zeros to that end (only the part written after the
+  // checkpoint is missing; nothing else of the old file changes) and then copied as usual.
   static H5mdWriter resume(const std::filesystem::path& path, std::size_t n_particles,
-                           const H5mdCounts& counts);
+                           const H5mdCounts& counts, std::uint64_t bytes_at_checkpoint = 0);
   // Open a file written by H5mdWriter to append to it in place. Checks the layout and N. After
   // a clean stop (SIGINT/SIGTERM, close()) this and truncate() are enough; after a SIGKILL use
   // resume().

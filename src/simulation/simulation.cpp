@@ -556,7 +556,13 @@ struct Simulation::Impl {
     io::CheckpointBuilder b;
     b.put("config", config_toml);
     b.put("driver", ds);
-    if (h5) b.put("h5md_counts", h5->counts().serialize());
+    if (h5) {
+      b.put("h5md_counts", h5->counts().serialize());
+      // Its size now (after the fsync): a resume refuses a shorter file as damaged and tells
+      // it from one cut off by a later failed write (H5mdWriter::resume).
+      const std::uint64_t bytes = fs::file_size(h5->path());
+      b.put("h5md_bytes", bytes);
+    }
     with_engine(engine, [&](auto& e) {
       const EngineImage img = e.image();
       EngineScalars sc{img.le, img.t_now, img.t_base, img.sigma, img.acc, img.stats, img.schedule};
@@ -649,8 +655,10 @@ struct Simulation::Impl {
         io::CsvWriter::resume(dir / "profiles.csv", profile_columns(), ds.profile_rows));
     if (cfg.output.h5md) {
       // Copy what the checkpoint expects into a fresh file (robust even after SIGKILL).
+      const std::uint64_t bytes = r.has("h5md_bytes") ? r.get<std::uint64_t>("h5md_bytes") : 0;
       h5.emplace(io::H5mdWriter::resume(dir / "trajectory.h5", n,
-                                        io::H5mdCounts::parse(r.get_string("h5md_counts"))));
+                                        io::H5mdCounts::parse(r.get_string("h5md_counts")),
+                                        bytes));
     }
   }
 

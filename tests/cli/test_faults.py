@@ -436,15 +436,26 @@ class DiskFull(Base):
         a, b = self.dir / "a", self.dir / "b"
         self.assertEqual(run(["run", str(cfg), "--out", str(a), "--quiet"]).returncode, 0)
         size = (a / "trajectory.h5").stat().st_size
+        # Where the limit falls: trajectory.h5 does not grow evenly (its observables are chunked
+        # by 256 samples, allocated at the first sample: about half of the final size is there
+        # at the first checkpoint), but each trajectory frame adds N * 3 * (8 + 8 + 4) bytes
+        # (position, velocity, image). 17 frames (every 50000 of 800000 collisions); the file
+        # may grow to 8 frames short of its final size, so a write fails in mid production,
+        # after many checkpoints (every 20000 collisions).
+        frame_bytes = 500 * 3 * (8 + 8 + 4)
+        limit = size - 8 * frame_bytes
         r = subprocess.run([EXE, "run", str(cfg), "--out", str(b), "--quiet"],
-                           capture_output=True, text=True, preexec_fn=file_size_limit(size // 2))
+                           capture_output=True, text=True, preexec_fn=file_size_limit(limit))
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("granshear run: error:", r.stderr)
         self.assertIn("trajectory.h5", r.stderr)
         st = status(b)
         self.assertEqual(st["state"], "failed")
         self.assertIn("trajectory.h5", st["message"])
-        self.assertGreater(st["collisions"], 0)
+        # The write failed in mid production (stage 1), not at the first sample or at the end.
+        self.assertEqual(st["stage"], 1, st)
+        self.assertGreater(st["collisions"], 200000 + 100000, st)
+        self.assertLess(st["collisions"], 800000 - 100000, st)
         self.assertTrue((b / "checkpoint.bin").exists(), "no good checkpoint before the failure")
         # Space again: the run continues from its last good checkpoint to the same result.
         r = run(["run", "--resume", str(b), "--quiet"])
