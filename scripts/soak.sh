@@ -7,9 +7,11 @@
 #   scripts/soak.sh [DIR [COLLISIONS [SEGMENT]]]      defaults: soak-run, 1e9, 1e7
 #   extra arguments for granshear_soak via SOAK_ARGS, e.g. SOAK_ARGS="--N 500 --melt 1e5"
 #
-# Builds tools/ into build-soak (cmake -S tools) unless GRANSHEAR_SOAK is set to a built
-# granshear_soak. One line per segment on stdout (and DIR/soak.log); the figures in DIR/soak.json.
-# About 1 hour of one core for 1e9 collisions at N = 13500.
+# Builds granshear_soak in the main build directory (build/, configured Release if it is not
+# yet) unless GRANSHEAR_SOAK is set to a built granshear_soak. One line per segment on stdout
+# (and DIR/soak.log); the figures in DIR/soak.json. Measured: 2.6e5 - 5.3e5 sheared
+# collisions per CPU second at N = 13500 on a shared 2-core EPYC, i.e. 30 - 65 CPU minutes
+# for 1e9 (RELIABILITY.md).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 dir=${1:-soak-run}
@@ -17,9 +19,12 @@ collisions=${2:-1e9}
 segment=${3:-1e7}
 exe=${GRANSHEAR_SOAK:-}
 if [[ -z $exe ]]; then
-  cmake -S "$root/tools" -B "$root/build-soak" -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build "$root/build-soak" -j 2 --target granshear_soak
-  exe=$root/build-soak/granshear_soak
+  if [[ ! -f $root/build/CMakeCache.txt ]]; then
+    cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release \
+      -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
+  fi
+  cmake --build "$root/build" -j 2 --target granshear_soak
+  exe=$root/build/tools/granshear_soak
 fi
 mkdir -p "$dir"
 resume=()

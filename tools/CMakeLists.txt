@@ -1,7 +1,8 @@
 # Tools that are not part of the granshear command (issue 8): the soak program.
 #
-# Part of the main build once the top-level CMakeLists.txt has add_subdirectory(tools); until
-# then (or for a build of its own) it is a project by itself that pulls in ../src:
+# Part of the main build (add_subdirectory(tools) in the top-level CMakeLists.txt: built by
+# default as build/tools/granshear_soak). For a build of its own it is also a project by itself
+# that pulls in ../src:
 #   cmake -S tools -B build-soak && cmake --build build-soak -j2 --target granshear_soak
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   cmake_minimum_required(VERSION 3.25)

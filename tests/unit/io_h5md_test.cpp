@@ -225,6 +225,59 @@ TEST(IoH5md, ResumeRebuildsTheFileFromTheCheckpointCounts) {
   EXPECT_TRUE(same_content(straight, resumed, &out)) << out;
 }
 
+// A full disk after the checkpoint: the file ends where the last successful write ended, short
+// of the end its superblock records (HDF5 alone refuses to open it: "truncated file"). Resume
+// with the size recorded at the checkpoint pads it and continues to the uninterrupted content;
+// a file shorter than at the checkpoint is refused as damaged, before HDF5 sees it.
+TEST(IoH5md, ResumeAfterAWriteCutTheFileShort) {
+  TempDir dir;
+  constexpr std::size_t n = 200;  // frames of 200 * 3 * 20 bytes: the file grows per frame
+  const auto straight = dir / "straight.h5";
+  const auto resumed = dir / "resumed.h5";
+  {
+    H5mdWriter w(straight, n, metadata());
+    run(w, n, 0, 60);
+  }
+  H5mdCounts counts;
+  std::uint64_t bytes = 0;
+  {
+    H5mdWriter w(resumed, n, metadata());
+    run(w, n, 0, 5);
+    w.sync();
+    counts = w.counts();
+    bytes = std::filesystem::file_size(resumed);
+    run(w, n, 5, 40);  // 18 frames after the checkpoint
+  }
+  const std::uint64_t full = std::filesystem::file_size(resumed);
+  ASSERT_GT(full, bytes + 10 * n * 3 * 20) << "the frames after the checkpoint did not grow it";
+  const auto copy = dir / "copy.h5";
+  std::filesystem::copy_file(resumed, copy);
+
+  // Shorter than at the checkpoint: refused, naming the file and both sizes; left alone.
+  std::filesystem::resize_file(copy, bytes - 1);
+  try {
+    H5mdWriter::resume(copy, n, counts, bytes);
+    FAIL() << "a file shorter than at the checkpoint was accepted";
+  } catch (const H5mdError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(copy.string()), std::string::npos) << what;
+    EXPECT_NE(what.find("shorter (" + std::to_string(bytes - 1) + " bytes)"), std::string::npos)
+        << what;
+  }
+  EXPECT_EQ(std::filesystem::file_size(copy), bytes - 1);
+
+  // Cut exactly where it was at the checkpoint (everything later lost): resumes.
+  std::filesystem::resize_file(resumed, bytes);
+  {
+    auto w = H5mdWriter::resume(resumed, n, counts, bytes);
+    EXPECT_EQ(w.counts(), counts);
+    run(w, n, 5, 60);
+  }
+  std::string out;
+  EXPECT_TRUE(same_content(straight, resumed, &out)) << out;
+  check_with_h5py(resumed, expected(n, 60), dir);
+}
+
 TEST(IoH5md, TruncateToStep) {
   TempDir dir;
   constexpr std::size_t n = 4;
