@@ -460,11 +460,20 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   LeesEdwards le;
   le.L = L;
   le.shear_rate = s.shear_rate;
-  const double gamma = s.offset / L;
+  // The offset only matters modulo L (x is periodic); reduced, a crossing of y = +-L/2 moves x
+  // by less than L, so that the image counters below stay small.
+  const double gamma = std::fmod(s.offset, L) / L;
   const double half = 0.5 * L;
+  // Beyond this the image counters (int32) could not hold the boxes crossed (found by fuzzing).
+  const double far = 1e6 * L;
   for (std::size_t i = 0; i < n; ++i) {
     Vec3& r = s.r[i];
     if (shift) r -= centre;
+    if (!(std::abs(r.x) <= far && std::abs(r.y) <= far && std::abs(r.z) <= far)) {
+      rd.line = 2 + i + 1;
+      rd.fail("particle " + std::to_string(i) +
+              " lies more than 10^6 box lengths outside the cell");
+    }
     for (int pass = 0; pass < 4; ++pass) {
       const bool inside =
           r.x >= -half && r.x < half && r.y >= -half && r.y < half && r.z >= -half && r.z < half;

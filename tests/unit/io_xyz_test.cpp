@@ -165,6 +165,24 @@ TEST(IoXyz, ClearErrorsWithFileAndLine) {
   expect_error("1\n" + lattice + props + " Time=soon\nA 0 0 0 0 0 0\n", "Time=soon");
   expect_error("1\n" + lattice + props + " pbc=\"T T F\"\nA 0 0 0 0 0 0\n", "periodic");
   expect_error("1\n" + lattice + "Properties=pos:Q:3\nA 0 0 0\n", "type 'Q'");
+  // Found by fuzz_xyz: a coordinate of 8.6e17 overflowed the int32 image counters (undefined
+  // behaviour) instead of being refused.
+  expect_error("1\n" + lattice + props + "\nA 858353851583888194 0 0 0 0 0\n",
+               "xyz /d/in.xyz:3: particle 0 lies more than 10^6 box lengths outside the cell");
+}
+
+TEST(IoXyz, HugeLeesEdwardsOffsetCountsOnlyWholeBoxes) {
+  // The offset matters modulo L: 1e300 (any finite value is accepted) must not overflow the
+  // image counters of a grain wrapped through y (UBSan would stop this test, -fno-sanitize-
+  // recover); the grain lands in the cell.
+  const std::string text =
+      "1\nLattice=\"4 0 0 0 4 0 0 0 4\" Origin=\"-2 -2 -2\" "
+      "Properties=species:S:1:pos:R:3:velo:R:3 LeesEdwardsOffset=1e300\nA 0.5 2.5 0 0 0 0\n";
+  const auto f = parse_xyz_frame(text, "mem");
+  const Vec3 r = f.snapshot.r[0];
+  EXPECT_TRUE(r.x >= -2 && r.x < 2 && r.y >= -2 && r.y < 2 && r.z >= -2 && r.z < 2);
+  EXPECT_DOUBLE_EQ(r.y, -1.5);
+  EXPECT_EQ(f.snapshot.image[0][1], 1);
 }
 
 TEST(IoXyz, MissingFileIsNamed) {
