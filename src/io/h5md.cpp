@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <type_traits>
 
 #include "granshear/version.hpp"
@@ -912,26 +913,35 @@ namespace {
 // pointing into it fails its signature check instead of reading zeros). Only superblocks of
 // version 2 and 3 (the ones this writer creates, libver 1.8) at offset 0 with 8-byte addresses
 // are recognised; anything else is left to HDF5 to judge. Returns whether the file was extended.
-bool extend_to_recorded_eof(const std::filesystem::path& path) {
+// The end-of-file address the superblock records, if the file has a superblock this writer
+// creates; nullopt otherwise (then HDF5 alone judges the file).
+std::optional<std::uint64_t> recorded_eof(const std::filesystem::path& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return false;
+  if (!f) return std::nullopt;
   unsigned char sb[48];
   const std::size_t got = std::fread(sb, 1, sizeof sb, f);
   std::fclose(f);
   static constexpr unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
-  if (got < sizeof sb || std::memcmp(sb, kSignature, 8) != 0) return false;
-  if ((sb[8] != 2 && sb[8] != 3) || sb[9] != 8 || sb[10] != 8) return false;
+  if (got < sizeof sb || std::memcmp(sb, kSignature, 8) != 0) return std::nullopt;
+  if ((sb[8] != 2 && sb[8] != 3) || sb[9] != 8 || sb[10] != 8) return std::nullopt;
   auto address = [&](int at) {
     std::uint64_t v = 0;
     for (int k = 7; k >= 0; --k) v = (v << 8) | sb[at + k];
     return v;
   };
-  if (address(12) != 0) return false;  // base address
+  if (address(12) != 0) return std::nullopt;  // base address
   const std::uint64_t eof = address(28);
+  if (eof > (std::uint64_t{1} << 50)) return std::nullopt;
+  return eof;
+}
+
+// Returns whether the file was extended.
+bool extend_to_recorded_eof(const std::filesystem::path& path) {
+  const std::optional<std::uint64_t> eof = recorded_eof(path);
   std::error_code ec;
   const std::uint64_t size = std::filesystem::file_size(path, ec);
-  if (ec || eof <= size || eof > (std::uint64_t{1} << 50)) return false;
-  std::filesystem::resize_file(path, eof, ec);
+  if (!eof || ec || *eof <= size) return false;
+  std::filesystem::resize_file(path, *eof, ec);
   return !ec;
 }
 
@@ -944,7 +954,11 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
     if (bytes_at_checkpoint > 0) {
       std::error_code ec;
       const std::uint64_t size = std::filesystem::file_size(path, ec);
-      if (!ec && size < bytes_at_checkpoint) {
+      // Shorter than at the checkpoint and shorter than its own superblock says: cut off, damaged.
+      // (A file closed cleanly since, e.g. after SIGINT, may be shorter too: HDF5 gives back
+      // free space at its end on close, and then records the new end; that file is consistent.)
+      const std::optional<std::uint64_t> eof = recorded_eof(path);
+      if (!ec && size < bytes_at_checkpoint && eof && *eof > size) {
         throw H5mdError("h5md " + path.string() + ": the file is shorter (" +
                         std::to_string(size) + " bytes) than when the checkpoint was written (" +
                         std::to_string(bytes_at_checkpoint) + " bytes): truncated or damaged");

@@ -88,8 +88,9 @@ class H5mdWriter {
   // dataset and attribute) equals a run that was never interrupted; the cost is one copy of the
   // trajectory per resume.
   // `bytes_at_checkpoint` (0 = unknown): the file's size when the checkpoint was written (after
-  // sync()). A file now shorter than that is damaged (refused without handing it to HDF5, which
-  // does not survive every truncated file). A file at least that long but shorter than the end
+  // sync()). A file now shorter than that and shorter than the end its superblock records is
+  // damaged (refused without handing it to HDF5, which does not survive every truncated file);
+  // a cleanly closed file may be shorter (HDF5 frees space at its end on close) and is fine. A file at least that long but shorter than the end
   // its superblock records was cut off by a failed write (full disk, file size limit) after the
   // checkpoint: it is extended with zeros to that end (only the part written after the
   // checkpoint is missing; nothing else of the old file changes) and then copied as usual.
