@@ -37,9 +37,10 @@ import time
 import unittest
 from pathlib import Path
 
+from cli_support import RunDirTestCase
+
 EXE = os.path.abspath(os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear"))
 HERE = Path(__file__).resolve().parent
-COMPARE_H5 = HERE.parent / "unit" / "data" / "compare_h5.py"
 KILLS = int(os.environ.get("GRANSHEAR_FAULT_KILLS", "30"))
 SCALE = float(os.environ.get("GRANSHEAR_FAULT_SCALE", "1"))
 SEED = int(os.environ.get("GRANSHEAR_FAULT_SEED", "2024"))
@@ -119,31 +120,8 @@ def status(d):
         return {}
 
 
-class Base(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory(prefix="granshear-faults-")
-        self.dir = Path(self.tmp.name)
-
-    def tearDown(self):
-        self.tmp.cleanup()
-
-    def config(self, text, name="c.toml"):
-        p = self.dir / name
-        p.write_text(text)
-        return p
-
-    def assert_same_run(self, a, b):
-        for f in ("timeseries.csv", "profiles.csv", "summary.json"):
-            self.assertEqual((a / f).read_bytes(), (b / f).read_bytes(), f)
-        sa = sorted(p.name for p in (a / "snapshots").iterdir())
-        sb = sorted(p.name for p in (b / "snapshots").iterdir())
-        self.assertEqual(sa, sb)
-        for name in sa:
-            self.assertEqual((a / "snapshots" / name).read_bytes(),
-                             (b / "snapshots" / name).read_bytes(), name)
-        r = subprocess.run([sys.executable, str(COMPARE_H5), str(a / "trajectory.h5"),
-                            str(b / "trajectory.h5")], capture_output=True, text=True)
-        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+class Base(RunDirTestCase):
+    prefix = "granshear-faults-"
 
 
 class Kills(Base):

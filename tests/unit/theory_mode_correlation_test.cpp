@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "support/rk4.hpp"
 #include "theory/enskog.hpp"
 #include "theory/mode_correlation.hpp"
 
@@ -13,18 +14,7 @@ using th::Field;
 
 namespace {
 
-// Classical RK4 for d/dt x = M x.
-th::Vector5c rk4(const th::Matrix5c& m, th::Vector5c x, double t, int steps) {
-  const double h = t / steps;
-  for (int i = 0; i < steps; ++i) {
-    const th::Vector5c k1 = m * x;
-    const th::Vector5c k2 = m * (x + 0.5 * h * k1);
-    const th::Vector5c k3 = m * (x + 0.5 * h * k2);
-    const th::Vector5c k4 = m * (x + h * k3);
-    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-  }
-  return x;
-}
+using granshear::testing::rk4;
 
 th::Vector5c some_perturbation() {
   th::Vector5c x0;
@@ -45,9 +35,9 @@ TEST(TheoryModeCorrelation, SimulationPropagatorEvolvesSimulationAmplitudes) {
   for (double alpha : {1.0, 0.7}) {
     for (double a : {0.0, 0.8}) {
       if (alpha == 1.0 && a != 0.0) continue;
-      const th::LinearizedHydrodynamics op =
-          alpha == 1.0 ? th::LinearizedHydrodynamics(0.25, 0.8, 1.0, 0.0)
-                       : th::LinearizedHydrodynamics(0.25, 0.8, alpha, a);
+      const th::LinearizedHydrodynamics op = alpha == 1.0
+                                                 ? th::LinearizedHydrodynamics(0.25, 0.8, 1.0, 0.0)
+                                                 : th::LinearizedHydrodynamics(0.25, 0.8, alpha, a);
       for (double k : {0.1662, 0.3117}) {
         for (double t : {0.7, 9.0}) {
           const int steps = static_cast<int>(std::ceil(t / 2e-3));
@@ -104,9 +94,10 @@ TEST(TheoryModeCorrelation, LiftUpCrossCorrelation) {
   }
 }
 
-// Branch projectors: left_j . right_i = delta_ij (plain product, no conjugation), and left_j G(t) = exp(rate_j t) left_j on the
-// (n, T, u_z) block, i.e. the projection of the amplitudes on a branch evolves with that branch's
-// (conjugated) eigenvalue alone. Tolerance 1e-10 relative (eigenvector accuracy, docs/theory.md).
+// Branch projectors: left_j . right_i = delta_ij (plain product, no conjugation), and left_j G(t) =
+// exp(rate_j t) left_j on the (n, T, u_z) block, i.e. the projection of the amplitudes on a branch
+// evolves with that branch's (conjugated) eigenvalue alone. Tolerance 1e-10 relative (eigenvector
+// accuracy, docs/theory.md).
 TEST(TheoryModeCorrelation, ProjectorsIsolateBranches) {
   for (double alpha : {1.0, 0.7}) {
     const th::LinearizedHydrodynamics op(0.25, 1.0, alpha, alpha == 1.0 ? 0.0 : 0.82);
@@ -117,7 +108,8 @@ TEST(TheoryModeCorrelation, ProjectorsIsolateBranches) {
         ASSERT_TRUE(P[j].valid) << "k " << k << " cond " << P[j].condition;
         EXPECT_EQ(P[j].rate, std::conj(sp[P[j].branch].eigenvalue));
         for (int i = 0; i < 3; ++i) {
-          EXPECT_NEAR(std::abs(P[j].left.cwiseProduct(P[i].right).sum() - (i == j ? 1.0 : 0.0)), 0.0, 1e-10);
+          EXPECT_NEAR(std::abs(P[j].left.cwiseProduct(P[i].right).sum() - (i == j ? 1.0 : 0.0)),
+                      0.0, 1e-10);
         }
       }
       const double t = 3.0;
@@ -155,8 +147,7 @@ TEST(TheoryModeCorrelation, LongWaveSoundSpeed) {
     const double c = std::sqrt(p_n + 2 * p * p_T / (3 * n * n));
     EXPECT_NEAR(th::long_wave_sound_speed(op) / c, 1.0, 1e-8) << "n = " << n;
     const th::LinearizedHydrodynamics op1(n, 1.0, 1.0, 0.0);
-    EXPECT_NEAR(th::long_wave_sound_speed(op) / th::long_wave_sound_speed(op1), std::sqrt(T),
-                1e-8);
+    EXPECT_NEAR(th::long_wave_sound_speed(op) / th::long_wave_sound_speed(op1), std::sqrt(T), 1e-8);
   }
   EXPECT_EQ(th::long_wave_sound_speed(th::LinearizedHydrodynamics(0.25, 1.0, 0.7)), 0.0);
 }

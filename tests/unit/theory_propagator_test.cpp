@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "support/rk4.hpp"
 #include "theory/linear_operator.hpp"
 #include "theory/propagator.hpp"
 #include "theory/spectrum.hpp"
@@ -13,18 +14,7 @@ using th::Field;
 
 namespace {
 
-// Classical RK4 for d/dt x = M x.
-th::Vector5c rk4(const th::Matrix5c& m, th::Vector5c x, double t, int steps) {
-  const double h = t / steps;
-  for (int i = 0; i < steps; ++i) {
-    const th::Vector5c k1 = m * x;
-    const th::Vector5c k2 = m * (x + 0.5 * h * k1);
-    const th::Vector5c k3 = m * (x + 0.5 * h * k2);
-    const th::Vector5c k4 = m * (x + h * k3);
-    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-  }
-  return x;
-}
+using granshear::testing::rk4;
 
 }  // namespace
 
