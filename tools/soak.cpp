@@ -44,6 +44,7 @@
 #include "io/checkpoint_file.hpp"
 #include "io/json.hpp"
 #include "rules/constant_alpha.hpp"
+#include "simulation/engine_checkpoint.hpp"
 #include "simulation/state_check.hpp"
 #include "theory/uniform_shear.hpp"
 
@@ -55,7 +56,7 @@ namespace {
 constexpr double kOverlapTolerance = 1e-10;   // positions O(L) ~ 40 resolve contact to ~1e-13
 constexpr double kMomentumTolerance = 1e-6;   // |sum V| / sqrt(N T); one bad collision ~ N^-1/2
 constexpr double kEnergyTolerance = 1e-9;     // |dE - (work - loss)| / max(|work|, loss)
-constexpr std::uint32_t kSoakFormat = 1;
+constexpr std::uint32_t kSoakFormat = 2;  // 2: the run driver's engine-image layout
 
 using Engine = EventEngine<ConstantAlpha>;
 
@@ -110,32 +111,11 @@ Vec3 momentum(const SystemState& s) {
   return p;
 }
 
-// The engine's internal numbering, for engines whose EngineImage has one (nullptr otherwise).
-template <class Image>
-auto* engine_order(Image& img) {
-  if constexpr (requires { img.order; }) {
-    return &img.order;
-  } else {
-    return static_cast<std::vector<std::int32_t>*>(nullptr);
-  }
-}
-
 void save(const fs::path& path, const Engine& e, const Figures& f) {
   const EngineImage img = e.image();
   io::CheckpointBuilder b;
   b.put("soak", f);
-  b.put("le", img.le);
-  b.put("t_now", img.t_now);
-  b.put("t_base", img.t_base);
-  b.put("sigma", img.sigma);
-  b.put("acc", img.acc);
-  b.put("stats", img.stats);
-  b.put("schedule", img.schedule);
-  b.put("particles", img.particles);
-  b.put("events", img.events);
-  b.put("image", img.image);
-  b.put("last_collision", img.last_collision);
-  if (const auto* order = engine_order(img)) b.put("order", *order);
+  simulation::put_engine_image(b, img);
   b.write(path);
 }
 
@@ -143,21 +123,7 @@ Engine load(const fs::path& path, Figures& f, double alpha) {
   const io::CheckpointReader r(path);
   f = r.get<Figures>("soak");
   if (f.format != kSoakFormat) throw std::runtime_error(path.string() + ": other soak format");
-  EngineImage img;
-  img.le = r.get<LeesEdwards>("le");
-  img.t_now = r.get<double>("t_now");
-  img.t_base = r.get<double>("t_base");
-  img.sigma = r.get<double>("sigma");
-  img.acc = r.get<Accumulators>("acc");
-  img.stats = r.get<EngineStats>("stats");
-  img.schedule = r.get<RebuildSchedule>("schedule");
-  img.particles = r.get_vector<Particle>("particles");
-  img.events = r.get_vector<EventSlot>("events");
-  img.image = r.get_vector<std::array<std::int32_t, 3>>("image");
-  img.last_collision = r.get_vector<double>("last_collision");
-  if (auto* order = engine_order(img); order && r.has("order")) {
-    *order = r.get_vector<std::int32_t>("order");
-  }
+  const EngineImage img = simulation::get_engine_image(r, path.string());
   return Engine(img, ConstantAlpha{alpha});
 }
 

@@ -25,6 +25,7 @@
 #include "rules/constant_alpha.hpp"
 #include "rules/tc_model.hpp"
 #include "simulation/collapse_detector.hpp"
+#include "simulation/engine_checkpoint.hpp"
 #include "simulation/progress.hpp"
 #include "simulation/sampler.hpp"
 #include "simulation/state_check.hpp"
@@ -77,26 +78,6 @@ struct DriverState {
   std::uint64_t timeseries_rows = 0, profile_rows = 0, snapshots = 0;
   double last_temperature = kNaN;
 };
-
-// The engine's scalar state (its arrays go in their own sections).
-struct EngineScalars {
-  LeesEdwards le;
-  double t_now = 0, t_base = 0, sigma = 1;
-  Accumulators acc;
-  EngineStats stats;
-  RebuildSchedule schedule;
-};
-
-// The engine's internal numbering, for engines whose EngineImage has one (nullptr otherwise):
-// restored on resume so that a continued run is bit for bit the one that never stopped.
-template <class Image>
-auto* engine_order(Image& img) {
-  if constexpr (requires { img.order; }) {
-    return &img.order;
-  } else {
-    return static_cast<std::vector<std::int32_t>*>(nullptr);
-  }
-}
 
 using AnyEngine = std::variant<EventEngine<ConstantAlpha>, EventEngine<TCModel>>;
 
@@ -564,14 +545,7 @@ struct Simulation::Impl {
       b.put("h5md_bytes", bytes);
     }
     with_engine(engine, [&](auto& e) {
-      const EngineImage img = e.image();
-      EngineScalars sc{img.le, img.t_now, img.t_base, img.sigma, img.acc, img.stats, img.schedule};
-      b.put("engine", sc);
-      b.put("particles", img.particles);
-      b.put("events", img.events);
-      b.put("image", img.image);
-      b.put("last_collision", img.last_collision);
-      if (const auto* order = engine_order(img)) b.put("order", *order);
+      put_engine_image(b, e.image());
     });
     b.write(dir / "checkpoint.bin");
     ds.last_checkpoint_collisions = c;
@@ -616,27 +590,13 @@ struct Simulation::Impl {
                        std::to_string(ds.format) + ", this build reads " +
                        std::to_string(kDriverFormat));
     }
-    const auto sc = r.get<EngineScalars>("engine");
     EngineImage img;
-    img.le = sc.le;
-    img.t_now = sc.t_now;
-    img.t_base = sc.t_base;
-    img.sigma = sc.sigma;
-    img.acc = sc.acc;
-    img.stats = sc.stats;
-    img.schedule = sc.schedule;
-    img.particles = r.get_vector<Particle>("particles");
-    img.events = r.get_vector<EventSlot>("events");
-    img.image = r.get_vector<std::array<std::int32_t, 3>>("image");
-    img.last_collision = r.get_vector<double>("last_collision");
-    if (auto* order = engine_order(img); order && r.has("order")) {
-      *order = r.get_vector<std::int32_t>("order");
+    try {
+      img = get_engine_image(r, "checkpoint " + (dir / "checkpoint.bin").string());
+    } catch (const std::runtime_error& err) {
+      throw SetupError(err.what());
     }
     const std::size_t n = img.particles.size();
-    if (img.events.size() != n || img.image.size() != n || img.last_collision.size() != n) {
-      throw SetupError("checkpoint " + (dir / "checkpoint.bin").string() +
-                       ": particle arrays differ in length");
-    }
     particle_count = n;
     box = img.le.L;
     if (ds.rule_kind == 1) {

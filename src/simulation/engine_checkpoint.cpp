@@ -1,0 +1,57 @@
+#include "simulation/engine_checkpoint.hpp"
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <type_traits>
+
+namespace granshear::simulation {
+
+namespace {
+
+// The engine's scalar state, one section (its arrays go in their own sections).
+struct EngineScalars {
+  LeesEdwards le;
+  double t_now = 0, t_base = 0, sigma = 1;
+  Accumulators acc;
+  EngineStats stats;
+  RebuildSchedule schedule;
+};
+static_assert(std::is_trivially_copyable_v<EngineScalars>);
+
+}  // namespace
+
+void put_engine_image(io::CheckpointBuilder& b, const EngineImage& img) {
+  b.put("engine",
+        EngineScalars{img.le, img.t_now, img.t_base, img.sigma, img.acc, img.stats, img.schedule});
+  b.put("particles", img.particles);
+  b.put("events", img.events);
+  b.put("image", img.image);
+  b.put("last_collision", img.last_collision);
+  b.put("order", img.order);  // empty when the engine keeps the input numbering
+}
+
+EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& what) {
+  const auto sc = r.get<EngineScalars>("engine");
+  EngineImage img;
+  img.le = sc.le;
+  img.t_now = sc.t_now;
+  img.t_base = sc.t_base;
+  img.sigma = sc.sigma;
+  img.acc = sc.acc;
+  img.stats = sc.stats;
+  img.schedule = sc.schedule;
+  img.particles = r.get_vector<Particle>("particles");
+  img.events = r.get_vector<EventSlot>("events");
+  img.image = r.get_vector<std::array<std::int32_t, 3>>("image");
+  img.last_collision = r.get_vector<double>("last_collision");
+  if (r.has("order")) img.order = r.get_vector<std::int32_t>("order");
+  const std::size_t n = img.particles.size();
+  if (img.events.size() != n || img.image.size() != n || img.last_collision.size() != n ||
+      (!img.order.empty() && img.order.size() != n)) {
+    throw std::runtime_error(what + ": particle arrays differ in length");
+  }
+  return img;
+}
+
+}  // namespace granshear::simulation
