@@ -544,9 +544,7 @@ struct Simulation::Impl {
       const std::uint64_t bytes = fs::file_size(h5->path());
       b.put("h5md_bytes", bytes);
     }
-    with_engine(engine, [&](auto& e) {
-      put_engine_image(b, e.image());
-    });
+    with_engine(engine, [&](auto& e) { put_engine_image(b, e.image()); });
     b.write(dir / "checkpoint.bin");
     ds.last_checkpoint_collisions = c;
   }
