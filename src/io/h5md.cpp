@@ -375,20 +375,28 @@ std::uint64_t read_attr_u64(const Context& cx, hid_t loc, const std::string& nam
   return v;
 }
 
-std::vector<std::string> attribute_names(const Context& cx, hid_t loc, const std::string& what) {
-  H5O_info_t info{};
-  cx.check_status(H5Oget_info2(loc, &info, H5O_INFO_NUM_ATTRS), "inspect " + what);
+// The names of the `count` attributes or links of loc, by index in name order. name_by_idx is
+// H5Aget_name_by_idx or H5Lget_name_by_idx (same signature up to the return type).
+template <class NameByIdx>
+std::vector<std::string> names_by_index(const Context& cx, hid_t loc, hsize_t count,
+                                        NameByIdx name_by_idx, const std::string& what) {
   std::vector<std::string> names;
-  for (hsize_t i = 0; i < info.num_attrs; ++i) {
-    const ssize_t len =
-        H5Aget_name_by_idx(loc, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-    if (len < 0) cx.fail_hdf5("list the attributes of " + what);
+  for (hsize_t i = 0; i < count; ++i) {
+    const auto len = name_by_idx(loc, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (len < 0) cx.fail_hdf5(what);
     std::string name(static_cast<std::size_t>(len), '\0');
-    H5Aget_name_by_idx(loc, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
-                       static_cast<std::size_t>(len) + 1, H5P_DEFAULT);
+    name_by_idx(loc, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
+                static_cast<std::size_t>(len) + 1, H5P_DEFAULT);
     names.push_back(std::move(name));
   }
   return names;
+}
+
+std::vector<std::string> attribute_names(const Context& cx, hid_t loc, const std::string& what) {
+  H5O_info_t info{};
+  cx.check_status(H5Oget_info2(loc, &info, H5O_INFO_NUM_ATTRS), "inspect " + what);
+  return names_by_index(cx, loc, info.num_attrs, H5Aget_name_by_idx,
+                        "list the attributes of " + what);
 }
 
 bool valid_observable_name(std::string_view n) {
@@ -404,17 +412,7 @@ bool valid_observable_name(std::string_view n) {
 std::vector<std::string> member_names(const Context& cx, hid_t group, const std::string& what) {
   H5G_info_t info{};
   cx.check_status(H5Gget_info(group, &info), "list " + what);
-  std::vector<std::string> names;
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t len =
-        H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-    if (len < 0) cx.fail_hdf5("list " + what);
-    std::string name(static_cast<std::size_t>(len), '\0');
-    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
-                       static_cast<std::size_t>(len) + 1, H5P_DEFAULT);
-    names.push_back(std::move(name));
-  }
-  return names;
+  return names_by_index(cx, group, info.nlinks, H5Lget_name_by_idx, "list " + what);
 }
 
 }  // namespace
