@@ -48,8 +48,14 @@ constexpr std::uint64_t kSeed = 1;
 struct Plan {
   bool quick = false;
   std::uint64_t melt = 50000000;         // the study's elastic melt
-  std::uint64_t production = 100000000;  // see production_reason()
-  std::uint64_t every = 50000;           // sampling interval at N = 13500 (N = 500: 2x)
+  std::uint64_t production = 100000000;  // N = 13500, see production_reason()
+  std::uint64_t production_small = 10000000;  // N = 500, see production_reason()
+  // Productions sample by simulation time (issue 9): the mode analysis needs equally spaced
+  // samples that resolve the lift-up time 1 / (nu k^2) (4.8 at N = 500; 38-46 at N = 13500,
+  // k = 2 pi / L) and, at N = 13500, the early growth (u_x leaves its noise floor at t ~ 3).
+  double every_time = 0.25;        // N = 13500
+  double every_time_small = 1.0;   // N = 500
+  std::uint64_t every = 500000;    // the melts' sampling interval (collisions): melt / 100
   std::uint64_t snapshots = 25;          // snapshots per production
   std::uint64_t cycle_snapshots = 150;   // for the run whose temperature cycle is shown
 };
@@ -60,11 +66,16 @@ Plan make_plan(bool quick, std::uint64_t production_override) {
   if (quick) {
     p.melt = 500000;
     p.production = 3000000;
-    p.every = 20000;
+    p.production_small = 3000000;
+    p.every_time = 0.5;
+    p.every = p.melt / 100;
     p.snapshots = 8;
     p.cycle_snapshots = 16;
   }
-  if (production_override > 0) p.production = production_override;
+  if (production_override > 0) {
+    p.production = production_override;
+    p.production_small = std::min(production_override, p.production_small);
+  }
   return p;
 }
 
@@ -77,16 +88,25 @@ std::string production_reason(const Plan& p) {
          "growth rates of a quick run are not results.";
     return s.str();
   }
-  s << p.production << " collisions per production run (" << p.production / 13500.0
-    << " collisions per particle at N = 13500; the same total for N = 500). Chosen from the runs: "
+  s << p.production << " collisions per production run at N = 13500 (" << p.production / 13500.0
+    << " collisions per particle). Chosen from the runs: "
        "in an exploratory run of N = 13500, alpha = 0.7 (same protocol, 9e7 production "
        "collisions) the u_x(z) structure left its noise floor within the first 1e6 collisions of "
        "shear, T rose from 0.77 to about 2 within 5e6 collisions and then cycled with a median "
        "period of 5.8e6 collisions (14 cycles, growing in amplitude from T = 1.6-2.8 to "
        "1.5-7.6). 1e8 collisions therefore show more than ten cycles of the unstable runs, and "
-       "the stable runs are then 7400 (N = 13500) and 2e5 (N = 500) collisions per particle "
-       "long, far beyond their relaxation. The length also keeps the full reproduction within "
-       "about 30 minutes on two cores at the engine's speed.";
+       "the stable run at alpha = 0.9 is 7400 collisions per particle long, far beyond its "
+       "relaxation. N = 500: "
+    << p.production_small << " collisions (" << p.production_small / 500.0
+    << " per particle, about 1.9e4 time units, some 4000 times its lift-up time 1/(nu k^2) = "
+       "4.8): a stable run whose statistics need no more, and its time sampling (every "
+    << p.every_time_small
+    << " time units) would make 1e8 collisions 1.9e5 samples (3 GB of output). Samples are "
+       "taken every "
+    << p.every_time << " time units at N = 13500 (" << p.every_time_small
+    << " at N = 500), so the early growth and the lift-up time are resolved (docs/reproduction.md). "
+       "The length keeps the full reproduction within about 30 minutes on two cores at the "
+       "engine's speed.";
   return s.str();
 }
 
@@ -122,7 +142,7 @@ std::string melt_config(int n, const Plan& p) {
     << "[system]\nN = " << n << "\ndensity = " << kDensity
     << "\nlattice = \"fcc\"\nseed = " << kSeed
     << "\ntemperature = 1.0\n\n[[stage]]\nname = \"melt\"\nalpha = 1.0\nshear_rate = 0.0\n"
-    << "collisions = " << p.melt << "\n\n[output]\nevery_collisions = " << p.melt / 100
+    << "collisions = " << p.melt << "\n\n[output]\nevery_collisions = " << p.every
     << "\nsnapshot_every_collisions = 0\ncheckpoint_every_collisions = " << p.melt / 4
     << "\nh5md = false\n";
   return s.str();
@@ -137,17 +157,20 @@ fs::path melt_final_snapshot(const fs::path& melt_dir, const Plan& p) {
 std::string production_config(int n, double alpha, const fs::path& init, const Plan& p) {
   // The run whose temperature cycle the figures show gets dense snapshots.
   const std::uint64_t snaps = (n == 13500 && alpha == 0.7) ? p.cycle_snapshots : p.snapshots;
-  const std::uint64_t every = n < 13500 ? 2 * p.every : p.every;
+  const bool small = n < 13500;
+  const std::uint64_t length = small ? p.production_small : p.production;
+  char every[32];
+  std::snprintf(every, sizeof every, "%.17g", small ? p.every_time_small : p.every_time);
   std::ostringstream s;
   s << "# Production at the energy-balance shear rate (SPEC.md section 3, step 3), written by "
        "granshear reproduce\n"
     << "[system]\ninit_file = \"" << init.string() << "\"\nseed = " << kSeed
     << "\n\n[[stage]]\nname = \"production\"\nalpha = " << alpha
-    << "\nshear_rate = \"energy-balance\"\ncollisions = " << p.production
-    << "\n\n[output]\nevery_collisions = " << every
-    << "\nsnapshot_every_collisions = " << p.production / snaps
-    << "\ntrajectory_every_collisions = " << p.production / 10
-    << "\ncheckpoint_every_collisions = " << p.production / 20 << "\nprofile_bins = 32\n";
+    << "\nshear_rate = \"energy-balance\"\ncollisions = " << length
+    << "\n\n[output]\nevery_time = " << every
+    << "\nsnapshot_every_collisions = " << length / snaps
+    << "\ntrajectory_every_collisions = " << length / 10
+    << "\ncheckpoint_every_collisions = " << length / 20 << "\nprofile_bins = 32\n";
   return s.str();
 }
 
@@ -272,7 +295,10 @@ int reproduce(const Args& a) {
   json plan_json = {{"quick", plan.quick},
                     {"melt_collisions", plan.melt},
                     {"production_collisions", plan.production},
+                    {"production_collisions_N500", plan.production_small},
                     {"every_collisions", plan.every},
+                    {"every_time", plan.every_time},
+                    {"every_time_N500", plan.every_time_small},
                     {"snapshots", plan.snapshots},
                     {"cycle_snapshots", plan.cycle_snapshots},
                     {"density", kDensity},
@@ -325,6 +351,9 @@ int reproduce(const Args& a) {
   out["seed"] = kSeed;
   out["melt_collisions"] = plan.melt;
   out["production_collisions"] = plan.production;
+  out["production_collisions_N500"] = plan.production_small;
+  out["every_time"] = plan.every_time;
+  out["every_time_N500"] = plan.every_time_small;
   out["production_reason"] = production_reason(plan);
   out["verdict_rule"] = std::string(observables::stability_rule_text());
   const theory::StabilitySummary th = theory::stability_summary(kDensity, 0.7, 13500);
