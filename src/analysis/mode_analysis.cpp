@@ -1055,6 +1055,14 @@ ModeAnalysis analyse_modes(const ModeSeries& s, const ModeAnalysisOptions& opt) 
         gc.fit_t_first = s.time[gc.fit.first];
         gc.fit_t_last = s.time[gc.fit.last - 1];
       }
+      if (gc.fit.split) {
+        gc.plateau_time = s.time[std::min(gc.fit.plateau_first, n - 1)];
+        gc.growth_resumes_time = s.time[std::min(gc.fit.plateau_last, n - 1)];
+      }
+      if (gc.fit.after_ok) {
+        gc.after_t_first = s.time[gc.fit.after_first];
+        gc.after_t_last = s.time[gc.fit.after_last - 1];
+      }
       if (ts.ok) {
         try {
           const auto opg = make_op(s.density, gc.T_fit, s.alpha, s.shear_rate);
@@ -1163,6 +1171,15 @@ json growth_json(const GrowthComparison& g) {
   j["fit_t_first"] = g.fit.ok ? num(g.fit_t_first) : json(nullptr);
   j["fit_t_last"] = g.fit.ok ? num(g.fit_t_last) : json(nullptr);
   j["episode_end_time"] = g.departure ? num(g.episode_end_time) : json(nullptr);
+  // Plateau split (mode_growth.hpp): the window was cut where the rise levelled off; the later
+  // growth, when long enough, is fitted separately (after_plateau_rate).
+  j["plateau_split"] = g.fit.split;
+  j["plateau_time"] = g.fit.split ? num(g.plateau_time) : json(nullptr);
+  j["growth_resumes_time"] = g.fit.split ? num(g.growth_resumes_time) : json(nullptr);
+  j["after_plateau_rate"] = g.fit.after_ok ? num(g.fit.after_rate) : json(nullptr);
+  j["after_plateau_rate_error"] = g.fit.after_ok ? num(g.fit.after_rate_error) : json(nullptr);
+  j["after_plateau_t_first"] = g.fit.after_ok ? num(g.after_t_first) : json(nullptr);
+  j["after_plateau_t_last"] = g.fit.after_ok ? num(g.after_t_last) : json(nullptr);
   j["T_fit"] = num(g.T_fit);
   j["theory_branch"] = g.theory_branch;
   j["theory_eigenvalue"] = complex_json(g.theory_eigenvalue);
@@ -1667,10 +1684,13 @@ std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string
     o << "Growth (all samples of the stage): departure = first of 5 consecutive samples above 3 "
          "noise floors; rate = d ln|A|/dt from the departure to 25 % of the maximum of the first "
          "growth episode (which ends where the 5-sample smoothed amplitude falls below half its "
-         "running maximum).\n\n";
+         "running maximum), cut at a plateau if the rise levels off (the running maximum of "
+         "the smoothed ln|A| gains less than a quarter of the rise so far over a stretch as "
+         "long as that rise, and the window goes on; mode_growth.hpp); the growth after a "
+         "plateau is fitted separately (column 'after plateau').\n\n";
     o << "| field | departs at t | collisions | measured rate | fit | theory branch | theory Re "
-         "lambda | balance Re lambda | lift-up gain (at t) |\n";
-    o << "| --- | ---: | ---: | ---: | --- | --- | ---: | ---: | ---: |\n";
+         "lambda | balance Re lambda | lift-up gain (at t) | after plateau |\n";
+    o << "| --- | ---: | ---: | ---: | --- | --- | ---: | ---: | ---: | ---: |\n";
     for (const GrowthComparison& g : mr.growth) {
       o << "| " << g.field << " | " << (g.departure ? fmt(g.departure_time, "%.5g") : "–")
         << " | " << (g.departure ? fmt(g.departure_collisions, "%.4g") : "–") << " | "
@@ -1680,6 +1700,11 @@ std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string
         << fmt(g.theory_eigenvalue_balance.real(), "%.3g") << " | "
         << (g.field == "ux" ? fmt(g.lift_up_gain, "%.3g") + " (" + fmt(g.lift_up_time, "%.3g") + ")"
                             : "–")
+        << " | "
+        << (!g.fit.split ? std::string("–")
+            : "plateau at t = " + fmt(g.plateau_time, "%.4g") + ", then " +
+                  (g.fit.after_ok ? pm(g.fit.after_rate, g.fit.after_rate_error, "%.3g")
+                                  : std::string("not fitted")))
         << " |\n";
     }
     o << "\n";

@@ -168,6 +168,10 @@ struct GrowthComparison {
   double departure_time = 0, departure_collisions = 0;
   observables::GrowthFit fit;
   double fit_t_first = 0, fit_t_last = 0;  // times of the fitted window's first and last samples
+  // Plateau split (fit.split): where the rise levelled off and where growth resumed; the
+  // fitted window of the later growth (fit.after_ok).
+  double plateau_time = 0, growth_resumes_time = 0;
+  double after_t_first = 0, after_t_last = 0;
   double episode_end_time = 0;  // end of the first growth episode (the series the fit sees)
   double T_fit = 0;  // theory T: mean over the fitted window, else around the departure, else
                      // the stationary window's

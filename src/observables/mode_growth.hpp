@@ -18,6 +18,22 @@
 // to saturation the local growth rate is already rate * (1 - amp/amp_max), i.e. 25 % low at the
 // window's end, and the least-squares rate 7 % low over a window of three e-folds, 11 % over two).
 // The window must hold at least min_points samples and rise (sat level above the departure level).
+// Plateau split (GrowthCriteria::plateau_*): a transient rise, e.g. the u_x lift-up, can level
+// off and be followed much later by a second growth (the instability feeding the same mode); the
+// window [first, last) would then span growth, plateau and growth, and one exponential fits
+// none of them. On the centred 5-sample moving average y of ln amp, let p be the sample where
+// the running maximum of y since `first` was last raised. The window is split at p when (1) the
+// rise before it, y[p] - y[first], is at least plateau_min_rise (default ln 2: the mode at least
+// doubled), and (2) over the next P = max(min_points, p - first) samples (a stretch at least as
+// long as the growth before it) the running maximum rises by less than plateau_slope_fraction
+// (default 0.25) of that rise -- the mean growth rate dropped at least four-fold -- and (3) the
+// window goes on after the plateau (p + P < last), i.e. it grows again beyond it. The first
+// such p is used: the fit is [first, p] (if it holds min_points samples, else "growth window
+// shorter than min_points" as before); the growth after the plateau is fitted separately (the
+// `after` fit, from the sample where y first exceeds the plateau's running maximum by the
+// tolerance to the next saturation point) when it has min_points samples. Amplified noise on a
+// plateau fluctuates; a plateau noisier than the tolerance is not split (the fit then spans it,
+// as without the split): the criterion errs towards not splitting.
 // Fit: ordinary least squares of ln amp on t. rate_error_naive is the textbook OLS slope error.
 // rate_error is the larger of it and the heteroscedasticity-consistent (White, HC1) error -- the
 // noise of ln|a| is largest at the window's start, where the amplitude is near the floor and the
@@ -45,6 +61,9 @@ struct GrowthCriteria {
   DepartureCriteria departure{};
   double saturation_fraction = 0.25;
   std::size_t min_points = 8;
+  bool split_at_plateau = true;
+  double plateau_min_rise = 0.6931471805599453;  // ln 2
+  double plateau_slope_fraction = 0.25;
 };
 
 struct GrowthFit {
@@ -58,6 +77,14 @@ struct GrowthFit {
   double lag1_autocorrelation = 0;
   std::size_t first = 0, last = 0;  // fitted samples [first, last)
   std::size_t n_points = 0;
+  // Plateau split (fit_growth_rate only): the window was cut at a plateau at sample
+  // plateau_first; growth resumed at plateau_last. after_* is the fit of the later growth
+  // (after_ok false if it was too short or never rose again).
+  bool split = false;
+  std::size_t plateau_first = 0, plateau_last = 0;
+  bool after_ok = false;
+  double after_rate = 0, after_rate_error = 0;
+  std::size_t after_first = 0, after_last = 0;
 };
 
 // Window chosen by the criteria above.

@@ -107,3 +107,60 @@ TEST(ObservablesModeGrowth, SteadyAmplifiedLevelIsNotGrowth) {
     EXPECT_EQ(g.first, 0u) << level;
   }
 }
+
+// A transient rise, a plateau, then a later, slower growth (the shape of a u_x mode lifted up by
+// the shear and later fed by an instability): s(t) = 3.5 e^{0.2 t} up to t = 10, constant until
+// t = 50, then e^{0.05 (t - 50)} growth up to a cap at t = 190; dt = 0.25, floor 1, 5 %
+// multiplicative and complex Gaussian floor noise. The window from the departure to 25 % of the
+// maximum (t ~ 160) spans all three; one exponential over it has a rate near neither (checked:
+// more than 40 % below 0.2 without the split). With the split the fit stops at the plateau and
+// recovers the early rate within 10 % (a 10-time-unit window, 2 e-folds, noise 5 %: its error
+// is ~1 %), the plateau is found between t = 7.5 and 12 (the kink is at 10; the criterion stops
+// once the level is within its tolerance, a quarter of the rise, of the plateau: up to
+// 0.25 * 2 / 0.2 = 2.5 time units early; later by the 5-sample smoothing), and the later growth is fitted separately, its rate 0.05 within 10 %.
+TEST(ObservablesModeGrowth, PlateauSplitsTheGrowthWindow) {
+  std::mt19937_64 rng(83);
+  std::normal_distribution<double> G(0, 1);
+  const double dt = 0.25, floor = 1.0;
+  std::vector<double> t, amp;
+  for (int i = 0; i < 1000; ++i) {
+    const double ti = i * dt;
+    const double plateau = 3.5 * std::exp(0.2 * 10.0);
+    double sig = ti < 10 ? 3.5 * std::exp(0.2 * ti)
+                 : ti < 50 ? plateau
+                           : plateau * std::exp(0.05 * (std::min(ti, 190.0) - 50.0));
+    sig *= 1 + 0.05 * G(rng);
+    const std::complex<double> a =
+        std::polar(sig, 0.3 * ti) + floor / std::sqrt(2.0) * std::complex<double>(G(rng), G(rng));
+    t.push_back(ti);
+    amp.push_back(std::abs(a));
+  }
+  const std::vector<double> fl{floor};
+  obs::GrowthCriteria no_split;
+  no_split.split_at_plateau = false;
+  const auto g0 = obs::fit_growth_rate(t, amp, fl, no_split);
+  ASSERT_TRUE(g0.ok) << g0.reason;
+  EXPECT_FALSE(g0.split);
+  EXPECT_LT(g0.rate, 0.6 * 0.2) << "without the split the fit spans the plateau";
+
+  const auto g = obs::fit_growth_rate(t, amp, fl);
+  ASSERT_TRUE(g.ok) << g.reason;
+  EXPECT_TRUE(g.split);
+  EXPECT_NEAR(g.rate, 0.2, 0.1 * 0.2);
+  EXPECT_GE(t[g.plateau_first], 7.5);
+  EXPECT_LE(t[g.plateau_first], 12.0);
+  EXPECT_EQ(g.last, g.plateau_first + 1);
+  EXPECT_GT(t[g.plateau_last], 50.0);
+  ASSERT_TRUE(g.after_ok);
+  EXPECT_NEAR(g.after_rate, 0.05, 0.1 * 0.05);
+  EXPECT_GE(g.after_first, g.plateau_last);
+}
+
+// A rise that levels off for good (no later growth) is not split: the window closes at the
+// saturation point as before.
+TEST(ObservablesModeGrowth, PlateauWithoutLaterGrowthIsNotSplit) {
+  const auto s = growing(400, 1.0, 1e-3, 0.05, 1.0, 0.01, 0.05, 85);
+  const auto g = obs::fit_growth_rate(s.t, s.amp, std::vector<double>{0.01});
+  ASSERT_TRUE(g.ok) << g.reason;
+  EXPECT_FALSE(g.split);
+}
