@@ -225,9 +225,22 @@ def _lam(z):
 
 
 def _rate(g):
+    """The fitted rate with its window in time, and (plateau split, mode_growth.hpp) the
+    plateau time and the rate of the growth after it."""
     if g.get("rate") is not None:
-        return f"{_f(g.get('rate'))} ± {_f(g.get('rate_error'), '.2g')}"
-    return f"– ({g.get('growth_fit', '')})"
+        s = f"{_f(g.get('rate'))} ± {_f(g.get('rate_error'), '.2g')}"
+        if g.get("fit_t_first") is not None and g.get("fit_t_last") is not None:
+            s += f" (t {_f(g.get('fit_t_first'), '.3g')}–{_f(g.get('fit_t_last'), '.3g')})"
+    else:
+        s = f"– ({g.get('growth_fit', '')})"
+    if g.get("plateau_split"):
+        s += f"; plateau from t = {_f(g.get('plateau_time'), '.3g')}"
+        if g.get("after_plateau_rate") is not None:
+            s += (f", then {_f(g.get('after_plateau_rate'))} ± "
+                  f"{_f(g.get('after_plateau_rate_error'), '.2g')} "
+                  f"(t {_f(g.get('after_plateau_t_first'), '.3g')}–"
+                  f"{_f(g.get('after_plateau_t_last'), '.3g')})")
+    return s
 
 
 def modes_report_lines(runs):
@@ -240,7 +253,10 @@ def modes_report_lines(runs):
     L.append("From each run's Fourier modes along z (`granshear modes`, docs/modes.md): the first "
              "field and wavevector k = 2π m / L (m = 1, 2, 3) whose amplitude stays above 3 noise "
              "floors for 5 consecutive samples, its growth rate d ln|A|/dt fitted from the "
-             "departure to 25 % of the maximum of its first growth episode, and, next to it, the "
+             "departure to 25 % of the maximum of its first growth episode (cut where the rise "
+             "levels off into a plateau that is followed by later growth; the later growth is "
+             "then fitted separately and shown after it; fitted window in time in brackets), "
+             "and, next to it, the "
              "linear theory at the mean T of the fitted window (else the T at the departure) and "
              "the run's shear "
              "rate: the eigenvalue of the branch carrying that field (u_x, u_y: the shear "

@@ -747,8 +747,16 @@ def write_report(root, rj, runs, ref, ref_note, choice, picked_records, lines, f
     L.append(f"- machine: {rj.get('machine', '?')}")
     L.append(f"- version: {rj.get('version', '?')}")
     L.append(f"- density: n σ³ = {fmt(rj.get('density'))}")
-    L.append(f"- production length: {fmt(rj.get('production_collisions'), 'count')} collisions "
-             "per run")
+    if rj.get("production_collisions_N500") is not None:
+        L.append(f"- production length: {fmt(rj.get('production_collisions'), 'count')} collisions "
+                 f"per run at N = 13500, {fmt(rj.get('production_collisions_N500'), 'count')} at "
+                 "N = 500")
+    else:
+        L.append(f"- production length: {fmt(rj.get('production_collisions'), 'count')} collisions "
+                 "per run")
+    if rj.get("every_time") is not None:
+        L.append(f"- sampling: every {fmt(rj.get('every_time'))} time units at N = 13500, every "
+                 f"{fmt(rj.get('every_time_N500'))} at N = 500 (equally spaced in time)")
     L.append("")
     if rj.get("production_reason"):
         L.append("## Production length")
@@ -796,6 +804,12 @@ def write_report(root, rj, runs, ref, ref_note, choice, picked_records, lines, f
     L.append("## Verdict rule")
     L.append("")
     L.append(str(rj.get("verdict_rule", "(not given in reproduce.json)")))
+    if rj.get("every_time") is not None:
+        L.append("")
+        L.append("The productions are sampled at equal intervals of simulation time, so a "
+                 "fraction of the samples is a fraction of the production's duration (not of its "
+                 "collisions: the collision rate follows √T, so the hot phases of a cycling run "
+                 "hold more collisions per sample than the cold ones).")
     L.append("")
     th = rj.get("theory") or {}
     L.append("## Theory against simulation")
