@@ -138,6 +138,30 @@ class ReproduceQuick(unittest.TestCase):
         for r in d["runs"]:
             self.assertIn("| " + r["name"] + " |", table)
 
+    def test_productions_sample_by_time(self):
+        # Issue 9: the productions sample at equal time intervals (the mode analysis needs them):
+        # plan.json and reproduce.json give the intervals, every production's config uses
+        # every_time, and its time series is equally spaced in time (to round-off: samples are
+        # taken at the first event at or after each multiple of the interval, so within 1e-6 of
+        # it in relative terms at these densities; 1 % allowed) apart from the stage's start.
+        plan = json.loads((self.dir / "plan.json").read_text())
+        d = json.loads((self.dir / "reproduce.json").read_text())
+        for k in ("every_time", "every_time_N500", "production_collisions_N500"):
+            self.assertIn(k, plan)
+            self.assertIn(k, d)
+        for r in d["runs"]:
+            with self.subTest(r["name"]):
+                dt = plan["every_time_N500"] if r["N"] == 500 else plan["every_time"]
+                cfg = (self.dir / "configs" / (r["name"] + ".toml")).read_text()
+                self.assertIn("every_time = ", cfg)
+                self.assertNotIn("\nevery_collisions", cfg)
+                ts = np.genfromtxt(self.dir / "runs" / r["name"] / "timeseries.csv",
+                                   delimiter=",", names=True, usecols=("time",))
+                t = np.atleast_1d(ts["time"])
+                steps = np.diff(t[1:-1])  # the first and last samples are the stage's ends
+                self.assertGreater(len(steps), 100)
+                np.testing.assert_allclose(steps, dt, rtol=0.01)
+
     def test_report(self):
         text = (self.dir / "report.md").read_text()
         self.assertIn("quick", text.lower())
