@@ -149,8 +149,11 @@ def load(root: Path):
     except ValueError as e:
         raise SystemExit(f"reproduce_figures: {path}: not valid JSON ({e})")
     runs = [Run(root, e, i) for i, e in enumerate(rj.get("runs") or []) if isinstance(e, dict)]
-    prod = rj.get("production_collisions")
     for r in runs:
+        # The N = 500 production has its own length (production_collisions_N500, issue 9).
+        prod = rj.get("production_collisions")
+        if r.entry.get("N") == 500 and rj.get("production_collisions_N500") is not None:
+            prod = rj.get("production_collisions_N500")
         if r.ok and isinstance(prod, (int, float)) and prod > 0:
             dc = plot_run.sample_interval(r.ts) or 0
             if r.done + 0.5 * dc < prod:
