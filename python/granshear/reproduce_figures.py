@@ -149,8 +149,11 @@ def load(root: Path):
     except ValueError as e:
         raise SystemExit(f"reproduce_figures: {path}: not valid JSON ({e})")
     runs = [Run(root, e, i) for i, e in enumerate(rj.get("runs") or []) if isinstance(e, dict)]
-    prod = rj.get("production_collisions")
     for r in runs:
+        # The N = 500 production has its own length (production_collisions_N500, issue 9).
+        prod = rj.get("production_collisions")
+        if r.entry.get("N") == 500 and rj.get("production_collisions_N500") is not None:
+            prod = rj.get("production_collisions_N500")
         if r.ok and isinstance(prod, (int, float)) and prod > 0:
             dc = plot_run.sample_interval(r.ts) or 0
             if r.done + 0.5 * dc < prod:
@@ -747,8 +750,16 @@ def write_report(root, rj, runs, ref, ref_note, choice, picked_records, lines, f
     L.append(f"- machine: {rj.get('machine', '?')}")
     L.append(f"- version: {rj.get('version', '?')}")
     L.append(f"- density: n σ³ = {fmt(rj.get('density'))}")
-    L.append(f"- production length: {fmt(rj.get('production_collisions'), 'count')} collisions "
-             "per run")
+    if rj.get("production_collisions_N500") is not None:
+        L.append(f"- production length: {fmt(rj.get('production_collisions'), 'count')} collisions "
+                 f"per run at N = 13500, {fmt(rj.get('production_collisions_N500'), 'count')} at "
+                 "N = 500")
+    else:
+        L.append(f"- production length: {fmt(rj.get('production_collisions'), 'count')} collisions "
+                 "per run")
+    if rj.get("every_time") is not None:
+        L.append(f"- sampling: every {fmt(rj.get('every_time'))} time units at N = 13500, every "
+                 f"{fmt(rj.get('every_time_N500'))} at N = 500 (equally spaced in time)")
     L.append("")
     if rj.get("production_reason"):
         L.append("## Production length")
@@ -796,6 +807,12 @@ def write_report(root, rj, runs, ref, ref_note, choice, picked_records, lines, f
     L.append("## Verdict rule")
     L.append("")
     L.append(str(rj.get("verdict_rule", "(not given in reproduce.json)")))
+    if rj.get("every_time") is not None:
+        L.append("")
+        L.append("The productions are sampled at equal intervals of simulation time, so a "
+                 "fraction of the samples is a fraction of the production's duration (not of its "
+                 "collisions: the collision rate follows √T, so the hot phases of a cycling run "
+                 "hold more collisions per sample than the cold ones).")
     L.append("")
     th = rj.get("theory") or {}
     L.append("## Theory against simulation")
