@@ -702,15 +702,29 @@ def comparison_paragraph(rj, runs):
         parts.append("Simulation verdicts against the theory: " + "; ".join(lines) + ". "
                      + (f"{agree} of {total} available runs agree with the linear theory."
                         if total else ""))
-    rates = []
+    # A rate is set against the heat-mode eigenvalue only when the mode that grew is one of the
+    # fields that branch carries (n, T, u_z). u_x and u_y rise by the transient lift-up of the
+    # shear branch, whose eigenvalue never grows: no ratio is like for like there.
+    rates, transient = [], []
     for r in runs:
         m, p = r.entry.get("measured_growth_rate"), r.entry.get("predicted_growth_rate")
-        if r.ok and m is not None and p is not None and p != 0:
+        mode = r.entry.get("growing_mode")
+        if not r.ok or m is None:
+            continue
+        if mode in ("ux", "uy"):
+            transient.append(f"{r.name}: {mode} rises at {fmt(m, '.3g')} per unit time")
+        elif p is not None and p != 0:
             rates.append(f"{r.name}: measured {fmt(m, '.3g')} vs predicted {fmt(p, '.3g')} per unit "
-                         f"time (ratio {m / p:.2f}, mode {r.entry.get('growing_mode')})")
+                         f"time (ratio {m / p:.2f}, mode {mode})")
     if rates:
-        parts.append("Growth rates of the first mode to leave its floor: " + "; ".join(rates)
-                     + ".")
+        parts.append("Growth rates of the first mode to leave its floor, against the heat-mode "
+                     "eigenvalue: " + "; ".join(rates) + ".")
+    if transient:
+        parts.append("First to leave its floor: " + "; ".join(transient) + ". That is the "
+                     "transient lift-up of u_x by the shear (the shear branch's eigenvalue −ν k² "
+                     "never grows), not an eigen-instability, so it is not compared with the "
+                     "heat-mode rate of the runs table; the section \"Which mode departs from "
+                     "noise first\" compares each mode with the theory of its own branch.")
     by = {(r.entry.get("N"), r.entry.get("alpha")): r for r in runs if r.ok}
     r7, r6 = by.get((13500, 0.7)), by.get((13500, 0.6))
     if r7 is not None and r6 is not None:
@@ -769,7 +783,8 @@ def write_report(root, rj, runs, ref, ref_note, choice, picked_records, lines, f
     L.append("## Runs")
     L.append("")
     L.append("| run | N | α | a | T_mean | T rel. std | max \\|u_x,k\\|/√T | growing mode | "
-             "departure (coll.) | measured rate | predicted rate | verdict | theory (N vs N_c) |")
+             "departure (coll.) | measured rate | predicted rate (heat mode) | verdict | "
+             "theory (N vs N_c) |")
     L.append("| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: | ---: | --- "
              "| --- |")
     for r in runs:
@@ -787,9 +802,12 @@ def write_report(root, rj, runs, ref, ref_note, choice, picked_records, lines, f
             fmt(e.get("predicted_growth_rate"), ".3g"), status or "–",
             fmt(predicted_verdict(e))]) + " |")
     L.append("")
-    L.append("Rates are per unit time, of ln(amplitude); predicted rates are the theory's, scaled "
-             "to the run's temperature. The last column is the theory's verdict (unstable iff "
-             "N > N_c at the run's α).")
+    L.append("Rates are per unit time, of ln(amplitude). The measured rate is that of the growing "
+             "mode; the predicted rate is the theory's heat-mode (instability) eigenvalue at "
+             "k = 2π/L, scaled to the run's mean temperature. The two are like for like only when "
+             "the growing mode is n, T or u_z: a u_x that grows first is the shear's transient "
+             "lift-up (see \"Which mode departs from noise first\"). The last column is the "
+             "theory's verdict (unstable iff N > N_c at the run's α).")
     L.append("")
     if skipped:
         L.append("Runs not (fully) available:")
