@@ -12,6 +12,7 @@
 #include <sys/resource.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -30,6 +31,24 @@ double cpu_seconds() {
   getrusage(RUSAGE_SELF, &u);
   return u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec +
          1e-6 * u.ru_stime.tv_usec;
+}
+
+// FNV-1a over the bits of the final state (positions, velocities, time, collision count): two
+// builds that give the same hash ran the same trajectory bit for bit (the A/B check that an
+// optimisation changed nothing).
+std::uint64_t state_hash(const SystemState& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ b[k]) * 1099511628211ull;
+  };
+  for (std::size_t i = 0; i < s.r.size(); ++i) {
+    mix(&s.r[i], sizeof(s.r[i]));
+    mix(&s.v[i], sizeof(s.v[i]));
+  }
+  mix(&s.time, sizeof(s.time));
+  mix(&s.collisions, sizeof(s.collisions));
+  return h;
 }
 
 struct System {
@@ -78,13 +97,15 @@ void run(System sys, double scale, std::int64_t n_override) {
       "\"events_per_collision\": {\"total\": %.3f, \"collision\": %.3f, \"stale\": %.3f, "
       "\"cell_crossing\": %.3f, \"rebuild\": %.5f}, \"stale_fraction\": %.4f, "
       "\"pair_tests_per_collision\": %.2f, \"second_best_used_per_collision\": %.3f, "
-      "\"bytes_per_particle\": %.1f, \"temperature\": %.4f, \"target_collisions_per_cpu_second\": %.3g}\n",
+      "\"bytes_per_particle\": %.1f, \"temperature\": %.4f, \"target_collisions_per_cpu_second\": %.3g, "
+      "\"state_hash\": \"%016llx\"}\n",
       name.c_str(), static_cast<long long>(sys.n), sys.density, M_PI * sys.density / 6, sys.alpha,
       sys.shear_rate, coll, cpu, coll / cpu, 1e9 * cpu / coll, events / coll,
       (st.collisions - st0.collisions) / coll, (st.stale - st0.stale) / coll,
       (st.crossings - st0.crossings) / coll, (st.rebuilds - st0.rebuilds) / coll,
       (st.stale - st0.stale) / events, (st.pair_tests - st0.pair_tests) / coll,
-      (st.promoted - st0.promoted) / coll, e.bytes_per_particle(), profile_temperature(out), sys.target);
+      (st.promoted - st0.promoted) / coll, e.bytes_per_particle(), profile_temperature(out), sys.target,
+      static_cast<unsigned long long>(state_hash(out)));
   std::fflush(stdout);
 }
 

@@ -303,7 +303,8 @@ class EventEngine {
     return p_.capacity() * sizeof(Particle) + ev_.capacity() * sizeof(EventNode) +
            cold_.capacity() * sizeof(Cold) +
            (order_.capacity() + rank_.capacity()) * sizeof(Id) + grid_.bytes() +
-           queue_.bytes() + sizeof(buf_);
+           queue_.bytes() + sizeof(buf_) + res_.capacity() * sizeof(double) +
+           hits_.capacity() * sizeof(Id);
   }
   double bytes_per_particle() const { return static_cast<double>(bytes()) / p_.size(); }
 
@@ -554,6 +555,15 @@ class EventEngine {
     return big_.data();
   }
 
+  // Room for the kernel results of n lanes (and the hit list of as many candidates).
+  double* scratch(Id n) {
+    if (res_.size() < static_cast<std::size_t>(n)) [[unlikely]] {
+      res_.resize(std::max<std::size_t>(static_cast<std::size_t>(n), 2 * res_.size() + 256));
+      hits_.resize(res_.size());
+    }
+    return res_.data();
+  }
+
   void prefetch(const Id* ids, Id n) const {
     for (Id m = 0; m < n; ++m) __builtin_prefetch(&p_[ids[m]]);
   }
@@ -564,15 +574,24 @@ class EventEngine {
     const Particle& pi = p_[i];
     Id m = 0;
 #if defined(__SSE2__)
-    for (; m + 1 < n; m += 2) {
-      const Id j1 = ids[m], j2 = ids[m + 1];
-      const Particle& p1 = p_[j1];
-      const Particle& p2 = p_[j2];
-      const __m128d t = k.one2(pi, p1, p2);
-      const int finite = _mm_movemask_pd(_mm_cmplt_pd(t, _mm_set1_pd(kNever)));
-      if (finite == 0) continue;
-      if (finite & 1) b.offer(_mm_cvtsd_f64(t), j1, p1.count);
-      if (finite & 2) b.offer(_mm_cvtsd_f64(_mm_unpackhi_pd(t, t)), j2, p2.count);
+    // Two passes: the kernel over all pairs of candidates (results kept, the pairs with a
+    // finite lane listed without a branch), then the offers for those only. Offering kNever
+    // changes nothing, so the offers are those of a single pass, in the same order.
+    const Id n2 = n & ~Id{1};
+    double* res = scratch(n2);
+    Id* hit = hits_.data();
+    Id nh = 0;
+    for (; m < n2; m += 2) {
+      const __m128d t = k.one2(pi, p_[ids[m]], p_[ids[m + 1]]);
+      _mm_store_pd(res + m, t);
+      hit[nh] = m;
+      nh += _mm_movemask_pd(_mm_cmplt_pd(t, _mm_set1_pd(kNever))) != 0;
+    }
+    for (Id h = 0; h < nh; ++h) {
+      const Id q = hit[h];
+      const Id j1 = ids[q], j2 = ids[q + 1];
+      b.offer(res[q], j1, p_[j1].count);
+      b.offer(res[q + 1], j2, p_[j2].count);
     }
 #endif
     for (; m < n; ++m) {
@@ -616,15 +635,24 @@ class EventEngine {
     const Particle& pj = p_[j];
     const double t = t_now_;
 #if defined(__SSE2__)
+    // Two passes as in scan_one(): the kernel for every candidate (lanes i and j), then the
+    // offers for the candidates with a finite lane.
     const auto P = PairKernel<S>::pair2(pi, pj, t);
+    double* res = scratch(2 * n);
+    Id* hit = hits_.data();
+    Id nh = 0;
     for (Id m = 0; m < n; ++m) {
+      const __m128d r = k.two2(P, t, p_[ids[m]]);
+      _mm_store_pd(res + 2 * m, r);
+      hit[nh] = m;
+      nh += _mm_movemask_pd(_mm_cmplt_pd(r, _mm_set1_pd(kNever))) != 0;
+    }
+    for (Id h = 0; h < nh; ++h) {
+      const Id m = hit[h];
       const Id c = ids[m];
-      const Particle& pc = p_[c];
-      const __m128d r = k.two2(P, t, pc);
-      const int finite = _mm_movemask_pd(_mm_cmplt_pd(r, _mm_set1_pd(kNever)));
-      if (finite == 0) continue;
-      if (finite & 1) bi.offer(_mm_cvtsd_f64(r), c, pc.count);
-      if (finite & 2) bj.offer(_mm_cvtsd_f64(_mm_unpackhi_pd(r, r)), c, pc.count);
+      const std::uint32_t cc = p_[c].count;
+      bi.offer(res[2 * m], c, cc);
+      bj.offer(res[2 * m + 1], c, cc);
     }
 #else
     for (Id m = 0; m < n; ++m) {
@@ -852,6 +880,9 @@ class EventEngine {
   RebuildSchedule schedule_;
   std::array<Id, kBuf> buf_{};
   std::vector<Id> big_;                         // overflow of buf_
+  // Kernel results of a scan (two per candidate) and the candidates with a finite one.
+  HugeVector<double> res_;
+  std::vector<Id> hits_;
   std::vector<Id> rb_later_;                    // rebuild scratch
 };
 

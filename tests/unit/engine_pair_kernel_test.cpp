@@ -2,7 +2,9 @@
 // oracle's function, in every case of the contact equation and every Lees-Edwards image.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 
 #include "core/rng.hpp"
@@ -22,7 +24,7 @@ void compare(double L, double shear_rate, double gamma0, std::uint64_t seed, boo
   const LeesEdwards le{L, shear_rate, gamma0};
   const double inv_L = 1.0 / L, sigma2 = 1.0;
   const PairKernel<Sheared> k = PairKernel<Sheared>::make(le, inv_L, sigma2);
-  int finite = 0, zero = 0;
+  int finite = 0, zero = 0, graze = 0;
   for (int n = 0; n < 200000; ++n) {
     Particle a, b, c;
     for (Particle* p : {&a, &b, &c}) {
@@ -36,6 +38,20 @@ void compare(double L, double shear_rate, double gamma0, std::uint64_t seed, boo
       Vec3 d{rng.normal(), rng.normal(), rng.normal()};
       d *= scale / norm(d);
       p->r = a.r + d;
+      if (p == &c && n % 17 == 0) {
+        // Grazing: c's relative velocity nearly tangent to the contact sphere (disc ~ 0, the
+        // sqrt and the "disc < 0" select at their edge); exactly so when the clocks agree.
+        const double dn = norm(d);
+        const Vec3 rh = d * (-1.0 / dn);  // direction of a - c
+        Vec3 e{rng.normal(), rng.normal(), rng.normal()};
+        e = e - rh * dot(e, rh);
+        e *= 1.0 / norm(e);
+        const double sn = std::min(1.0, (1.0 + 1e-9 * (rng.uniform() - 0.5)) / dn);
+        const double cs = std::sqrt(1.0 - sn * sn);
+        const double speed = 0.5 + rng.uniform();
+        c.v = a.v - (rh * (-cs) + e * sn) * speed;
+        graze += 1;
+      }
       if (n % 3 == 0) p->r.y += L;  // an image across the y boundary
       if (n % 5 == 0) p->r.x -= L;
       if (n % 11 == 0) p->r.z += L;
@@ -63,9 +79,31 @@ void compare(double L, double shear_rate, double gamma0, std::uint64_t seed, boo
     // Against itself: never.
     ASSERT_EQ(k(a, a), kNever);
     ASSERT_EQ(k.at(a2, t, a2), kNever);
+#if defined(__SSE2__)
+    // The two-lane SSE2 forms the engine's scans use, lane by lane (exact equality of bits:
+    // each lane performs the scalar operation sequence, so no tolerance).
+    // two2: the colliding pair (a2, b2) at time t against c, lanes (a2, c) and (b2, c).
+    const auto P = PairKernel<Sheared>::pair2(a2, b2, t);
+    alignas(16) double lanes[2];
+    _mm_store_pd(lanes, k.two2(P, t, c));
+    ASSERT_EQ(bits(lanes[0]), bits(r2)) << "n = " << n;
+    ASSERT_EQ(bits(lanes[1]), bits(predict_pair(b2, c, le, inv_L, sigma2))) << "n = " << n;
+    // ... and against one of its own members (never: the kernel of a sphere with itself).
+    _mm_store_pd(lanes, k.two2(P, t, a2));
+    ASSERT_EQ(lanes[0], kNever);
+    ASSERT_EQ(bits(lanes[1]), bits(predict_pair(b2, a2, le, inv_L, sigma2))) << "n = " << n;
+    // one2: a against two candidates at any local times, lanes (a, b) and (a, c).
+    _mm_store_pd(lanes, k.one2(a, b, c));
+    ASSERT_EQ(bits(lanes[0]), bits(ref)) << "n = " << n;
+    ASSERT_EQ(bits(lanes[1]), bits(predict_pair(a, c, le, inv_L, sigma2))) << "n = " << n;
+    _mm_store_pd(lanes, k.one2(c, a, c));
+    ASSERT_EQ(bits(lanes[0]), bits(predict_pair(c, a, le, inv_L, sigma2))) << "n = " << n;
+    ASSERT_EQ(lanes[1], kNever);
+#endif
   }
   EXPECT_GT(finite, 10000);  // the sample covers collisions, not just misses
   EXPECT_GT(zero, 10);       // and overlapping approaching pairs (collide at once)
+  EXPECT_GT(graze, 1000);    // and near-tangent approaches
 }
 
 TEST(PairKernel, UnshearedMatchesPredictPair) {
