@@ -762,12 +762,17 @@ class EventEngine {
             ids[nown++] = m;
           }
           std::size_t nall = static_cast<std::size_t>(nown);
-          for (const auto& blk : grid_.forward_half(c)) {
-            Id nb;
-            const Id* got = collect(blk, nb);
-            if (ids.size() < nall + static_cast<std::size_t>(nb)) ids.resize(2 * (nall + nb));
-            std::copy(got, got + nb, ids.begin() + static_cast<std::ptrdiff_t>(nall));
-            nall += static_cast<std::size_t>(nb);
+          const Id nf = grid_.gather_forward(c, ids.data() + nall, static_cast<Id>(ids.size() - nall));
+          if (nf >= 0) {
+            nall += static_cast<std::size_t>(nf);
+          } else {  // more than fit (only from a heavily overlapping start): block by block
+            for (const auto& blk : grid_.forward_half(c)) {
+              Id nb;
+              const Id* got = collect(blk, nb);
+              if (ids.size() < nall + static_cast<std::size_t>(nb)) ids.resize(2 * (nall + nb));
+              std::copy(got, got + nb, ids.begin() + static_cast<std::ptrdiff_t>(nall));
+              nall += static_cast<std::size_t>(nb);
+            }
           }
           for (Id a = 0; a < nown; ++a) {
             const Id ia = ids[a];
@@ -796,14 +801,21 @@ class EventEngine {
     };
     std::size_t m = 0;
 #if defined(__SSE2__)
-    for (; m + 1 < n; m += 2) {
-      const Particle& p1 = p_[ids[m]];
-      const Particle& p2 = p_[ids[m + 1]];
-      const __m128d t = k.one2(pa, p1, p2);
-      const int finite = _mm_movemask_pd(_mm_cmplt_pd(t, _mm_set1_pd(kNever)));
-      if (finite == 0) continue;
-      if (finite & 1) give(_mm_cvtsd_f64(t), ids[m], p1);
-      if (finite & 2) give(_mm_cvtsd_f64(_mm_unpackhi_pd(t, t)), ids[m + 1], p2);
+    // Two passes as in scan_one().
+    const std::size_t n2 = n & ~std::size_t{1};
+    double* res = scratch(static_cast<Id>(n2));
+    Id* hit = hits_.data();
+    Id nh = 0;
+    for (; m < n2; m += 2) {
+      const __m128d t = k.one2(pa, p_[ids[m]], p_[ids[m + 1]]);
+      _mm_store_pd(res + m, t);
+      hit[nh] = static_cast<Id>(m);
+      nh += _mm_movemask_pd(_mm_cmplt_pd(t, _mm_set1_pd(kNever))) != 0;
+    }
+    for (Id h = 0; h < nh; ++h) {
+      const Id q = hit[h];
+      if (res[q] < kNever) give(res[q], ids[q], p_[ids[q]]);
+      if (res[q + 1] < kNever) give(res[q + 1], ids[q + 1], p_[ids[q + 1]]);
     }
 #endif
     for (; m < n; ++m) {

@@ -235,6 +235,16 @@ class ShearedCellGrid {
     return f;
   }
 
+  // The members of the 13 forward neighbours of c (forward_half(c)), in the order of
+  // forward_half()'s blocks and, within a cell, of its list: the 3 x 3 cells of the layer above
+  // in z (rows y - 1, y, y + 1), the 3 cells ahead in y, the cell ahead in x. The same members
+  // in the same order as gathering the three blocks one after the other, in one branch-free
+  // pass (the rebuild calls it for every occupied cell). Returns -1 if there are more than cap.
+  Id gather_forward(Id c, Id* out, Id cap) const {
+    if (cap < 3 * 13) return -1;
+    return dense_ ? gather_forward_of<3>(c, out, cap) : gather_forward_of<1>(c, out, cap);
+  }
+
   // The union of the blocks around two cells that are equal or adjacent along every axis;
   // false if they are not.
   bool block_union(Id c1, Id c2, Block& b) const {
@@ -316,7 +326,8 @@ class ShearedCellGrid {
           if (j >= 0) [[unlikely]] {
             // More members than slots (rare): take them one by one, within the buffer.
             do {
-              if (k == cap) return gather_checked(b, out, cap);
+              // The slots write without a test, so stop where they cannot pass cap.
+              if (k >= cap - M * NX * NY * NZ) return gather_checked(b, out, cap);
               out[k++] = j;
               j = nxt[j];
             } while (j >= 0);
@@ -324,6 +335,47 @@ class ShearedCellGrid {
         }
       }
     }
+    return static_cast<Id>(k);
+  }
+
+  template <int M>
+  Id gather_forward_of(Id c, Id* out, Id cap) const {
+    const auto ic = coords(c);
+    const Id* nxt = link_.data() + 1;  // nxt[kNone] == kNone
+    const std::ptrdiff_t xs[3] = {wrap(ic[0] - 1, n_[0]), ic[0], wrap(ic[0] + 1, n_[0])};
+    const std::ptrdiff_t y[3] = {wrap(ic[1] - 1, n_[1]), ic[1], wrap(ic[1] + 1, n_[1])};
+    const std::ptrdiff_t zu = wrap(ic[2] + 1, n_[2]), z0 = ic[2];
+    const std::ptrdiff_t row[5] = {(zu * n_[1] + y[0]) * n_[0], (zu * n_[1] + y[1]) * n_[0],
+                                   (zu * n_[1] + y[2]) * n_[0], (z0 * n_[1] + y[2]) * n_[0],
+                                   (z0 * n_[1] + y[1]) * n_[0]};
+    std::ptrdiff_t k = 0;
+    // The slots (at most 13 M writes) never test the bound; the rest stops short enough of cap.
+    const std::ptrdiff_t lim = static_cast<std::ptrdiff_t>(cap) - 13 * M;
+    auto take = [&](Id j) {
+#pragma GCC unroll 3
+      for (int m = 0; m < M; ++m) {
+        out[k] = j;
+        k += j >= 0;
+        j = nxt[j];
+      }
+      if (j >= 0) [[unlikely]] {
+        do {
+          if (k >= lim) return false;
+          out[k++] = j;
+          j = nxt[j];
+        } while (j >= 0);
+      }
+      return true;
+    };
+#pragma GCC unroll 4
+    for (int r = 0; r < 4; ++r) {
+      const Id* heads = head_.data() + row[r];
+#pragma GCC unroll 3
+      for (int ix = 0; ix < 3; ++ix) {
+        if (!take(heads[xs[ix]])) return -1;
+      }
+    }
+    if (!take(head_[static_cast<std::size_t>(row[4] + xs[2])])) return -1;
     return static_cast<Id>(k);
   }
 

@@ -4,6 +4,7 @@
 
 #include <bit>
 #include <cstdint>
+#include <vector>
 
 #include "core/rng.hpp"
 #include "engine/crossing_time.hpp"
@@ -105,6 +106,51 @@ TEST(ShearedCellGrid, RefusesTooSmallBox) {
   ShearedCellGrid g;
   EXPECT_THROW(g.init(4.2, true, 1.0, 10), std::invalid_argument);  // 4.2 / 1.118 < 4 cells
   EXPECT_NO_THROW(g.init(4.2, false, 1.0, 10));
+}
+
+// The rebuild's one-pass gather of the 13 forward neighbours lists exactly the members of the
+// three forward_half() blocks, in the same order (the order the pairs are offered in), for
+// dilute and dense grids, cells on every face of the box (wrapping), and crowded cells (members
+// beyond the branch-free slots). Exact comparison: these are integer lists.
+TEST(ShearedCellGrid, ForwardGatherEqualsForwardHalfBlocks) {
+  for (const double density : {0.25, 0.85, 2.5}) {
+    const double L = 7.3;
+    const int n = static_cast<int>(density * L * L * L);
+    ShearedCellGrid g;
+    g.init(L, true, 1.0, n);
+    Rng rng(17);
+    for (int i = 0; i < n; ++i) {
+      const Vec3 r{(rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L};
+      g.insert(i, g.cell_of(r, 0.3));
+    }
+    const auto& d = g.dims();
+    std::vector<ShearedCellGrid::Id> a(4096), b(4096);
+    long members = 0;
+    for (int z = 0; z < d[2]; ++z) {
+      for (int y = 0; y < d[1]; ++y) {
+        for (int x = 0; x < d[0]; ++x) {
+          const auto c = ShearedCellGrid::pack(x, y, z);
+          const auto na = g.gather_forward(c, a.data(), static_cast<int>(a.size()));
+          ASSERT_GE(na, 0);
+          int nb = 0;
+          for (const auto& blk : g.forward_half(c)) {
+            const auto got = g.gather(blk, b.data() + nb, static_cast<int>(b.size()) - nb);
+            ASSERT_GE(got, 0);
+            nb += got;
+          }
+          ASSERT_EQ(na, nb) << "cell " << x << " " << y << " " << z << " density " << density;
+          for (int k = 0; k < na; ++k) ASSERT_EQ(a[k], b[k]);
+          members += na;
+          // Too small an output buffer: refused, never overrun.
+          if (na > 39) {
+            EXPECT_EQ(g.gather_forward(c, a.data(), 39), -1);
+          }
+        }
+      }
+    }
+    // Every sphere is a forward neighbour of 13 cells.
+    EXPECT_EQ(members, 13L * n);
+  }
 }
 
 }  // namespace
