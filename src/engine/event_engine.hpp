@@ -698,9 +698,9 @@ class EventEngine {
       predict_one(k, i);  // the candidates are stale: nothing to build on
     } else {
       Best b = best_of(e);
-      const auto blk = grid_.block_entering(to, e.face);
-      Id n;
-      const Id* ids = collect(blk, n);
+      Id n = grid_.gather_entering(to, e.face, buf_.data(), kBuf);
+      const Id* ids = buf_.data();
+      if (n < 0) [[unlikely]] ids = collect(grid_.block_entering(to, e.face), n);
       scan_one(k, i, ids, n, b);
       store(e, b);
       set_exit(i);

@@ -245,6 +245,15 @@ class ShearedCellGrid {
     return dense_ ? gather_forward_of<3>(c, out, cap) : gather_forward_of<1>(c, out, cap);
   }
 
+  // The members of block_entering(c, face) (the 9 cells a sphere entering c through face can now
+  // touch), in the same order as gather(block_entering(c, face)), without the jump on the block
+  // shape (which axis a sphere leaves by is a coin toss for the branch predictor): the cells'
+  // slots come from tables indexed by the axis. Returns -1 if there are more than cap.
+  Id gather_entering(Id c, int face, Id* out, Id cap) const {
+    if (cap < 3 * 9) return -1;
+    return dense_ ? gather_entering_of<3>(c, face, out, cap) : gather_entering_of<1>(c, face, out, cap);
+  }
+
   // The union of the blocks around two cells that are equal or adjacent along every axis;
   // false if they are not.
   bool block_union(Id c1, Id c2, Block& b) const {
@@ -376,6 +385,47 @@ class ShearedCellGrid {
       }
     }
     if (!take(head_[static_cast<std::size_t>(row[4] + xs[2])])) return -1;
+    return static_cast<Id>(k);
+  }
+
+  template <int M>
+  Id gather_entering_of(Id c, int face, Id* out, Id cap) const {
+    const auto ic = coords(c);
+    const Id* nxt = link_.data() + 1;  // nxt[kNone] == kNone
+    // off[a][k]: the slot offset of coordinate ic[a] + k - 1 (wrapped) along axis a.
+    const std::ptrdiff_t stride[3] = {1, n_[0], static_cast<std::ptrdiff_t>(n_[0]) * n_[1]};
+    std::ptrdiff_t off[3][3];
+#pragma GCC unroll 3
+    for (int a = 0; a < 3; ++a) {
+#pragma GCC unroll 3
+      for (int k = 0; k < 3; ++k) off[a][k] = wrap(ic[a] + k - 1, n_[a]) * stride[a];
+    }
+    // The entered layer along axis a; the other two axes run as in gather_of() (higher outer).
+    const int a = face >> 1;
+    const int lo = a == 0 ? 1 : 0, hi = a == 2 ? 1 : 2;
+    const std::ptrdiff_t base = off[a][(face & 1) ? 2 : 0];
+    std::ptrdiff_t k = 0;
+    const std::ptrdiff_t lim = static_cast<std::ptrdiff_t>(cap) - 9 * M;  // as in gather_forward_of()
+#pragma GCC unroll 3
+    for (int i = 0; i < 3; ++i) {
+#pragma GCC unroll 3
+      for (int j = 0; j < 3; ++j) {
+        Id m = head_[static_cast<std::size_t>(base + off[hi][i] + off[lo][j])];
+#pragma GCC unroll 3
+        for (int s = 0; s < M; ++s) {
+          out[k] = m;
+          k += m >= 0;
+          m = nxt[m];
+        }
+        if (m >= 0) [[unlikely]] {
+          do {
+            if (k >= lim) return -1;
+            out[k++] = m;
+            m = nxt[m];
+          } while (m >= 0);
+        }
+      }
+    }
     return static_cast<Id>(k);
   }
 

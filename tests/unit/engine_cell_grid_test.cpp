@@ -153,5 +153,45 @@ TEST(ShearedCellGrid, ForwardGatherEqualsForwardHalfBlocks) {
   }
 }
 
+// The crossing's gather of the 9 entered cells lists exactly the members of
+// gather(block_entering(c, face)), in the same order, for every cell and face (wrapping at
+// every side of the box), dilute, dense and crowded grids. Exact: integer lists.
+TEST(ShearedCellGrid, EnteringGatherEqualsEnteringBlock) {
+  for (const double density : {0.25, 0.85, 2.5}) {
+    const double L = 7.3;
+    const int n = static_cast<int>(density * L * L * L);
+    ShearedCellGrid g;
+    g.init(L, true, 1.0, n);
+    Rng rng(23);
+    for (int i = 0; i < n; ++i) {
+      const Vec3 r{(rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L};
+      g.insert(i, g.cell_of(r, -0.2));
+    }
+    const auto& d = g.dims();
+    std::vector<ShearedCellGrid::Id> a(4096), b(4096);
+    long members = 0;
+    for (int z = 0; z < d[2]; ++z) {
+      for (int y = 0; y < d[1]; ++y) {
+        for (int x = 0; x < d[0]; ++x) {
+          const auto c = ShearedCellGrid::pack(x, y, z);
+          for (int face = 0; face < 6; ++face) {
+            const auto na = g.gather_entering(c, face, a.data(), static_cast<int>(a.size()));
+            const auto nb = g.gather(g.block_entering(c, face), b.data(), static_cast<int>(b.size()));
+            ASSERT_GE(na, 0);
+            ASSERT_EQ(na, nb) << "cell " << x << " " << y << " " << z << " face " << face;
+            for (int k = 0; k < na; ++k) ASSERT_EQ(a[k], b[k]);
+            members += na;
+            if (na > 27) {
+              EXPECT_EQ(g.gather_entering(c, face, a.data(), 27), -1);
+            }
+          }
+        }
+      }
+    }
+    // Every sphere is in the entered layer of 9 cells for each of the 6 faces.
+    EXPECT_EQ(members, 54L * n);
+  }
+}
+
 }  // namespace
 }  // namespace granshear
