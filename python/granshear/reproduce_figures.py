@@ -803,7 +803,10 @@ def write_report(root, rj, runs, ref, ref_note, choice, picked_records, lines, f
             fmt(predicted_verdict(e))]) + " |")
     L.append("")
     L.append("Rates are per unit time, of ln(amplitude). The measured rate is that of the growing "
-             "mode; the predicted rate is the theory's heat-mode (instability) eigenvalue at "
+             "mode, fitted from its departure to 25 % of the largest amplitude of the whole run (the "
+             "section \"Which mode departs from noise first\" fits to 25 % of the first growth "
+             "episode's maximum instead, so its rates differ where the mode keeps growing after "
+             "that episode); the predicted rate is the theory's heat-mode (instability) eigenvalue at "
              "k = 2π/L, scaled to the run's mean temperature. The two are like for like only when "
              "the growing mode is n, T or u_z: a u_x that grows first is the shear's transient "
              "lift-up (see \"Which mode departs from noise first\"). The last column is the "
