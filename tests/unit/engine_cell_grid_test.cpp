@@ -15,9 +15,9 @@ namespace {
 
 TEST(CrossingTime, UpwardRootsOfLinesAndParabolas) {
   EXPECT_DOUBLE_EQ(first_upward_crossing(0, 2, -1), 0.5);  // line
-  EXPECT_EQ(first_upward_crossing(0, -2, -1), kNever);      // moving away
-  EXPECT_EQ(first_upward_crossing(0, 1, 0), 0);             // on the edge, moving out
-  EXPECT_EQ(first_upward_crossing(0, -1, 1e-17), kNever);   // round-off outside, moving in
+  EXPECT_EQ(first_upward_crossing(0, -2, -1), kNever);     // moving away
+  EXPECT_EQ(first_upward_crossing(0, 1, 0), 0);            // on the edge, moving out
+  EXPECT_EQ(first_upward_crossing(0, -1, 1e-17), kNever);  // round-off outside, moving in
   // Parabola turning back before the edge: s = -1 + 2 t - 2 t^2 peaks at -1/2.
   EXPECT_EQ(first_upward_crossing(-2, 2, -1), kNever);
   // Parabola reaching it: s = -1 + 3 t - 2 t^2 = 0 at t = 1/2 (and t = 1, going down).
@@ -68,10 +68,11 @@ TEST(ShearedCellGrid, FastExitIsBitIdenticalToReference) {
       Vec3 v{rng.normal(), rng.normal(), rng.normal()};
       const auto c = g.cell_of(r, gamma);
       if (k % 5 == 1) r.y = g.coords(c)[1] * g.widths()[1] - 0.5 * L;  // on the low y face
-      if (k % 5 == 2) r.z += L;                                         // a box away
+      if (k % 5 == 2) r.z += L;                                        // a box away
       if (k % 7 == 3) v.y = 0;
       if (k % 11 == 4) v = Vec3{0, 0, 0};
-      const auto fast = sheared ? g.exit_of<true>(c, r, v, gamma, a) : g.exit_of<false>(c, r, v, gamma, a);
+      const auto fast =
+          sheared ? g.exit_of<true>(c, r, v, gamma, a) : g.exit_of<false>(c, r, v, gamma, a);
       const auto ref = sheared ? g.exit_reference<true>(c, r, v, gamma, a)
                                : g.exit_reference<false>(c, r, v, gamma, a);
       ASSERT_EQ(std::bit_cast<std::uint64_t>(fast.dt), std::bit_cast<std::uint64_t>(ref.dt))
@@ -108,21 +109,29 @@ TEST(ShearedCellGrid, RefusesTooSmallBox) {
   EXPECT_NO_THROW(g.init(4.2, false, 1.0, 10));
 }
 
+// n spheres at uniform random positions in a sheared grid of side kGatherBox, binned at strain
+// gamma: the input of the gather tests below.
+constexpr double kGatherBox = 7.3;
+ShearedCellGrid random_sheared_grid(int n, std::uint64_t seed, double gamma) {
+  ShearedCellGrid g;
+  g.init(kGatherBox, true, 1.0, n);
+  Rng rng(seed);
+  const double L = kGatherBox;
+  for (int i = 0; i < n; ++i) {
+    const Vec3 r{(rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L};
+    g.insert(i, g.cell_of(r, gamma));
+  }
+  return g;
+}
+
 // The rebuild's one-pass gather of the 13 forward neighbours lists exactly the members of the
 // three forward_half() blocks, in the same order (the order the pairs are offered in), for
 // dilute and dense grids, cells on every face of the box (wrapping), and crowded cells (members
 // beyond the branch-free slots). Exact comparison: these are integer lists.
 TEST(ShearedCellGrid, ForwardGatherEqualsForwardHalfBlocks) {
   for (const double density : {0.25, 0.85, 2.5}) {
-    const double L = 7.3;
-    const int n = static_cast<int>(density * L * L * L);
-    ShearedCellGrid g;
-    g.init(L, true, 1.0, n);
-    Rng rng(17);
-    for (int i = 0; i < n; ++i) {
-      const Vec3 r{(rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L};
-      g.insert(i, g.cell_of(r, 0.3));
-    }
+    const int n = static_cast<int>(density * kGatherBox * kGatherBox * kGatherBox);
+    const ShearedCellGrid g = random_sheared_grid(n, 17, 0.3);
     const auto& d = g.dims();
     std::vector<ShearedCellGrid::Id> a(4096), b(4096);
     long members = 0;
@@ -158,15 +167,8 @@ TEST(ShearedCellGrid, ForwardGatherEqualsForwardHalfBlocks) {
 // every side of the box), dilute, dense and crowded grids. Exact: integer lists.
 TEST(ShearedCellGrid, EnteringGatherEqualsEnteringBlock) {
   for (const double density : {0.25, 0.85, 2.5}) {
-    const double L = 7.3;
-    const int n = static_cast<int>(density * L * L * L);
-    ShearedCellGrid g;
-    g.init(L, true, 1.0, n);
-    Rng rng(23);
-    for (int i = 0; i < n; ++i) {
-      const Vec3 r{(rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L};
-      g.insert(i, g.cell_of(r, -0.2));
-    }
+    const int n = static_cast<int>(density * kGatherBox * kGatherBox * kGatherBox);
+    const ShearedCellGrid g = random_sheared_grid(n, 23, -0.2);
     const auto& d = g.dims();
     std::vector<ShearedCellGrid::Id> a(4096), b(4096);
     long members = 0;
@@ -176,7 +178,8 @@ TEST(ShearedCellGrid, EnteringGatherEqualsEnteringBlock) {
           const auto c = ShearedCellGrid::pack(x, y, z);
           for (int face = 0; face < 6; ++face) {
             const auto na = g.gather_entering(c, face, a.data(), static_cast<int>(a.size()));
-            const auto nb = g.gather(g.block_entering(c, face), b.data(), static_cast<int>(b.size()));
+            const auto nb =
+                g.gather(g.block_entering(c, face), b.data(), static_cast<int>(b.size()));
             ASSERT_GE(na, 0);
             ASSERT_EQ(na, nb) << "cell " << x << " " << y << " " << z << " face " << face;
             for (int k = 0; k < na; ++k) ASSERT_EQ(a[k], b[k]);
