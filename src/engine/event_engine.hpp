@@ -54,9 +54,9 @@
 namespace granshear {
 
 struct EngineOptions {
-  double sigma = 1.0;                        // sphere diameter (the unit of length)
+  double sigma = 1.0;                         // sphere diameter (the unit of length)
   std::uint64_t rebase_every_collisions = 0;  // 0: automatic (see rebuild_schedule.hpp)
-  double events_per_bucket = 16;             // calendar-queue tuning
+  double events_per_bucket = 16;              // calendar-queue tuning
   // Renumber the spheres in cell order at every rebuild (memory locality for large N):
   // -1 automatic (N >= kRenumberAuto), 0 never, 1 always. Results do not depend on it (only
   // the resolution of exact ties between simultaneous events could).
@@ -73,12 +73,12 @@ enum class StopReason { kCollisions, kTime, kSignal, kNoEvents };
 // The per-sphere event record: the best and second-best collision candidates and the cell exit.
 struct EventSlot {
   static constexpr std::int32_t kUnknown = -2;  // partner2: second-best not known
-  double t_coll = kNever;   // best candidate collision time (local clock)
-  double t_cross = kNever;  // cell exit time
-  double t_coll2 = kNever;  // second-best candidate
-  std::int32_t partner = -1;           // -1: no candidate
-  std::uint32_t partner_count = 0;     // partner's collision counter when predicted
-  std::int32_t partner2 = kUnknown;    // -1: no second candidate; kUnknown: not known
+  double t_coll = kNever;                       // best candidate collision time (local clock)
+  double t_cross = kNever;                      // cell exit time
+  double t_coll2 = kNever;                      // second-best candidate
+  std::int32_t partner = -1;                    // -1: no candidate
+  std::uint32_t partner_count = 0;              // partner's collision counter when predicted
+  std::int32_t partner2 = kUnknown;             // -1: no second candidate; kUnknown: not known
   std::uint32_t partner_count2 = 0;
   std::int32_t face = 0;  // exit face: 2 * axis + (side > 0)
   std::int32_t pad = 0;
@@ -126,7 +126,8 @@ class EventEngine {
       : rule_(rule), opt_(opt) {
     const std::size_t n = s.size();
     if (n < 2) throw std::invalid_argument("engine: need at least 2 particles");
-    if (s.v.size() != n) throw std::invalid_argument("engine: positions and velocities differ in count");
+    if (s.v.size() != n)
+      throw std::invalid_argument("engine: positions and velocities differ in count");
     setup_geometry(s.L, s.shear_rate, s.strain, n);
     t_base_ = s.time;
     t_now_ = 0;
@@ -287,7 +288,8 @@ class EventEngine {
     st.v = std::move(s.v);
     st.image = std::move(s.image);
     st.last_collision.resize(p_.size());
-    for (std::size_t k = 0; k < p_.size(); ++k) st.last_collision[order_[k]] = cold_[k].last + t_base_;
+    for (std::size_t k = 0; k < p_.size(); ++k)
+      st.last_collision[order_[k]] = cold_[k].last + t_base_;
     return st;
   }
 
@@ -301,9 +303,8 @@ class EventEngine {
 
   std::size_t bytes() const {
     return p_.capacity() * sizeof(Particle) + ev_.capacity() * sizeof(EventNode) +
-           cold_.capacity() * sizeof(Cold) +
-           (order_.capacity() + rank_.capacity()) * sizeof(Id) + grid_.bytes() +
-           queue_.bytes() + sizeof(buf_) + res_.capacity() * sizeof(double) +
+           cold_.capacity() * sizeof(Cold) + (order_.capacity() + rank_.capacity()) * sizeof(Id) +
+           grid_.bytes() + queue_.bytes() + sizeof(buf_) + res_.capacity() * sizeof(double) +
            hits_.capacity() * sizeof(Id);
   }
   double bytes_per_particle() const { return static_cast<double>(bytes()) / p_.size(); }
@@ -343,8 +344,8 @@ class EventEngine {
   };
   static constexpr std::uint64_t kInfBits = 0x7ff0000000000000ull;
   static Best best_of(const EventNode& e) {
-    return {Best::bits(e.t_coll), Best::bits(e.t_coll2), e.partner, e.partner2, e.partner_count,
-            e.partner_count2};
+    return {Best::bits(e.t_coll), Best::bits(e.t_coll2), e.partner,
+            e.partner2,           e.partner_count,       e.partner_count2};
   }
   static void store(EventNode& e, const Best& b) {
     e.t_coll = Best::time(b.t1);
@@ -388,7 +389,8 @@ class EventEngine {
 
   void setup_geometry(double L, double shear_rate, double strain, std::size_t n) {
     if (!(L > 0)) throw std::invalid_argument("engine: box side must be positive");
-    if (n > static_cast<std::size_t>(INT32_MAX / 2)) throw std::invalid_argument("engine: too many particles");
+    if (n > static_cast<std::size_t>(INT32_MAX / 2))
+      throw std::invalid_argument("engine: too many particles");
     le_ = LeesEdwards{L, shear_rate, reduced_strain(strain)};
     inv_L_ = 1.0 / L;
     sigma2_ = opt_.sigma * opt_.sigma;
@@ -568,6 +570,30 @@ class EventEngine {
     for (Id m = 0; m < n; ++m) __builtin_prefetch(&p_[ids[m]]);
   }
 
+#if defined(__SSE2__)
+  // First pass of a two-pass scan: the kernel for sphere a against the candidates ids[0, n2)
+  // (n2 even), two per SSE2 computation: the n2 results, and in hits_[0, hits) the even indices
+  // m whose pair (m, m + 1) has a finite lane, listed without a branch.
+  struct KernelPass {
+    const double* res;
+    Id hits;
+  };
+  template <bool S>
+  [[gnu::always_inline]] KernelPass kernel_pairs(const PairKernel<S>& k, const Particle& pa,
+                                                 const Id* ids, Id n2) {
+    double* res = scratch(n2);
+    Id* hit = hits_.data();
+    Id nh = 0;
+    for (Id m = 0; m < n2; m += 2) {
+      const __m128d t = k.one2(pa, p_[ids[m]], p_[ids[m + 1]]);
+      _mm_store_pd(res + m, t);
+      hit[nh] = m;
+      nh += _mm_movemask_pd(_mm_cmplt_pd(t, _mm_set1_pd(kNever))) != 0;
+    }
+    return {res, nh};
+  }
+#endif
+
   // Offer the candidates ids[0, n) to sphere i (at any local time <= t_now).
   template <bool S>
   void scan_one(const PairKernel<S>& k, Id i, const Id* ids, Id n, Best& b) {
@@ -578,15 +604,9 @@ class EventEngine {
     // finite lane listed without a branch), then the offers for those only. Offering kNever
     // changes nothing, so the offers are those of a single pass, in the same order.
     const Id n2 = n & ~Id{1};
-    double* res = scratch(n2);
-    Id* hit = hits_.data();
-    Id nh = 0;
-    for (; m < n2; m += 2) {
-      const __m128d t = k.one2(pi, p_[ids[m]], p_[ids[m + 1]]);
-      _mm_store_pd(res + m, t);
-      hit[nh] = m;
-      nh += _mm_movemask_pd(_mm_cmplt_pd(t, _mm_set1_pd(kNever))) != 0;
-    }
+    const auto [res, nh] = kernel_pairs(k, pi, ids, n2);
+    const Id* hit = hits_.data();
+    m = n2;
     for (Id h = 0; h < nh; ++h) {
       const Id q = hit[h];
       const Id j1 = ids[q], j2 = ids[q + 1];
@@ -700,7 +720,8 @@ class EventEngine {
       Best b = best_of(e);
       Id n = grid_.gather_entering(to, e.face, buf_.data(), kBuf);
       const Id* ids = buf_.data();
-      if (n < 0) [[unlikely]] ids = collect(grid_.block_entering(to, e.face), n);
+      if (n < 0) [[unlikely]]
+        ids = collect(grid_.block_entering(to, e.face), n);
       scan_one(k, i, ids, n, b);
       store(e, b);
       set_exit(i);
@@ -733,7 +754,8 @@ class EventEngine {
   void rebuild_all() {
     const std::size_t n = p_.size();
     const double gamma = le_.strain(t_now_);
-    for (std::size_t i = 0; i < n; ++i) p_[i].cell = grid_.cell_of(p_[i].position_at(t_now_), gamma);
+    for (std::size_t i = 0; i < n; ++i)
+      p_[i].cell = grid_.cell_of(p_[i].position_at(t_now_), gamma);
     if (renumber_) renumber_by_cell();
     grid_.clear();
     // Insert in reverse so each cell's list runs in increasing id.
@@ -762,7 +784,8 @@ class EventEngine {
             ids[nown++] = m;
           }
           std::size_t nall = static_cast<std::size_t>(nown);
-          const Id nf = grid_.gather_forward(c, ids.data() + nall, static_cast<Id>(ids.size() - nall));
+          const Id nf =
+              grid_.gather_forward(c, ids.data() + nall, static_cast<Id>(ids.size() - nall));
           if (nf >= 0) {
             nall += static_cast<std::size_t>(nf);
           } else {  // more than fit (only from a heavily overlapping start): block by block
@@ -803,15 +826,9 @@ class EventEngine {
 #if defined(__SSE2__)
     // Two passes as in scan_one().
     const std::size_t n2 = n & ~std::size_t{1};
-    double* res = scratch(static_cast<Id>(n2));
-    Id* hit = hits_.data();
-    Id nh = 0;
-    for (; m < n2; m += 2) {
-      const __m128d t = k.one2(pa, p_[ids[m]], p_[ids[m + 1]]);
-      _mm_store_pd(res + m, t);
-      hit[nh] = static_cast<Id>(m);
-      nh += _mm_movemask_pd(_mm_cmplt_pd(t, _mm_set1_pd(kNever))) != 0;
-    }
+    const auto [res, nh] = kernel_pairs(k, pa, ids, static_cast<Id>(n2));
+    const Id* hit = hits_.data();
+    m = n2;
     for (Id h = 0; h < nh; ++h) {
       const Id q = hit[h];
       if (res[q] < kNever) give(res[q], ids[q], p_[ids[q]]);
@@ -891,11 +908,11 @@ class EventEngine {
   EngineStats stats_;
   RebuildSchedule schedule_;
   std::array<Id, kBuf> buf_{};
-  std::vector<Id> big_;                         // overflow of buf_
+  std::vector<Id> big_;  // overflow of buf_
   // Kernel results of a scan (two per candidate) and the candidates with a finite one.
   HugeVector<double> res_;
   std::vector<Id> hits_;
-  std::vector<Id> rb_later_;                    // rebuild scratch
+  std::vector<Id> rb_later_;  // rebuild scratch
 };
 
 }  // namespace granshear
