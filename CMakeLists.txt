@@ -16,12 +16,25 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# The libFuzzer targets are a project of their own (fuzz/CMakeLists.txt, clang only); this option
+# builds just them from the top level (CMakePresets.json "fuzz"). fuzz/build_and_run.sh runs them.
+option(GRANSHEAR_FUZZ_ONLY "Build only the libFuzzer targets of fuzz/ (needs clang)" OFF)
+if(GRANSHEAR_FUZZ_ONLY)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 option(GRANSHEAR_NATIVE "Optimise for this machine's CPU (-march=native); not portable" OFF)
 option(GRANSHEAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRANSHEAR_BUILD_TESTS "Build the test suite" ON)
 option(GRANSHEAR_BUILD_BENCH "Build the benchmark programs" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# CI builds with warnings as errors (.ci/run sets GRANSHEAR_WERROR=1 in the environment).
+option(GRANSHEAR_WERROR "Treat compiler warnings as errors" "$ENV{GRANSHEAR_WERROR}")
+if(GRANSHEAR_WERROR)
+  set(CMAKE_COMPILE_WARNING_AS_ERROR ON)
+endif()
 if(GRANSHEAR_NATIVE)
   add_compile_options(-march=native)
 endif()
