@@ -17,8 +17,8 @@ function(granshear_add_tests dir label timeout)
     elseif(name MATCHES "^observables_")
       set(libs granshear_observables)
     else()
-      set(libs granshear_simulation granshear_io granshear_observables granshear_theory
-               granshear_engine)
+      set(libs granshear_analysis granshear_simulation granshear_io granshear_observables
+               granshear_theory granshear_engine)
     endif()
     target_link_libraries(${name} PRIVATE ${libs} GTest::gtest GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE

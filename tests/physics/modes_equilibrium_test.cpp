@@ -31,10 +31,7 @@
 #include <cstdio>
 #include <numbers>
 
-// The physics tests link the simulation libraries but not granshear_analysis (tests/CMakeLists.txt),
-// so the analysis is compiled into this test. If granshear_analysis is linked, include only
-// "analysis/mode_analysis.hpp" instead.
-#include "analysis/mode_analysis.cpp"  // NOLINT(bugprone-suspicious-include)
+#include "analysis/mode_analysis.hpp"
 #include "rules/constant_alpha.hpp"
 #include "support/engine_fixtures.hpp"
 #include "support/mode_recording.hpp"

@@ -33,9 +33,7 @@
 #include <cmath>
 #include <cstdio>
 
-// See modes_equilibrium_test.cpp: the analysis is compiled into the test (the physics tests do
-// not link granshear_analysis).
-#include "analysis/mode_analysis.cpp"  // NOLINT(bugprone-suspicious-include)
+#include "analysis/mode_analysis.hpp"
 #include "rules/constant_alpha.hpp"
 #include "support/engine_fixtures.hpp"
 #include "support/mode_recording.hpp"
