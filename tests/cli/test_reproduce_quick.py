@@ -85,8 +85,12 @@ class ReproduceQuick(unittest.TestCase):
         for r in d["runs"]:
             for k in RUN_KEYS:
                 self.assertIn(k, r, r["name"] + ": " + k)
-            self.assertIn(r["verdict"], ("stable", "unstable"))
             self.assertTrue(r["finished"])
+        # The study's verdicts, which the quick reproduction (fixed seeds) must give too.
+        expected = {"N500_alpha0.7": "stable", "N13500_alpha0.7": "unstable",
+                    "N13500_alpha0.9": "stable", "N13500_alpha0.6": "unstable"}
+        for r in d["runs"]:
+            self.assertEqual(r["verdict"], expected[r["name"]], r["name"])
         self.assertIn("verdict_rule", d)
         self.assertIn("production_reason", d)
 
