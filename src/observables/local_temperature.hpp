@@ -1,5 +1,5 @@
 #pragma once
-// Temperature relative to the local, binned mean flow (SPEC.md section 2: once structure forms the
+// Temperature relative to the local, binned mean flow (docs/model.md section 2: once structure forms the
 // mean flow is no longer a y).
 //
 // The cell is cut into B x B bins in (y, z) (B = local_flow_bins; bins span the whole cell in x,

@@ -9,7 +9,7 @@
 // amp[j] > factor * floor[j] for every j in [i, i + sustain_samples). Default factor 3: pure noise
 // has |a| / rms Rayleigh distributed, P(|a| > 3 rms) = exp(-9) = 1.2e-4 per sample, and requiring
 // 5 consecutive samples rejects isolated spikes even when samples are correlated. Note: under shear
-// the u_x mode is amplified above its floor without any instability (SPEC.md section 3), so a
+// the u_x mode is amplified above its floor without any instability (docs/model.md section 3), so a
 // departure is a start time for the growth fit, not a verdict.
 //
 // Growth window (GrowthCriteria): from the departure index `first` to `last` (exclusive), the

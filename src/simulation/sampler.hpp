@@ -1,5 +1,5 @@
 #pragma once
-// One sample of a run: every observable of SPEC.md section 4 from a synchronized snapshot and the
+// One sample of a run: every observable of docs/observables.md from a synchronized snapshot and the
 // engine's running sums since the previous sample (the window). The same values go to
 // timeseries.csv, the H5MD observables and the progress line; columns() names them.
 #include <cstdint>
