@@ -2,8 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -29,8 +31,40 @@ std::string join_command_line(const RunArgs& a) {
   std::string s = "granshear run";
   if (!a.config.empty()) s += " " + a.config;
   if (!a.out.empty()) s += " --out " + a.out;
+  if (!a.resume.empty()) s += " --resume " + a.resume;
   for (const auto& x : a.sets) s += " --set " + x;
   return s;
+}
+
+// A configuration file with nothing but blank lines and comments: say so (the parser would
+// only miss its [[stage]]).
+void refuse_empty_config(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return;  // load_config names the problem
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line)) {
+    const auto k = line.find_first_not_of(" \t\r");
+    if (k != std::string::npos && line[k] != '#') return;
+  }
+  if (f.bad()) return;
+  throw io::ConfigError("", "config: " + path +
+                                " is empty: a run configuration needs a [system] table and at "
+                                "least one [[stage]] (docs/configuration.md; examples/ holds "
+                                "complete ones)");
+}
+
+// The directory holding `config` if it is a run directory (its config.toml, say): running it
+// there without --out would start a new run nested inside, in DIR/<name>/.
+std::optional<std::filesystem::path> run_directory_of(const std::string& config) {
+  namespace fs = std::filesystem;
+  fs::path d = fs::path(config).parent_path();
+  if (d.empty()) d = ".";
+  for (const char* f : {"checkpoint.bin", "checkpoint.prev.bin", "status.json", "run.lock"}) {
+    std::error_code ec;
+    if (fs::exists(d / f, ec)) return d;
+  }
+  return std::nullopt;
 }
 
 // Set-up (configuration, initial state, output directory, checkpoint): a problem here is bad
@@ -50,8 +84,12 @@ std::optional<simulation::Simulation> set_up(const RunArgs& a, int& rc) {
         return std::nullopt;
       }
       opt.out_dir = a.resume;
+      opt.command_line = join_command_line(a);
       std::optional<io::RunConfig> expected;
-      if (!a.config.empty()) expected = io::load_config(a.config);
+      if (!a.config.empty()) {
+        refuse_empty_config(a.config);
+        expected = io::load_config(a.config);
+      }
       return simulation::Simulation::resume(opt, expected);
     }
     if (a.config.empty()) {
@@ -59,7 +97,23 @@ std::optional<simulation::Simulation> set_up(const RunArgs& a, int& rc) {
       rc = 2;
       return std::nullopt;
     }
+    refuse_empty_config(a.config);
     io::RunConfig cfg = io::load_config(a.config, a.sets);
+    if (a.out.empty()) {
+      if (const auto d = run_directory_of(a.config)) {
+        const std::string name = std::filesystem::path(a.config).filename().string();
+        std::fprintf(stderr,
+                     "granshear run: %s belongs to the run in '%s': without --out it would "
+                     "start a new run nested inside it ('%s'). Run it again into a new "
+                     "directory with --out (from that directory: granshear run %s --out "
+                     "../NEWDIR), or continue that run with granshear run --resume %s\n",
+                     a.config.c_str(), d->c_str(),
+                     (*d / std::filesystem::path(a.config).stem()).c_str(), name.c_str(),
+                     d->c_str());
+        rc = 2;
+        return std::nullopt;
+      }
+    }
     opt.out_dir =
         a.out.empty() ? std::filesystem::path(a.config).stem() : std::filesystem::path(a.out);
     opt.command_line = join_command_line(a);

@@ -828,7 +828,10 @@ std::string to_toml(const RunConfig& c, const std::map<std::string, std::string>
   auto cnt = [](std::uint64_t n) { return std::to_string(n); };
 
   o += "# granshear effective configuration: every key with its value in force\n";
-  o += "# (defaults filled in). Run it again with: granshear run config.toml\n\n";
+  o += "# (defaults filled in). Run it again, from the directory holding this file, with\n";
+  o += "#   granshear run <this file's name> --out ../NEWDIR\n";
+  o += "# (a new run beside this one; to continue the run whose config.toml this is instead:\n";
+  o += "#   granshear run --resume .)\n\n";
   o += "[meta]\n";
   line("version", str(kVersion));
   line("git_describe", str(kGitDescribe));

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -27,6 +28,7 @@
 #include "simulation/collapse_detector.hpp"
 #include "simulation/engine_checkpoint.hpp"
 #include "simulation/progress.hpp"
+#include "simulation/run_lock.hpp"
 #include "simulation/sampler.hpp"
 #include "simulation/state_check.hpp"
 #include "simulation/stop_signal.hpp"
@@ -109,6 +111,8 @@ SystemState state_from_snapshot(const Snapshot& s) {
 }  // namespace
 
 struct Simulation::Impl {
+  // First member, so released last: after every output has been closed (run_lock.hpp).
+  std::optional<RunLock> lock;
   io::RunConfig cfg;
   RunOptions opt;
   std::string config_toml;
@@ -122,11 +126,26 @@ struct Simulation::Impl {
   std::unique_ptr<Sampler> sampler;
   Progress progress{true};
   double stage_cpu_start = 0;
-  Snapshot snap;  // scratch
+  Snapshot snap;                             // scratch
   std::optional<CollapseDetector> collapse;  // watches the stage for inelastic collapse
 
   std::size_t particle_count = 0;
   double box = 0;
+
+  // status.json (write_status): rewritten at the start, at every checkpoint, at most every
+  // kStatusEverySeconds during a stage (from the progress check between chunks, never inside
+  // the event loop) and at the end.
+  static constexpr double kStatusEverySeconds = 5;
+  double started_unix = unix_time_now();
+  std::chrono::steady_clock::time_point status_clock{};
+  std::uint64_t status_collisions = 0;
+  double status_rate = kNaN;  // collisions per wall-clock second since the previous update
+  nlohmann::ordered_json checkpoint_info;  // the last checkpoint written (or resumed from)
+  nlohmann::ordered_json resumed_from;     // where this process resumed, if it did
+  std::string started_with;                // the command of the run's fresh start
+  // --resume of a run whose checkpoint is at the end of its last stage: nothing to run.
+  bool already_complete = false;  // status.json said "finished": nothing is touched
+  bool finalize_only = false;     // killed before status "finished": write summary and status
 
   // --- set-up ---------------------------------------------------------------------------------
 
@@ -191,12 +210,23 @@ struct Simulation::Impl {
     }
   }
 
+  bool holds_run() const {
+    return fs::exists(dir / "checkpoint.bin") || fs::exists(dir / "checkpoint.prev.bin") ||
+           fs::exists(dir / "config.toml");
+  }
+
+  void refuse_existing_run() const {
+    throw SetupError("output directory '" + dir.string() +
+                     "' already holds a run; continue it with --resume " + dir.string() +
+                     " or choose another --out");
+  }
+
   void prepare_directory() {
     std::error_code ec;
-    if (fs::exists(dir / "checkpoint.bin") || fs::exists(dir / "config.toml")) {
-      throw SetupError("output directory '" + dir.string() +
-                       "' already holds a run; continue it with --resume " + dir.string() +
-                       " or choose another --out");
+    if (holds_run()) {
+      // A run that is still being written is named as such (RunLock::acquire throws).
+      lock = RunLock::acquire(dir, opt.command_line);
+      refuse_existing_run();
     }
     fs::create_directories(dir / "snapshots", ec);
     if (ec) {
@@ -211,6 +241,48 @@ struct Simulation::Impl {
       }
     }
     fs::remove(probe, ec);
+    // One writer per run directory, from here to the end of the process. Checked again under
+    // the lock: another run may have started here since the check above.
+    lock = RunLock::acquire(dir, opt.command_line);
+    if (holds_run()) refuse_existing_run();
+    note_lock_takeover();
+  }
+
+  // A lock file naming a process that ended without releasing it (killed): say whose it was.
+  // A holder on another host is refused, even though its flock is free, while its status.json
+  // says it is running and was updated within the last minute: a file system whose locks do
+  // not reach across hosts would let two writers in otherwise.
+  void note_lock_takeover() {
+    if (!lock || !lock->previous() || lock->previous()->pid <= 0) return;
+    const LockHolder h = *lock->previous();  // a copy: the lock may be given back below
+    double age = -1;  // seconds since that run's last status update, if it says "running"
+    if (h.host != host_name()) {
+      try {
+        const nlohmann::ordered_json st = io::read_json(dir / "status.json");
+        if (st.value("state", "") == "running" && st.value("host", "") == h.host &&
+            st.value("pid", 0L) == h.pid) {
+          age = unix_time_now() - st.value("last_update_unix", 0.0);
+        }
+      } catch (const std::exception&) {
+        // No readable status.json: nothing suggests that run is alive.
+      }
+    }
+    if (age >= 0 && age < 60) {
+      lock->give_back();
+      lock.reset();
+      char a[32];
+      std::snprintf(a, sizeof a, "%.0f", age);
+      throw SetupError(
+          "run directory '" + dir.string() + "' may be in use: " + run_lock_path(dir).string() +
+          " names a run on another host (" + h.describe() + ") whose status.json was updated " + a +
+          " s ago, although its lock is free here (a file system whose locks do "
+          "not reach across hosts?); check that run (e.g. with squeue) and try "
+          "again when it has ended");
+    }
+    std::fprintf(stderr,
+                 "granshear run: note: taking over %s from a run that ended without releasing "
+                 "it (%s)\n",
+                 run_lock_path(dir).c_str(), h.describe().c_str());
   }
 
   void open_outputs_fresh() {
@@ -356,6 +428,7 @@ struct Simulation::Impl {
       const double done = sc.collisions ? static_cast<double>(c - ds.stage_start_collisions)
                                         : t - ds.stage_start_time;
       progress.update(done, c, ds.last_temperature);
+      update_status_if_due();
       if (opt.stop_at_collisions && c >= *opt.stop_at_collisions) {
         stop_flag() = SIGTERM;
         return Outcome::kInterrupted;
@@ -545,11 +618,64 @@ struct Simulation::Impl {
       b.put("h5md_bytes", bytes);
     }
     with_engine(engine, [&](auto& e) { put_engine_image(b, e.image()); });
-    b.write(dir / "checkpoint.bin");
+    // The new checkpoint goes to checkpoint.bin.tmp (fsynced); the one it replaces becomes
+    // checkpoint.prev.bin before the rename, so that at every moment checkpoint.bin is complete
+    // and the previous one is kept in case the newest is found damaged (resume).
+    io::AtomicFileWriter w(dir / "checkpoint.bin");
+    w.write(b.bytes());
+    keep_previous_checkpoint();
+    w.commit();
     ds.last_checkpoint_collisions = c;
+    checkpoint_info = checkpoint_json("checkpoint.bin");
+    write_status("running");
   }
 
-  // status.json: what a workflow (reproduce, sweeps) checks to know a run is complete.
+  // Where the engine stands, as status.json's "checkpoint" and "resumed_from" record it.
+  nlohmann::ordered_json checkpoint_json(const std::string& file) {
+    nlohmann::ordered_json j;
+    j["file"] = file;
+    j["stage"] = ds.stage;
+    j["stage_name"] = ds.stage < static_cast<std::int32_t>(cfg.stages.size())
+                          ? cfg.stages[ds.stage].name
+                          : std::string();
+    j["collisions"] = with_engine(engine, [](auto& e) { return e.collisions(); });
+    j["time"] = with_engine(engine, [](auto& e) { return e.time(); });
+    return j;
+  }
+
+  // checkpoint.bin -> checkpoint.prev.bin, atomically (a hard link renamed over the old previous
+  // one; a copy where the file system has no hard links).
+  void keep_previous_checkpoint() {
+    const fs::path cur = dir / "checkpoint.bin", prev = dir / "checkpoint.prev.bin";
+    if (!fs::is_regular_file(cur)) return;
+    install_copy(cur, prev, false);  // the commit that follows fsyncs the directory
+  }
+
+  // Make `to` (atomically) a file with the content of `from`.
+  static void install_copy(const fs::path& from, const fs::path& to, bool sync_directory = true) {
+    const fs::path tmp = io::temporary_path_for(to);
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    // Already the same file (a hard link made before): rename would do nothing.
+    if (fs::exists(to, ec) && fs::equivalent(from, to, ec)) return;
+    fs::create_hard_link(from, tmp, ec);
+    if (ec) {
+      if (!fs::copy_file(from, tmp, fs::copy_options::overwrite_existing, ec) || ec) {
+        throw io::IoError("cannot copy " + from.string() + " to " + tmp.string() + ": " +
+                          ec.message());
+      }
+      io::fsync_file(tmp);
+    }
+    fs::rename(tmp, to, ec);
+    if (ec) {
+      throw io::IoError("cannot rename " + tmp.string() + " to " + to.string() + ": " +
+                        ec.message());
+    }
+    if (sync_directory) io::fsync_directory(to.parent_path());
+  }
+
+  // status.json: what a workflow (reproduce, sweeps) checks to know a run is complete, and
+  // what tells a live run from a dead one (docs/output-formats.md, "status.json").
   void write_status(const std::string& state, const std::string& message = "") {
     nlohmann::ordered_json j;
     j["state"] = state;  // running, interrupted, failed, finished
@@ -563,9 +689,42 @@ struct Simulation::Impl {
     j["time"] = t;
     j["stage"] = ds.stage;
     j["stages"] = cfg.stages.size();
+    j["stage_name"] = ds.stage < static_cast<std::int32_t>(cfg.stages.size())
+                          ? cfg.stages[ds.stage].name
+                          : std::string();
+    j["T"] = ds.last_temperature;  // at the last sample (null before the first)
+    const auto now = std::chrono::steady_clock::now();
+    const double wall = std::chrono::duration<double>(now - status_clock).count();
+    if (status_clock != std::chrono::steady_clock::time_point{} && wall >= 0.5 &&
+        c >= status_collisions) {
+      status_rate = static_cast<double>(c - status_collisions) / wall;
+    }
+    j["collisions_per_second"] = status_rate;
+    if (!checkpoint_info.empty()) j["checkpoint"] = checkpoint_info;
+    if (!resumed_from.empty()) j["resumed_from"] = resumed_from;
+    j["host"] = host_name();
+    j["pid"] = static_cast<long>(getpid());
+    j["started"] = iso_utc(started_unix);
+    const double unix_now = unix_time_now();
+    j["last_update"] = iso_utc(unix_now);
+    j["last_update_unix"] = std::floor(unix_now * 1000) / 1000;
+    j["update_every_seconds"] = kStatusEverySeconds;
     if (!opt.command_line.empty()) j["command"] = opt.command_line;
+    if (!started_with.empty()) j["started_with"] = started_with;
     if (!message.empty()) j["message"] = message;
     io::write_json_atomic(dir / "status.json", j);
+    if (wall >= 0.5 || status_clock == std::chrono::steady_clock::time_point{}) {
+      status_clock = now;
+      status_collisions = c;
+    }
+  }
+
+  // Between chunks of a stage: status.json again once kStatusEverySeconds have passed.
+  void update_status_if_due() {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - status_clock).count() >=
+        kStatusEverySeconds) {
+      write_status("running");
+    }
   }
 
   void write_summary() {
@@ -575,27 +734,83 @@ struct Simulation::Impl {
 
   // --- resume ---------------------------------------------------------------------------------
 
-  void load_checkpoint() {
-    const io::CheckpointReader r(dir / "checkpoint.bin");
+  // A checkpoint read and checked, nothing else touched yet.
+  struct LoadedCheckpoint {
+    fs::path path;
+    std::optional<io::CheckpointReader> reader;
+    DriverState ds;
+    EngineImage img;
+    std::string fallback_reason;  // set when this is the previous checkpoint, used instead
+  };
+
+  // Refused whichever checkpoint it is: the run directory was changed, not damaged.
+  class OtherConfiguration : public SetupError {
+   public:
+    using SetupError::SetupError;
+  };
+
+  LoadedCheckpoint read_checkpoint(const fs::path& path) const {
+    LoadedCheckpoint lc;
+    lc.path = path;
+    lc.reader.emplace(path);
+    const io::CheckpointReader& r = *lc.reader;
     if (r.get_string("config") != config_toml) {
-      throw SetupError("checkpoint " + (dir / "checkpoint.bin").string() +
-                       ": it was written for another configuration than " +
-                       (dir / "config.toml").string());
+      throw OtherConfiguration("checkpoint " + path.string() +
+                               ": it was written for another configuration than " +
+                               (dir / "config.toml").string());
     }
-    ds = r.get<DriverState>("driver");
-    if (ds.format != kDriverFormat) {
-      throw SetupError("checkpoint " + (dir / "checkpoint.bin").string() + ": driver format " +
-                       std::to_string(ds.format) + ", this build reads " +
+    lc.ds = r.get<DriverState>("driver");
+    if (lc.ds.format != kDriverFormat) {
+      throw SetupError("checkpoint " + path.string() + ": driver format " +
+                       std::to_string(lc.ds.format) + ", this build reads " +
                        std::to_string(kDriverFormat));
     }
-    EngineImage img;
+    if (lc.ds.stage < 0 || lc.ds.stage >= static_cast<std::int32_t>(cfg.stages.size())) {
+      throw SetupError("checkpoint " + path.string() + ": stage " + std::to_string(lc.ds.stage) +
+                       " does not exist (the configuration has " +
+                       std::to_string(cfg.stages.size()) + ")");
+    }
     try {
-      img = get_engine_image(r, "checkpoint " + (dir / "checkpoint.bin").string());
+      lc.img = get_engine_image(r, "checkpoint " + path.string());
     } catch (const std::runtime_error& err) {
       throw SetupError(err.what());
     }
-    const std::size_t n = img.particles.size();
-    particle_count = n;
+    return lc;
+  }
+
+  // The newest checkpoint, or the previous one when the newest is damaged or missing (a
+  // configuration mismatch is refused whichever it is). Throws the newest one's problem when
+  // neither can be used.
+  LoadedCheckpoint choose_checkpoint() const {
+    const fs::path newest = dir / "checkpoint.bin", prev = dir / "checkpoint.prev.bin";
+    const bool have_prev = fs::exists(prev);
+    std::string problem;
+    if (fs::exists(newest) || !have_prev) {
+      try {
+        return read_checkpoint(newest);
+      } catch (const OtherConfiguration&) {
+        throw;
+      } catch (const std::exception& e) {
+        if (!have_prev) throw;
+        problem = e.what();
+      }
+    } else {
+      problem = "no " + newest.string();
+    }
+    try {
+      LoadedCheckpoint lc = read_checkpoint(prev);
+      lc.fallback_reason = problem;
+      return lc;
+    } catch (const std::exception& e) {
+      throw SetupError(problem + "; the previous checkpoint cannot be used either: " + e.what());
+    }
+  }
+
+  // The engine and driver state of a checkpoint (no file is touched).
+  void restore_engine(const LoadedCheckpoint& lc) {
+    ds = lc.ds;
+    const EngineImage& img = lc.img;
+    particle_count = img.particles.size();
     box = img.le.L;
     if (ds.rule_kind == 1) {
       engine.emplace(std::in_place_type<EventEngine<TCModel>>, img, TCModel{ds.alpha, ds.tc},
@@ -604,7 +819,12 @@ struct Simulation::Impl {
       engine.emplace(std::in_place_type<EventEngine<ConstantAlpha>>, img, ConstantAlpha{ds.alpha},
                      engine_options);
     }
-    // Cut every output back to what it held at the checkpoint, then append.
+  }
+
+  // Cut every output back to what it held at the checkpoint, then append.
+  void rewind_outputs(const LoadedCheckpoint& lc) {
+    const io::CheckpointReader& r = *lc.reader;
+    const std::size_t n = particle_count;
     timeseries.emplace(io::CsvWriter::resume(
         dir / "timeseries.csv",
         Sampler(n, cfg.output.profile_bins, cfg.output.local_flow_bins, cfg.output.modes).columns(),
@@ -615,17 +835,122 @@ struct Simulation::Impl {
       // Copy what the checkpoint expects into a fresh file (robust even after SIGKILL).
       const std::uint64_t bytes = r.has("h5md_bytes") ? r.get<std::uint64_t>("h5md_bytes") : 0;
       h5.emplace(io::H5mdWriter::resume(dir / "trajectory.h5", n,
-                                        io::H5mdCounts::parse(r.get_string("h5md_counts")),
-                                        bytes));
+                                        io::H5mdCounts::parse(r.get_string("h5md_counts")), bytes));
     }
+  }
+
+  // After resuming from checkpoint.prev.bin: keep the damaged newest as checkpoint.damaged.bin
+  // and put a copy of the previous one in its place, so that checkpoint.bin is a good checkpoint
+  // again (and the next checkpoint does not rotate the damaged file into checkpoint.prev.bin).
+  void replace_damaged_checkpoint() {
+    const fs::path cur = dir / "checkpoint.bin", damaged = dir / "checkpoint.damaged.bin";
+    std::error_code ec;
+    if (fs::exists(cur)) {
+      fs::remove_all(damaged, ec);
+      fs::rename(cur, damaged, ec);
+      if (ec) {
+        throw io::IoError("cannot rename " + cur.string() + " to " + damaged.string() + ": " +
+                          ec.message());
+      }
+    }
+    install_copy(dir / "checkpoint.prev.bin", cur);
+  }
+
+  static std::string format_number(double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", x);
+    return b;
+  }
+
+  // "stage 'production' (2 of 2) at 250000 collisions, t = 61.2"
+  std::string position() {
+    const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
+    const double t = with_engine(engine, [](auto& e) { return e.time(); });
+    return "stage '" + stage_cfg().name + "' (" + std::to_string(ds.stage + 1) + " of " +
+           std::to_string(cfg.stages.size()) + ") at " + std::to_string(c) +
+           " collisions, t = " + format_number(t);
+  }
+
+  // What status.json said before this process (empty if unreadable).
+  nlohmann::ordered_json previous_status() const {
+    try {
+      return io::read_json(dir / "status.json");
+    } catch (const std::exception&) {
+      return {};
+    }
+  }
+
+  void load_checkpoint() {
+    const nlohmann::ordered_json before = previous_status();
+    const std::string before_state =
+        before.is_object() && before.contains("state") && before["state"].is_string()
+            ? before["state"].get<std::string>()
+            : "";
+    for (const char* key : {"started_with", "command"}) {
+      if (started_with.empty() && before.is_object() && before.contains(key) &&
+          before[key].is_string()) {
+        started_with = before[key].get<std::string>();
+      }
+    }
+    const LoadedCheckpoint lc = choose_checkpoint();
+    restore_engine(lc);
+    const std::string file = lc.path.filename().string();
+    checkpoint_info = checkpoint_json(file);
+    resumed_from = checkpoint_info;
+    if (!lc.fallback_reason.empty()) resumed_from["newest_unusable"] = lc.fallback_reason;
+    const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
+    const double t = with_engine(engine, [](auto& e) { return e.time(); });
+    const bool complete = ds.stage + 1 == static_cast<std::int32_t>(cfg.stages.size()) &&
+                          ds.stage_begun && stage_done(c, t);
+    if (complete && before_state == "finished" && lc.fallback_reason.empty()) {
+      already_complete = true;  // nothing to do, nothing touched
+      return;
+    }
+    rewind_outputs(lc);
+    if (!lc.fallback_reason.empty()) {
+      replace_damaged_checkpoint();
+      checkpoint_info["file"] = "checkpoint.bin";
+      std::fprintf(
+          stderr,
+          "granshear run: warning: %s; resuming from the previous checkpoint %s "
+          "instead (%s): the work since then is done again%s\n",
+          lc.fallback_reason.c_str(), lc.path.c_str(), position().c_str(),
+          fs::exists(dir / "checkpoint.damaged.bin")
+              ? (", and the damaged file is kept as " + (dir / "checkpoint.damaged.bin").string())
+                    .c_str()
+              : "");
+    } else if (!opt.quiet) {
+      std::fprintf(stderr, "granshear run: resuming %s from %s: %s\n", dir.c_str(), lc.path.c_str(),
+                   position().c_str());
+    }
+    finalize_only = complete && before_state != "failed";
   }
 
   // --- top level ------------------------------------------------------------------------------
 
   int run() {
+    if (already_complete) {
+      std::fprintf(stderr,
+                   "granshear run: the run in %s is complete (%s, the end of its last "
+                   "stage; status.json says finished): nothing to do\n",
+                   dir.c_str(), position().c_str());
+      return 0;
+    }
     StopSignalGuard guard;
     stop_flag() = 0;
     write_status("running");
+    if (finalize_only) {
+      // Killed after the last stage's checkpoint, before status "finished": only the end of
+      // run() is left to do.
+      write_summary();
+      sync_outputs();
+      write_status("finished");
+      std::fprintf(stderr,
+                   "granshear run: the run in %s had ended (%s) without saying so: "
+                   "summary.json and status.json written\n",
+                   dir.c_str(), position().c_str());
+      return 0;
+    }
     try {
       while (ds.stage < static_cast<std::int32_t>(cfg.stages.size())) {
         if (!ds.stage_begun) begin_stage();
@@ -710,27 +1035,57 @@ Simulation Simulation::resume(const RunOptions& options,
   auto impl = std::make_unique<Impl>();
   impl->opt = options;
   impl->dir = options.out_dir;
-  const fs::path cfg_path = impl->dir / "config.toml";
-  const bool have_checkpoint = fs::exists(impl->dir / "checkpoint.bin");
-  if (!have_checkpoint && !fs::exists(cfg_path)) {
-    throw SetupError("cannot resume: no checkpoint.bin and no config.toml in '" +
-                     impl->dir.string() + "' (not the output directory of a granshear run)");
+  const fs::path& dir = impl->dir;
+  const fs::path cfg_path = dir / "config.toml";
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) {
+    throw SetupError("cannot resume: the directory '" + dir.string() +
+                     "' does not exist (give the output directory of a granshear run)");
   }
+  if (!fs::is_directory(dir, ec)) {
+    throw SetupError("cannot resume: '" + dir.string() +
+                     "' is not a directory (give the output directory of a granshear run)");
+  }
+  const auto have_checkpoint = [&] {
+    return fs::exists(dir / "checkpoint.bin") || fs::exists(dir / "checkpoint.prev.bin");
+  };
+  if (!have_checkpoint() && !fs::exists(cfg_path)) {
+    throw SetupError("cannot resume: no checkpoint.bin and no config.toml in '" + dir.string() +
+                     "' (not the output directory of a granshear run)");
+  }
+  // One writer: nothing below is written before the lock is held.
+  impl->lock = RunLock::acquire(dir, options.command_line);
+  impl->note_lock_takeover();
   impl->config_toml = io::read_file(cfg_path);
-  impl->cfg = io::parse_config(impl->config_toml, {}, cfg_path.string(), impl->dir);
+  if (impl->config_toml.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw SetupError("cannot resume '" + dir.string() + "': " + cfg_path.string() +
+                     " is empty (it should hold the configuration the run was started with)");
+  }
+  impl->cfg = io::parse_config(impl->config_toml, {}, cfg_path.string(), dir);
   if (expected && !(*expected == impl->cfg)) {
-    throw SetupError("cannot resume '" + impl->dir.string() +
+    throw SetupError("cannot resume '" + dir.string() +
                      "': the configuration given differs from the one the run was started with (" +
                      cfg_path.string() + ")");
   }
   impl->set_engine_options();
-  if (!have_checkpoint) {
+  if (!have_checkpoint()) {
     // Stopped (e.g. killed) before its first checkpoint: there is nothing to continue, and a run
     // is a pure function of its configuration, so it starts again in place from config.toml.
+    impl->started_with = [&] {
+      const nlohmann::ordered_json st = impl->previous_status();
+      return st.is_object() && st.contains("command") && st["command"].is_string()
+                 ? st["command"].get<std::string>()
+                 : std::string();
+    }();
     impl->build_initial_state();
     impl->make_sampler();
-    std::error_code ec;
-    fs::create_directories(impl->dir / "snapshots", ec);
+    fs::create_directories(dir / "snapshots", ec);
+    if (!options.quiet) {
+      std::fprintf(stderr,
+                   "granshear run: %s has no checkpoint yet (stopped before the first one): "
+                   "starting the run again in place from %s\n",
+                   dir.c_str(), cfg_path.c_str());
+    }
     impl->open_outputs_fresh();
     return Simulation(std::move(impl));
   }

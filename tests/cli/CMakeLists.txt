@@ -23,6 +23,12 @@ add_test(NAME cli_errors COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DI
 set_tests_properties(cli_faults cli_errors PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 900)
 
+# The run directory as a unit (issue 15): one writer (run.lock), status.json of live and dead
+# runs, the previous checkpoint, what --resume says.
+add_test(NAME cli_rundir COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_rundir.py)
+set_tests_properties(cli_rundir PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 900)
+
 # Hydrodynamic modes against the linear theory (issue 9): `granshear modes` end to end.
 add_test(NAME cli_modes COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_modes.py)
 set_tests_properties(cli_modes PROPERTIES LABELS cli

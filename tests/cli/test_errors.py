@@ -35,6 +35,8 @@ INIT = "[system]\ninit_file = \"state.xyz\"\n" + GOOD_STAGE
 CASES = [
     # --- the configuration file ---
     ("file missing", None, {}, ["missing.toml"], 2, ["missing.toml"]),
+    ("file empty", "", {}, [], 2, ["c.toml is empty", "[[stage]]"]),
+    ("file of comments only", "# to do\n\n", {}, [], 2, ["c.toml is empty"]),
     ("TOML syntax error", "[system\nN = 500", {}, [], 2, ["c.toml:1", "syntax"]),
     ("unknown key (with suggestion)", "[system]\nNn = 500\ndensity = 0.25\n" + GOOD_STAGE, {}, [],
      2, ["unknown key 'system.Nn'", "allowed keys"]),
@@ -129,6 +131,8 @@ CASES = [
     # --- the output directory and resume ---
     ("output directory not creatable", GOOD, {"blocker": "x"}, ["--out", "{dir}/blocker/sub"], 2,
      ["blocker"]),
+    ("resume of a missing directory", None, {}, ["--resume", "{dir}/nowhere"], 2,
+     ["nowhere' does not exist"]),
     ("resume of a directory that is no run", None, {"empty/.keep": ""},
      ["--resume", "{dir}/empty"], 2, ["no checkpoint.bin", "empty"]),
     ("--set with --resume", None, {"empty/.keep": ""},

@@ -339,6 +339,10 @@ class DamagedCheckpoints(Base):
         before = {f: (b / f).read_bytes() for f in ("timeseries.csv", "profiles.csv",
                                                     "trajectory.h5", "status.json")}
         cases = damage_cases(good, (o / "checkpoint.bin").read_bytes())
+        # Without a previous checkpoint to fall back on (test_rundir.py tests the fall-back).
+        prev = b / "checkpoint.prev.bin"
+        good_prev = prev.read_bytes()
+        prev.unlink()
         for label, data, phrase in cases:
             with self.subTest(label):
                 if data == "directory":
@@ -359,6 +363,7 @@ class DamagedCheckpoints(Base):
                     self.assertEqual(ckpt.read_bytes(), data, label + ": checkpoint rewritten")
         # Damaged outputs the checkpoint relies on are refused too, naming the file.
         ckpt.write_bytes(good)
+        prev.write_bytes(good_prev)
         for f, phrase in (("timeseries.csv", "timeseries.csv"), ("trajectory.h5", "trajectory.h5"),
                           ("config.toml", "config.toml")):
             with self.subTest("damaged " + f):
