@@ -9,7 +9,8 @@
 // acts on x = (dn, dT, du_x, du_y, du_z) in absolute units for perturbations x exp(+i k z). Hence
 //   A = conj(S x),   S = diag(1/n, 1, 1, 1, 1),
 // and the simulation's amplitudes obey
-//   dA/dt = M_sim A,   M_sim = S conj(M(k)) S^-1,   A(t) = G(t) A(0),   G(t) = S conj(exp(M t)) S^-1.
+//   dA/dt = M_sim A,   M_sim = S conj(M(k)) S^-1,   A(t) = G(t) A(0),   G(t) = S conj(exp(M t))
+//   S^-1.
 // An eigenvalue lambda of M appears in the simulation as conj(lambda): decay rate -Re lambda,
 // frequency -Im lambda (the amplitude turns as exp(-i Im(lambda) t)).
 //
@@ -85,9 +86,8 @@ struct LongitudinalProjector {
 };
 
 // Indices of (n, T, u_z) in the 5-vector.
-inline constexpr std::array<int, 3> kLongitudinalFields = {index(Field::density),
-                                                          index(Field::temperature),
-                                                          index(Field::uz)};
+inline constexpr std::array<int, 3> kLongitudinalFields = {
+    index(Field::density), index(Field::temperature), index(Field::uz)};
 
 inline std::array<LongitudinalProjector, 3> longitudinal_projectors(
     const LinearizedHydrodynamics& op, double k) {
@@ -109,11 +109,11 @@ inline std::array<LongitudinalProjector, 3> longitudinal_projectors(
     R.col(j) = r / std::sqrt(norm);
   }
   const Eigen::FullPivLU<Eigen::Matrix3cd> lu(R);
-  const Eigen::Matrix3cd W = lu.isInvertible() ? Eigen::Matrix3cd(lu.inverse())
-                                               : Eigen::Matrix3cd::Zero();
+  const Eigen::Matrix3cd W =
+      lu.isInvertible() ? Eigen::Matrix3cd(lu.inverse()) : Eigen::Matrix3cd::Zero();
   // Frobenius condition number ||R|| ||R^-1|| (within a factor 3 of the 2-norm one).
-  const double cond = lu.isInvertible() ? R.norm() * W.norm()
-                                        : std::numeric_limits<double>::infinity();
+  const double cond =
+      lu.isInvertible() ? R.norm() * W.norm() : std::numeric_limits<double>::infinity();
   std::array<LongitudinalProjector, 3> out;
   for (int j = 0; j < 3; ++j) {
     out[j].branch = br[j];
