@@ -20,8 +20,18 @@ using namespace std::string_literals;
 const std::vector<std::string> kTopKeys = {"system", "stage", "output", "engine", "meta"};
 const std::vector<std::string> kSystemKeys = {"N",    "density",     "box",      "lattice",
                                               "seed", "temperature", "init_file"};
-const std::vector<std::string> kStageKeys = {"name",       "alpha", "shear_rate",
-                                             "collisions", "time",  "tc"};
+// The stage keys: the fixed ones, `rule`, and the parameters of every collision rule
+// (rules/registry.hpp).
+std::vector<std::string> stage_keys() {
+  std::vector<std::string> k = {"name", "alpha", "shear_rate", "collisions", "time", "tc", "rule"};
+  Rules::for_each([&](auto rule) {
+    for (const auto& p : decltype(rule)::type::parameters()) {
+      if (std::find(k.begin(), k.end(), p.key) == k.end()) k.emplace_back(p.key);
+    }
+  });
+  return k;
+}
+const std::vector<std::string> kStageKeys = stage_keys();
 const std::vector<std::string> kOutputKeys = {"every_collisions",
                                               "every_time",
                                               "snapshot_every_collisions",
@@ -421,6 +431,85 @@ SystemConfig read_system(const toml::table& root, const std::filesystem::path& b
   return c;
 }
 
+// The stage's collision rule (rules/registry.hpp): `rule` names it (default "tc" when tc > 0,
+// else "constant"); its parameters are stage keys (alpha and tc as read above, the others read
+// here with the rule's defaults). A parameter of another rule is refused.
+void read_rule(const Section& s, StageConfig& c) {
+  std::vector<std::string> names;
+  for (const auto n : Rules::names()) names.emplace_back(n);
+  c.rule = c.tc > 0 ? "tc" : "constant";
+  if (auto r = s.string("rule")) {
+    if (std::find(names.begin(), names.end(), *r) == names.end()) {
+      s.value_error("rule", "is not a collision rule: allowed values: " + join(names) +
+                                suggestion(*r, names));
+    }
+    c.rule = *r;
+  }
+  std::optional<AnyRule> rule = Rules::make(c.rule);
+  std::visit(
+      [&](auto& r) {
+        using R = std::decay_t<decltype(r)>;
+        const auto params = R::parameters();
+        auto has = [&](std::string_view key) {
+          return std::any_of(params.begin(), params.end(),
+                             [&](const auto& p) { return p.key == key; });
+        };
+        // tc > 0 switches the TC model on: it cannot go with another rule.
+        if (c.tc > 0 && !has("tc")) {
+          s.value_error("tc", "turns on the TC model (rule 'tc'), but " + s.key("rule") + " = '" +
+                                  c.rule + "': remove tc or set it to 0");
+        }
+        if constexpr (!R::constant_restitution) {
+          if (c.shear_rate.energy_balance) {
+            s.value_error("shear_rate", "is not allowed with rule '" + c.rule +
+                                            "': the energy balance of the theory assumes one "
+                                            "alpha for every collision; give a number");
+          }
+        }
+        // The parameters of other rules.
+        Rules::for_each([&](auto other) {
+          using O = typename decltype(other)::type;
+          for (const auto& p : O::parameters()) {
+            if (p.key == "alpha" || p.key == "tc" || has(p.key) || !s.has(p.key)) continue;
+            s.value_error(p.key, "is a parameter of rule '" + std::string(O::name) +
+                                     "', but this stage's rule is '" + c.rule + "' (set rule = \"" +
+                                     std::string(O::name) + "\" or remove " + std::string(p.key) +
+                                     ")");
+          }
+        });
+        for (const auto& p : params) {
+          if (p.key == "alpha") {
+            r.*p.member = c.alpha;
+          } else if (p.key == "tc") {
+            if (!p.allows(c.tc)) {
+              if (s.has("tc")) s.range_error("tc", p.allowed() + " with rule '" + c.rule + "'");
+              throw ConfigError(s.key("tc"), "config: " + s.key("rule") + " = '" + c.rule +
+                                                 "' needs " + s.key("tc") + " (" + p.allowed() +
+                                                 ")" + location(s.node("rule")));
+            }
+            r.*p.member = c.tc;
+          } else {
+            if (auto v = s.number(p.key)) {
+              if (!p.allows(*v)) s.range_error(p.key, p.allowed());
+              r.*p.member = *v;
+            }
+            c.rule_parameters[std::string(p.key)] = r.*p.member;
+          }
+        }
+        if constexpr (requires { r.problem(); }) {
+          if (const auto bad = r.problem()) {
+            const std::string key(bad->first);
+            if (s.has(key)) s.range_error(key, bad->second);
+            throw ConfigError(s.key(key), "config: " + s.key(key) + " = " +
+                                              format_shortest(c.rule_parameters[key]) +
+                                              " (the default) is out of range: " + bad->second +
+                                              "; give " + s.key(key) + location(s.node("rule")));
+          }
+        }
+      },
+      *rule);
+}
+
 StageConfig read_stage(const toml::table* t, std::size_t index, const toml::node* where) {
   const std::string label = stage_label(index, t);
   Section s(t, label);
@@ -474,6 +563,7 @@ StageConfig read_stage(const toml::table* t, std::size_t index, const toml::node
     if (*tc < 0) s.range_error("tc", "must be >= 0 (0 turns the TC model off)");
     c.tc = *tc;
   }
+  read_rule(s, c);
   return c;
 }
 
@@ -640,6 +730,36 @@ double RunConfig::box_length() const {
   throw ConfigError("system.box",
                     "config: the box size is not known yet (system.init_file: call "
                     "resolve_initial_state first)");
+}
+
+AnyRule stage_rule(const StageConfig& st) {
+  const std::string name = st.rule.empty() ? (st.tc > 0 ? "tc" : "constant") : st.rule;
+  std::optional<AnyRule> rule = Rules::make(name);
+  if (!rule)
+    throw std::invalid_argument("stage '" + st.name + "': no collision rule '" + name + "'");
+  std::visit(
+      [&](auto& r) {
+        for (const auto& p : std::decay_t<decltype(r)>::parameters()) {
+          if (p.key == "alpha") {
+            r.*p.member = st.alpha;
+          } else if (p.key == "tc") {
+            r.*p.member = st.tc;
+          } else if (auto it = st.rule_parameters.find(std::string(p.key));
+                     it != st.rule_parameters.end()) {
+            r.*p.member = it->second;
+          }
+        }
+        for (const auto& [k, v] : st.rule_parameters) {
+          (void)v;
+          const auto ps = std::decay_t<decltype(r)>::parameters();
+          if (std::none_of(ps.begin(), ps.end(), [&](const auto& p) { return p.key == k; })) {
+            throw std::invalid_argument("stage '" + st.name + "': rule '" + name +
+                                        "' has no parameter '" + k + "'");
+          }
+        }
+      },
+      *rule);
+  return *rule;
 }
 
 std::optional<std::size_t> RunConfig::find_stage(std::string_view name) const {
@@ -858,6 +978,8 @@ std::string to_toml(const RunConfig& c, const std::map<std::string, std::string>
     if (s.collisions) line("collisions", cnt(*s.collisions));
     if (s.time) line("time", num(*s.time));
     line("tc", num(s.tc));
+    line("rule", str(s.rule.empty() ? rule_name(stage_rule(s)) : s.rule));
+    for (const auto& [k, v] : s.rule_parameters) line(k, num(v));
   }
 
   const auto& out = c.output;

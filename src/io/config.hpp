@@ -22,6 +22,7 @@
 
 #include "core/snapshot.hpp"
 #include "io/error.hpp"
+#include "rules/registry.hpp"
 
 namespace granshear::io {
 
@@ -65,6 +66,10 @@ struct StageConfig {
   std::optional<std::uint64_t> collisions;  // exactly one of collisions and time
   std::optional<double> time;
   double tc = 0.0;  // TC-model time; 0 = off
+  // The collision rule (rules/registry.hpp): its name (the stage key `rule`; empty: "tc" when
+  // tc > 0, else "constant") and the values of its parameters other than alpha and tc, by key.
+  std::string rule;
+  std::map<std::string, double> rule_parameters;
   bool by_time() const { return time.has_value(); }
   friend bool operator==(const StageConfig&, const StageConfig&) = default;
 };
@@ -107,6 +112,11 @@ struct RunConfig {
   // Index of the stage called `name`, if any.
   std::optional<std::size_t> find_stage(std::string_view name) const;
 };
+
+// The stage's collision rule with its parameters: alpha and tc from their keys, the others from
+// rule_parameters (a missing one takes the rule's default). Throws std::invalid_argument for an
+// unknown rule name or a parameter the rule does not have.
+AnyRule stage_rule(const StageConfig& stage);
 
 // Apply one override "section.key=value" to a parsed (not yet validated) configuration:
 // system.N=500, output.modes=[1,2], stage.production.alpha=0.6 (by name),

@@ -54,4 +54,28 @@ EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& w
   return img;
 }
 
+void put_rule(io::CheckpointBuilder& b, const AnyRule& rule) {
+  b.put("rule", rule_name(rule));
+  b.put("rule_parameters", rule_values(rule));
+}
+
+AnyRule get_rule(const io::CheckpointReader& r, const std::string& what) {
+  const std::string name = r.get_string("rule");
+  const std::vector<double> values = r.get_vector<double>("rule_parameters");
+  if (!Rules::make(name)) {
+    std::string known;
+    for (const auto n : Rules::names()) known += (known.empty() ? "" : ", ") + std::string(n);
+    throw std::runtime_error(what + ": collision rule '" + name +
+                             "' is unknown to this build (it knows " + known + ")");
+  }
+  std::optional<AnyRule> rule = rule_from_values(name, values);
+  if (!rule) {
+    throw std::runtime_error(what + ": collision rule '" + name + "' has " +
+                             std::to_string(values.size()) +
+                             " parameters in the checkpoint, this build expects " +
+                             std::to_string(rule_values(*Rules::make(name)).size()));
+  }
+  return *rule;
+}
+
 }  // namespace granshear::simulation

@@ -5,10 +5,13 @@
 // Sections: "engine" (the scalar state: Lees-Edwards, clocks, accumulators, statistics, rebuild
 // schedule), "particles", "events", "image", "last_collision", and "order" (the engine's internal
 // numbering; empty if it keeps the input numbering).
+// The collision rule (put_rule, get_rule): "rule" (its name in rules/registry.hpp) and
+// "rule_parameters" (the values of its parameters(), in that order).
 #include <string>
 
 #include "engine/event_engine.hpp"
 #include "io/checkpoint_file.hpp"
+#include "rules/registry.hpp"
 
 namespace granshear::simulation {
 
@@ -16,5 +19,11 @@ void put_engine_image(io::CheckpointBuilder& b, const EngineImage& img);
 
 // Throws std::runtime_error naming `what` (the file) if the particle arrays differ in length.
 EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& what);
+
+void put_rule(io::CheckpointBuilder& b, const AnyRule& rule);
+
+// Throws std::runtime_error naming `what` if the rule is unknown to this build or its parameters
+// do not match.
+AnyRule get_rule(const io::CheckpointReader& r, const std::string& what);
 
 }  // namespace granshear::simulation

@@ -22,8 +22,7 @@
 #include "io/json.hpp"
 #include "io/xyz.hpp"
 #include "observables/temperature.hpp"
-#include "rules/constant_alpha.hpp"
-#include "rules/tc_model.hpp"
+#include "rules/registry.hpp"
 #include "simulation/collapse_detector.hpp"
 #include "simulation/engine_checkpoint.hpp"
 #include "simulation/progress.hpp"
@@ -60,7 +59,9 @@ struct DriverState {
   std::uint32_t format = kDriverFormat;
   std::int32_t stage = 0;        // current stage index
   std::int32_t stage_begun = 0;  // 1 once the stage's engine exists
-  std::int32_t rule_kind = 0;    // 0 constant alpha, 1 TC model
+  // The rule's index in `Rules` (0 constant alpha, 1 TC model, ...). Read only from checkpoints
+  // that have no "rule" section (written before the registry): there 0 or 1 with alpha and tc.
+  std::int32_t rule_kind = 0;
   double alpha = 1, tc = 0, shear_rate = 0;
   std::uint64_t stage_start_collisions = 0;
   double stage_start_time = 0;
@@ -79,13 +80,37 @@ struct DriverState {
   double last_temperature = kNaN;
 };
 
-using AnyEngine = std::variant<EventEngine<ConstantAlpha>, EventEngine<TCModel>>;
+// One engine type per collision rule (rules/registry.hpp).
+template <class Rule>
+using Engine = EventEngine<Rule>;
+using AnyEngine = Rules::Apply<Engine>;
 
 // Dispatch once per call on the rule type; the event loop itself is a template instance.
 template <class F>
 decltype(auto) with_engine(std::optional<AnyEngine>& e, F&& f) {
   if (!e) throw std::logic_error("simulation: no engine");
   return std::visit([&](auto& eng) -> decltype(auto) { return f(eng); }, *e);
+}
+
+// The rule in the stage's start line: as before for constant alpha and the TC model, the name and
+// parameters for other rules.
+std::string rule_note(const AnyRule& rule) {
+  if (const auto* tc = std::get_if<TCModel>(&rule)) {
+    return tc->tc > 0 ? ", TC model t_c = " + std::to_string(tc->tc) : "";
+  }
+  if (std::holds_alternative<ConstantAlpha>(rule)) return "";
+  return std::visit(
+      [](const auto& r) {
+        std::string s = ", rule " + std::string(r.name);
+        for (const auto& p : r.parameters()) {
+          if (p.key == "alpha") continue;
+          char v[32];
+          std::snprintf(v, sizeof v, "%g", r.*p.member);
+          s += " " + std::string(p.key) + " = " + v;
+        }
+        return s;
+      },
+      rule);
 }
 
 std::vector<std::string> profile_columns() {
@@ -231,9 +256,15 @@ struct Simulation::Impl {
 
   const io::StageConfig& stage_cfg() const { return cfg.stages[ds.stage]; }
 
-  template <class Rule>
-  void make_engine(const SystemState& s, const Rule& rule) {
-    engine.emplace(std::in_place_type<EventEngine<Rule>>, s, rule, engine_options);
+  // The engine for `rule` from a state or an engine image.
+  template <class From>
+  void make_engine(const From& from, const AnyRule& rule) {
+    std::visit(
+        [&](const auto& r) {
+          using R = std::decay_t<decltype(r)>;
+          engine.emplace(std::in_place_type<EventEngine<R>>, from, r, engine_options);
+        },
+        rule);
   }
 
   std::uint64_t engine_events() {
@@ -260,12 +291,9 @@ struct Simulation::Impl {
     ds.alpha = sc.alpha;
     ds.tc = sc.tc;
     ds.shear_rate = a;
-    ds.rule_kind = sc.tc > 0 ? 1 : 0;
-    if (ds.rule_kind == 1) {
-      make_engine(s, TCModel{sc.alpha, sc.tc});
-    } else {
-      make_engine(s, ConstantAlpha{sc.alpha});
-    }
+    const AnyRule rule = io::stage_rule(sc);
+    ds.rule_kind = static_cast<std::int32_t>(rule.index());
+    make_engine(s, rule);
     ds.stage_start_collisions = s.collisions;
     ds.stage_start_time = s.time;
     ds.stage_start_temperature = T;
@@ -281,8 +309,7 @@ struct Simulation::Impl {
     if (!opt.quiet) {
       std::fprintf(stderr,
                    "[%s] alpha = %g%s, shear rate a = %.6g%s, T = %.6g, N = %zu, L = %.6g\n",
-                   sc.name.c_str(), sc.alpha,
-                   sc.tc > 0 ? (", TC model t_c = " + std::to_string(sc.tc)).c_str() : "", a,
+                   sc.name.c_str(), sc.alpha, rule_note(rule).c_str(), a,
                    sc.shear_rate.energy_balance ? " (energy balance)" : "", T, s.size(), s.L);
     }
   }
@@ -544,7 +571,10 @@ struct Simulation::Impl {
       const std::uint64_t bytes = fs::file_size(h5->path());
       b.put("h5md_bytes", bytes);
     }
-    with_engine(engine, [&](auto& e) { put_engine_image(b, e.image()); });
+    with_engine(engine, [&](auto& e) {
+      put_engine_image(b, e.image());
+      put_rule(b, AnyRule(e.rule()));
+    });
     b.write(dir / "checkpoint.bin");
     ds.last_checkpoint_collisions = c;
   }
@@ -597,13 +627,22 @@ struct Simulation::Impl {
     const std::size_t n = img.particles.size();
     particle_count = n;
     box = img.le.L;
-    if (ds.rule_kind == 1) {
-      engine.emplace(std::in_place_type<EventEngine<TCModel>>, img, TCModel{ds.alpha, ds.tc},
-                     engine_options);
+    AnyRule rule;
+    if (r.has("rule")) {
+      try {
+        rule = get_rule(r, "checkpoint " + (dir / "checkpoint.bin").string());
+      } catch (const std::runtime_error& err) {
+        throw SetupError(err.what());
+      }
+    } else if (ds.rule_kind == 0 || ds.rule_kind == 1) {  // written before the rule registry
+      rule =
+          ds.rule_kind == 1 ? AnyRule(TCModel{ds.alpha, ds.tc}) : AnyRule(ConstantAlpha{ds.alpha});
     } else {
-      engine.emplace(std::in_place_type<EventEngine<ConstantAlpha>>, img, ConstantAlpha{ds.alpha},
-                     engine_options);
+      throw SetupError("checkpoint " + (dir / "checkpoint.bin").string() +
+                       ": no 'rule' section and rule_kind " + std::to_string(ds.rule_kind) +
+                       " (only 0, constant alpha, and 1, TC model, were written without one)");
     }
+    make_engine(img, rule);
     // Cut every output back to what it held at the checkpoint, then append.
     timeseries.emplace(io::CsvWriter::resume(
         dir / "timeseries.csv",

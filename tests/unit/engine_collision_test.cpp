@@ -1,6 +1,9 @@
 // Collision rule: exact momentum conservation and the energy loss (1/4)(1 - alpha^2)(q.v_ij)^2.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/rng.hpp"
 #include "engine/collision.hpp"
 #include "rules/constant_alpha.hpp"
@@ -89,6 +92,41 @@ TEST(CollisionRules, VelocityDependentAlphaIsMonotoneAndBounded) {
     EXPECT_LE(a, 1.0);
     prev = a;
   }
+}
+
+// A collision under the velocity-dependent rule: the normal relative velocity is reversed and
+// scaled by alpha(v_n) = max(alpha_min, 1 - (1 - alpha0) (v_n / v_ref)^p) of its own impact
+// speed v_n, the energy loss is (1/4)(1 - alpha(v_n)^2) v_n^2, and momentum is conserved.
+TEST(Collision, VelocityDependentRestitutionIsAlphaOfTheImpactSpeed) {
+  Rng rng(5);
+  const LeesEdwards le{100.0, 0.0, 0.0};
+  const VelocityDependentAlpha rule{0.6, 1.5, 0.4, 0.2};
+  double lowest = 1, highest = 0;
+  for (int k = 0; k < 2000; ++k) {
+    ContactPair c = random_contact(rng);
+    const double scale = std::exp(rng.uniform() * 8 - 4);  // impact speeds over e^-4 .. e^4
+    c.a.v *= scale;
+    c.b.v *= scale;
+    const Vec3 p0 = c.a.v + c.b.v;
+    const Vec3 q = (c.a.r - c.b.r) * (1.0 / norm(c.a.r - c.b.r));
+    const double un = dot(q, c.a.v - c.b.v);
+    const double vn = -un;
+    const double expected =
+        std::max(0.2, std::min(1.0, 1.0 - (1.0 - 0.6) * std::pow(vn / 1.5, 0.4)));
+    const CollisionOutcome out = collide(c.a, c.b, 0.0, le, 1.0 / le.L, rule, INFINITY, INFINITY);
+    EXPECT_NEAR(out.alpha, expected, 1e-15);
+    EXPECT_NEAR(dot(q, c.a.v - c.b.v) / vn, expected, 1e-10);  // round-off of slow impacts
+    EXPECT_NEAR(out.loss, 0.25 * (1 - expected * expected) * vn * vn, 1e-13 * (1 + vn * vn));
+    const Vec3 p1 = c.a.v + c.b.v;
+    EXPECT_NEAR(norm(p1 - p0), 0.0, 1e-13 * scale);
+    lowest = std::min(lowest, out.alpha);
+    highest = std::max(highest, out.alpha);
+  }
+  // The sample spans the law: nearly elastic slow impacts, the floor alpha_min for fast ones.
+  EXPECT_GT(highest, 0.9);
+  EXPECT_EQ(lowest, 0.2);
+  // At the reference speed: alpha0.
+  EXPECT_NEAR(rule.restitution({1.5, 0, 0}), 0.6, 1e-15);
 }
 
 }  // namespace

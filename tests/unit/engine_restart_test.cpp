@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "rules/tc_model.hpp"
+#include "rules/velocity_dependent_alpha.hpp"
 #include "support/engine_fixtures.hpp"
 
 namespace granshear {
@@ -67,6 +68,10 @@ TEST(Restart, ImageIsInOriginalOrder) {
 }
 TEST(Restart, TcModelSheared) {
   check_restart(testing::melted_fluid(500, 0.25, 0.8, 3, 2), TCModel{0.5, 1e-3});
+}
+TEST(Restart, VelocityDependentSheared) {
+  check_restart(testing::melted_fluid(500, 0.25, 0.8, 6, 2),
+                VelocityDependentAlpha{0.6, 1.0, 0.2, 0.1});
 }
 
 }  // namespace

@@ -410,5 +410,100 @@ TEST(IoConfigFiles, SyntaxErrorNamesThePath) {
   }
 }
 
+// --- collision rules (rules/registry.hpp) -----------------------------------------------------
+
+const std::string kVelocityDependent = R"(
+[system]
+N = 500
+density = 0.25
+[[stage]]
+name = "cool"
+rule = "velocity-dependent"
+alpha = 0.6
+v_ref = 2.0
+v_exponent = 0.4
+alpha_min = 0.1
+collisions = 1000
+)";
+
+TEST(IoConfigRules, AlphaAndTcSelectTheRulesAsBefore) {
+  const auto c = parse_config(kStudy);
+  EXPECT_EQ(c.stages[1].rule, "constant");
+  EXPECT_EQ(stage_rule(c.stages[1]), AnyRule(ConstantAlpha{0.7}));
+  const auto t = parse_config(replace(kStudy, "tc = 0.0", "tc = 1e-3"));
+  EXPECT_EQ(t.stages[1].rule, "tc");
+  EXPECT_EQ(stage_rule(t.stages[1]), AnyRule(TCModel{0.7, 1e-3}));
+  EXPECT_TRUE(t.stages[1].rule_parameters.empty());
+  // The same, named explicitly.
+  EXPECT_EQ(parse_config(replace(kStudy, "tc = 0.0", "tc = 1e-3\nrule = \"tc\"")), t);
+  EXPECT_EQ(parse_config(replace(kStudy, "tc = 0.0", "rule = \"constant\"")), c);
+}
+
+TEST(IoConfigRules, VelocityDependentRuleWithItsParameters) {
+  const auto c = parse_config(kVelocityDependent);
+  const StageConfig& s = c.stages[0];
+  EXPECT_EQ(s.rule, "velocity-dependent");
+  EXPECT_EQ(s.alpha, 0.6);
+  EXPECT_EQ(stage_rule(s), AnyRule(VelocityDependentAlpha{0.6, 2.0, 0.4, 0.1}));
+  // Defaults: those of the rule (v_ref = 1, p = 0.2, alpha_min = 0.05).
+  const auto d = parse_config(
+      replace(replace(replace(kVelocityDependent, "v_ref = 2.0\n", ""), "v_exponent = 0.4\n", ""),
+              "alpha_min = 0.1\n", ""));
+  EXPECT_EQ(stage_rule(d.stages[0]), AnyRule(VelocityDependentAlpha{0.6, 1.0, 0.2, 0.05}));
+  // Round trip through the effective configuration, and the key in it.
+  const std::string out = to_toml(c);
+  EXPECT_NE(out.find("rule = \"velocity-dependent\""), std::string::npos) << out;
+  EXPECT_NE(out.find("v_exponent = 0.4"), std::string::npos) << out;
+  EXPECT_EQ(parse_config(out), c);
+  EXPECT_NE(to_toml(parse_config(kMinimal)).find("rule = \"constant\""), std::string::npos);
+  // Overrides reach the rule and its parameters.
+  const auto o = parse_config(
+      kMinimal, {"stage.0.rule=velocity-dependent", "stage.0.alpha=0.8", "stage.stage0.v_ref=3"});
+  EXPECT_EQ(stage_rule(o.stages[0]), AnyRule(VelocityDependentAlpha{0.8, 3.0, 0.2, 0.05}));
+}
+
+TEST(IoConfigRules, BadRulesAndParametersAreRefused) {
+  expect_error(replace(kVelocityDependent, "\"velocity-dependent\"", "\"velocity\""),
+               {"stage[0] ('cool').rule = 'velocity' is not a collision rule: allowed values: "
+                "constant, tc, velocity-dependent",
+                "(at run.toml:"});
+  expect_error(replace(kVelocityDependent, "\"velocity-dependent\"", "3"),
+               {"stage[0] ('cool').rule must be a string"});
+  expect_error(replace(kVelocityDependent, "v_ref = 2.0", "v_ref = 0"),
+               {"stage[0] ('cool').v_ref = 0 is out of range: must be > 0"});
+  expect_error(replace(kVelocityDependent, "v_exponent = 0.4", "v_exponent = -1"),
+               {"stage[0] ('cool').v_exponent = -1 is out of range: must be in (0, 10]"});
+  expect_error(replace(kVelocityDependent, "alpha_min = 0.1", "alpha_min = 0.9"),
+               {"stage[0] ('cool').alpha_min = 0.9 is out of range: must be <= alpha"});
+  expect_error(
+      replace(replace(kVelocityDependent, "alpha_min = 0.1\n", ""), "alpha = 0.6", "alpha = 0.01"),
+      {"stage[0] ('cool').alpha_min = 0.05 (the default) is out of range: must be <= "
+       "alpha"});
+  expect_error(replace(kVelocityDependent, "alpha = 0.6", "alpha = 1.5"),
+               {"stage[0] ('cool').alpha = 1.5 is out of range: must be in (0, 1]"});
+  // A parameter of another rule, tc with another rule, rule 'tc' without tc.
+  expect_error(replace(kMinimal, "collisions = 1000", "collisions = 1000\nv_ref = 2"),
+               {"stage[0].v_ref = 2 is a parameter of rule 'velocity-dependent', but this "
+                "stage's rule is 'constant'"});
+  expect_error(replace(kVelocityDependent, "v_ref = 2.0", "tc = 1e-3"),
+               {"stage[0] ('cool').tc = 0.001 turns on the TC model (rule 'tc')"});
+  expect_error(replace(kMinimal, "collisions = 1000", "collisions = 1000\nrule = \"tc\""),
+               {"stage[0].rule = 'tc' needs stage[0].tc (must be > 0)"});
+  expect_error(replace(kMinimal, "collisions = 1000", "collisions = 1000\nrule = \"tc\"\ntc = 0"),
+               {"stage[0].tc = 0 is out of range: must be > 0 with rule 'tc'"});
+  expect_error(
+      replace(kMinimal, "collisions = 1000", "collisions = 1000\nrule = \"constant\"\ntc = 1"),
+      {"stage[0].tc = 1 turns on the TC model"});
+  // The energy balance of the theory needs one alpha.
+  expect_error(replace(kVelocityDependent, "collisions = 1000",
+                       "collisions = 1000\nshear_rate = \"energy-balance\""),
+               {"stage[0] ('cool').shear_rate = 'energy-balance' is not allowed with rule "
+                "'velocity-dependent'"});
+  // Overrides are checked the same way.
+  expect_error(kMinimal,
+               {"stage[0].rule = 'constnat' is not a collision rule", "(did you mean 'constant'?)"},
+               {"stage.0.rule=constnat"});
+}
+
 }  // namespace
 }  // namespace granshear::io
