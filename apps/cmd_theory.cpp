@@ -17,6 +17,8 @@
 #include <system_error>
 
 #include "commands.hpp"
+#include "core/hard_sphere_phases.hpp"
+#include "io/number_format.hpp"
 #include "theory/enskog.hpp"
 #include "theory/linear_operator.hpp"
 #include "theory/propagator.hpp"
@@ -70,11 +72,11 @@ struct Inputs {
 
 Inputs validate(const TheoryOptions& o) {
   Inputs in{};
-  const double n_max = th::density_from_packing_fraction(th::kRandomClosePackingFraction);
-  std::ostringstream range;
-  range << std::setprecision(5) << n_max;
+  // The range every command accepts (core/hard_sphere_phases.hpp), the same as the configuration's.
+  const double n_max = granshear::kMaxDensity;
+  const std::string range = granshear::io::format_shortest(n_max);
   if (!o.density)
-    usage_error("--density is required (number density n sigma^3, 0 < n <= " + range.str() + ")");
+    usage_error("--density is required (number density n sigma^3, 0 < n <= " + range + ")");
   if (!o.alpha) usage_error("--alpha is required (coefficient of restitution, 0 < alpha <= 1)");
   in.density = parse_number("--density", *o.density);
   in.alpha = parse_number("--alpha", *o.alpha);
@@ -85,11 +87,11 @@ Inputs validate(const TheoryOptions& o) {
   }
   if (!(in.density > 0.0)) {
     usage_error("--density " + *o.density + " is out of range: the density must be > 0 (and <= " +
-                range.str() + ", random close packing)");
+                range + ", just below random close packing)");
   }
   if (in.density > n_max) {
     usage_error("--density " + *o.density + " is beyond random close packing: allowed 0 < n <= " +
-                range.str() + " (packing fraction pi n / 6 <= 0.64)");
+                range + " (packing fraction pi n / 6 <= 0.628; random close packing is 0.64)");
   }
   if (!(in.temperature > 0.0)) {
     usage_error("--temperature " + *o.temperature + " is out of range: T must be > 0");
@@ -249,7 +251,12 @@ void run_theory(const TheoryOptions& o) {
   const th::Coefficients c = op.coefficients().value;
   const th::Spectrum sp = th::spectrum(op, s.k_box);
   const th::TransientGain tg = th::transient_gain(op, s.k_box);
-  const nlohmann::ordered_json j = th::theory_json(s, c, sp, tg);
+  nlohmann::ordered_json j = th::theory_json(s, c, sp, tg);
+  // Above the freezing density the fluid theory does not apply: say so (stderr, and in the JSON).
+  const std::string freezing = granshear::freezing_warning(in.density);
+  if (!freezing.empty()) std::cerr << "granshear theory: warning: " << freezing << '\n';
+  j["warnings"] = freezing.empty() ? nlohmann::ordered_json::array()
+                                   : nlohmann::ordered_json::array({freezing});
   if (o.json) {
     std::cout << j.dump(2) << '\n';
   } else {
@@ -271,7 +278,7 @@ void register_theory_command(CLI::App& app) {
            name, [&target](const std::string& v) { target = v; }, help)
         ->type_name("NUM");
   };
-  text("--density", opt->density, "number density n sigma^3, 0 < n <= 1.2223 (phi <= 0.64)");
+  text("--density", opt->density, "number density n sigma^3, 0 < n <= 1.2 (phi <= 0.628)");
   text("--alpha", opt->alpha, "coefficient of normal restitution, 0 < alpha <= 1");
   text("--particles", opt->particles, "particles in the cubic cell (default 13500)");
   text("--box", opt->box, "side L of the cubic cell (instead of --particles)");

@@ -5,7 +5,7 @@ packages=(
   build-essential cmake git pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
   libeigen3-dev libboost-math-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libhdf5-dev
-  python3 python3-numpy python3-scipy python3-matplotlib python3-h5py snakemake
+  python3 python3-numpy python3-scipy python3-matplotlib python3-h5py python3-pandas snakemake
   # fuzzing (fuzz/build_and_run.sh): clang with libFuzzer and the sanitizer runtimes, and
   # llvm-symbolizer (llvm-14) for readable sanitizer stack traces
   clang-14 libclang-rt-14-dev llvm-14

@@ -383,7 +383,7 @@ SystemConfig read_system(const toml::table& root, const std::filesystem::path& b
                       "(e.g. density = 0.25)" +
                           location(t));
   }
-  if (c.density && (*c.density <= 0 || *c.density > kMaxDensity)) {
+  if (c.density && !granshear::density_allowed(*c.density)) {
     s.range_error("density", "must be in (0, " + format_shortest(kMaxDensity) + "]",
                   *c.density > kMaxDensity
                       ? ": beyond random close packing" + density_limit_note(*c.density)

@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/hard_sphere_phases.hpp"
 #include "core/snapshot.hpp"
 #include "io/error.hpp"
 
@@ -36,8 +37,9 @@ class ConfigError : public Error {
   std::string key_;
 };
 
-// Largest number density accepted: random close packing is phi = pi n / 6 = 0.64, n = 1.22.
-inline constexpr double kMaxDensity = 1.2;
+// Largest number density accepted: the one limit of core/hard_sphere_phases.hpp (n = 1.2, just
+// below random close packing phi = pi n / 6 = 0.64, n = 1.22), which `granshear theory` shares.
+inline constexpr double kMaxDensity = granshear::kMaxDensity;
 
 struct ShearRate {
   bool energy_balance = false;  // "energy-balance": from the theory's steady state at T

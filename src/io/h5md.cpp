@@ -1,13 +1,17 @@
 #include "io/h5md.hpp"
 
 #include <hdf5.h>
+#include <pwd.h>
 #include <stdio.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <iterator>
+#include <limits>
 #include <optional>
 #include <type_traits>
 
@@ -451,6 +455,26 @@ H5mdCounts H5mdCounts::parse(std::string_view text) {
   return c;
 }
 
+// H5MD 1.1 units module (/h5md/modules/units): `unit` attributes on value and time datasets, in
+// the reduced units of the simulation (docs/output-formats.md): sigma (grain diameter), m (grain
+// mass), E (the energy unit; k_B = 1, so temperatures are energies), tau = sigma sqrt(m / E).
+constexpr const char* kTimeUnit = "tau";
+
+// The unit of an observable's value; nullptr for dimensionless or mixed ones (Z, mode
+// amplitudes) and ones without a fixed unit.
+const char* observable_unit(std::string_view name) {
+  if (name == "T" || name == "T_local" || name == "temperature_tensor") return "E";
+  if (name == "pressure_tensor") return "E sigma-3";
+  if (name == "collision_rate") return "tau-1";
+  if (name == "momentum") return "m sigma tau-1";
+  if (name.starts_with("profile_")) {
+    if (name.ends_with("_density")) return "sigma-3";
+    if (name.ends_with("_ux")) return "sigma tau-1";
+    if (name.ends_with("_T")) return "E";
+  }
+  return nullptr;
+}
+
 struct H5mdWriter::Impl {
   std::filesystem::path path;
   Context cx;
@@ -480,7 +504,13 @@ struct H5mdWriter::Impl {
                                                   "box/edges",
                                                   "lees_edwards/offset",
                                                   "lees_edwards/direction",
-                                                  "lees_edwards/normal"};
+                                                  "lees_edwards/normal",
+                                                  "lees_edwards/shear_rate",
+                                                  "stage",
+                                                  "alpha"};
+  // The elements from lees_edwards/shear_rate on were added later: a file written before them
+  // lacks them (Element::value invalid); resume() rebuilds such a file with them filled in.
+  static constexpr std::size_t kFirstOptionalElement = 7;
 
   void open_frame_datasets() {
     frame_step = open_dataset(cx, file.get(), kFrameStep);
@@ -490,10 +520,13 @@ struct H5mdWriter::Impl {
       const std::string p = std::string(kParticles) + "/" + e + "/value";
       const hid_t mem =
           (std::string_view(e) == "image" || std::string_view(e).ends_with("direction") ||
-           std::string_view(e).ends_with("normal"))
+           std::string_view(e).ends_with("normal") || std::string_view(e) == "stage")
               ? H5T_NATIVE_INT32
               : H5T_NATIVE_DOUBLE;
-      elements.push_back({e, open_dataset(cx, file.get(), p), mem});
+      const bool optional = elements.size() >= kFirstOptionalElement;
+      elements.push_back(
+          {e, optional && !link_exists(file.get(), p) ? Handle{} : open_dataset(cx, file.get(), p),
+           mem});
     }
   }
 
@@ -517,12 +550,14 @@ struct H5mdWriter::Impl {
     o.dim = dim;
     o.step = create_series(cx, g.get(), "step", H5T_STD_I64LE, {}, 1024);
     o.time = create_series(cx, g.get(), "time", H5T_IEEE_F64LE, {}, 1024);
+    attr_string(cx, o.time.get(), "unit", kTimeUnit);
     if (dim == 0) {
       o.value = create_series(cx, g.get(), "value", H5T_IEEE_F64LE, {}, 1024);
     } else {
       o.value = create_series(cx, g.get(), "value", H5T_IEEE_F64LE, {dim},
                               std::max<hsize_t>(1, 4096 / dim));
     }
+    if (const char* u = observable_unit(name)) attr_string(cx, o.value.get(), "unit", u);
     return observables.emplace(n, std::move(o)).first->second;
   }
 
@@ -606,6 +641,14 @@ H5mdWriter::H5mdWriter(const std::filesystem::path& path, std::size_t n_particle
     attr_int_array(cx, h5md.get(), "version", {1, 1});
     Handle author = make_group(cx, h5md.get(), "author");
     attr_string(cx, author.get(), "name", meta.author);
+    Handle modules = make_group(cx, h5md.get(), "modules");
+    Handle units = make_group(cx, modules.get(), "units");
+    attr_int_array(cx, units.get(), "version", {1, 0});
+    attr_string(cx, units.get(), "system", "reduced");
+    attr_string(cx, units.get(), "sigma", "grain diameter (length unit)");
+    attr_string(cx, units.get(), "m", "grain mass (mass unit)");
+    attr_string(cx, units.get(), "E", "energy unit; k_B = 1, so temperatures are in E");
+    attr_string(cx, units.get(), "tau", "time unit sigma sqrt(m / E)");
     Handle creator = make_group(cx, h5md.get(), "creator");
     attr_string(cx, creator.get(), "name", "granshear");
     attr_string(cx, creator.get(), "version",
@@ -619,12 +662,15 @@ H5mdWriter::H5mdWriter(const std::filesystem::path& path, std::size_t n_particle
     const hsize_t chunk_particles = std::min<hsize_t>(N, (1u << 20) / 24);  // ~1 MiB chunks
     auto element = [&](hid_t loc, const std::string& name) { return make_group(cx, loc, name); };
 
+    auto unit = [&](const Handle& ds, const char* u) { attr_string(cx, ds.get(), "unit", u); };
     Handle pos = element(all.get(), "position");
     create_series(cx, pos.get(), "step", H5T_STD_I64LE, {}, 256);
-    create_series(cx, pos.get(), "time", H5T_IEEE_F64LE, {}, 256);
-    create_series(cx, pos.get(), "value", H5T_IEEE_F64LE, {N, 3}, 1, {chunk_particles, 3});
+    unit(create_series(cx, pos.get(), "time", H5T_IEEE_F64LE, {}, 256), kTimeUnit);
+    unit(create_series(cx, pos.get(), "value", H5T_IEEE_F64LE, {N, 3}, 1, {chunk_particles, 3}),
+         "sigma");
     Handle vel = element(all.get(), "velocity");
-    create_series(cx, vel.get(), "value", H5T_IEEE_F64LE, {N, 3}, 1, {chunk_particles, 3});
+    unit(create_series(cx, vel.get(), "value", H5T_IEEE_F64LE, {N, 3}, 1, {chunk_particles, 3}),
+         "sigma tau-1");
     Handle img = element(all.get(), "image");
     create_series(cx, img.get(), "value", H5T_STD_I32LE, {N, 3}, 1, {chunk_particles, 3});
 
@@ -632,20 +678,29 @@ H5mdWriter::H5mdWriter(const std::filesystem::path& path, std::size_t n_particle
     write_fixed(cx, all.get(), "species", H5T_STD_I32LE, H5T_NATIVE_INT32, {N}, species.data());
     std::vector<double> radius(N, meta.radius);
     write_fixed(cx, all.get(), "radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {N}, radius.data());
+    unit(open_dataset(cx, all.get(), "radius"), "sigma");
 
     Handle box = element(all.get(), "box");
     attr_scalar<std::int32_t>(cx, box.get(), "dimension", H5T_STD_I32LE, H5T_NATIVE_INT32, 3);
     attr_fixed_strings(cx, box.get(), "boundary", {"periodic", "periodic", "periodic"});
     Handle edges = element(box.get(), "edges");
-    create_series(cx, edges.get(), "value", H5T_IEEE_F64LE, {3, 3}, 64);
+    unit(create_series(cx, edges.get(), "value", H5T_IEEE_F64LE, {3, 3}, 64), "sigma");
 
     Handle le = element(all.get(), "lees_edwards");
     Handle off = element(le.get(), "offset");
-    create_series(cx, off.get(), "value", H5T_IEEE_F64LE, {1}, 256);
+    unit(create_series(cx, off.get(), "value", H5T_IEEE_F64LE, {1}, 256), "sigma");
     Handle dir = element(le.get(), "direction");
     create_series(cx, dir.get(), "value", H5T_STD_I32LE, {1}, 256);
     Handle nor = element(le.get(), "normal");
     create_series(cx, nor.get(), "value", H5T_STD_I32LE, {1}, 256);
+    // Per frame, so that the offset can be recomputed and the stages told apart: the shear rate
+    // a in force (offset = integral of a L dt, mod L), the stage index and its alpha.
+    Handle rate = element(le.get(), "shear_rate");
+    unit(create_series(cx, rate.get(), "value", H5T_IEEE_F64LE, {1}, 256), "tau-1");
+    Handle stage = element(all.get(), "stage");
+    create_series(cx, stage.get(), "value", H5T_STD_I32LE, {}, 256);
+    Handle alpha = element(all.get(), "alpha");
+    create_series(cx, alpha.get(), "value", H5T_IEEE_F64LE, {}, 256);
   }
   {  // hard links to the shared step and time
     Handle lcpl = plist(cx, H5P_LINK_CREATE);
@@ -670,6 +725,22 @@ H5mdWriter::H5mdWriter(const std::filesystem::path& path, std::size_t n_particle
   m.open_frame_datasets();
   // The empty layout reaches the disk before anything else can go wrong.
   cx.check_status(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush the file");
+}
+
+std::string h5md_author(const std::string& configured) {
+  if (!configured.empty()) return configured;
+  if (const char* a = std::getenv("GRANSHEAR_AUTHOR"); a && *a) return a;
+  struct passwd pw {};
+  struct passwd* found = nullptr;
+  char buf[4096];
+  if (getpwuid_r(geteuid(), &pw, buf, sizeof buf, &found) == 0 && found && found->pw_name &&
+      *found->pw_name) {
+    return found->pw_name;
+  }
+  for (const char* var : {"USER", "LOGNAME"}) {
+    if (const char* a = std::getenv(var); a && *a) return a;
+  }
+  return "unknown";
 }
 
 H5mdWriter H5mdWriter::open_existing(const std::filesystem::path& path, std::size_t n_particles) {
@@ -713,7 +784,7 @@ H5mdWriter H5mdWriter::open_impl(const std::filesystem::path& path, std::size_t 
   return H5mdWriter(std::move(impl));
 }
 
-void H5mdWriter::append_frame(const Snapshot& s) {
+void H5mdWriter::append_frame(const Snapshot& s, const H5mdFrameInfo& info) {
   QuietErrors quiet;
   Impl& m = *impl_;
   const Context& cx = m.cx;
@@ -736,7 +807,16 @@ void H5mdWriter::append_frame(const Snapshot& s) {
   const double L = s.L;
   const double edges[9] = {L, 0, 0, s.offset, L, 0, 0, 0, L};
   const std::int32_t direction = 0, normal = 1;
-  const void* data[] = {s.r.data(), s.v.data(), image, edges, &s.offset, &direction, &normal};
+  const void* data[] = {s.r.data(), s.v.data(), image,         edges,       &s.offset,
+                        &direction, &normal,    &s.shear_rate, &info.stage, &info.alpha};
+  static_assert(std::size(data) == std::size(Impl::kElementNames));
+  for (const auto& e : m.elements) {
+    if (!e.value.valid()) {
+      cx.fail("has no " + e.name +
+              " element (written by an older granshear); it can be resumed, which adds it, but "
+              "not appended to in place");
+    }
+  }
   for (std::size_t i = 0; i < m.elements.size(); ++i) {
     append_row(cx, m.elements[i].value.get(), m.elements[i].mem_type, row, data[i],
                m.elements[i].name);
@@ -835,6 +915,7 @@ void H5mdWriter::truncate(const H5mdCounts& c) {
   auto rows_of = [&](hid_t ds) { return dataset_dims(cx, ds).at(0); };
   const hsize_t have = std::min(rows_of(m.frame_step.get()), rows_of(m.frame_time.get()));
   for (const auto& e : m.elements) {
+    if (!e.value.valid()) continue;  // an optional element the file predates
     if (rows_of(e.value.get()) < c.frames || have < c.frames) {
       cx.fail("holds " + std::to_string(std::min(have, rows_of(e.value.get()))) + " frames (" +
               e.name + "), the checkpoint expects " + std::to_string(c.frames) +
@@ -857,7 +938,9 @@ void H5mdWriter::truncate(const H5mdCounts& c) {
   }
   shrink(cx, m.frame_step.get(), c.frames, "frame step");
   shrink(cx, m.frame_time.get(), c.frames, "frame time");
-  for (const auto& e : m.elements) shrink(cx, e.value.get(), c.frames, e.name);
+  for (const auto& e : m.elements) {
+    if (e.value.valid()) shrink(cx, e.value.get(), c.frames, e.name);
+  }
   m.nframes = c.frames;
   std::vector<std::string> remove;
   for (auto& [name, o] : m.observables) {
@@ -893,8 +976,9 @@ void H5mdWriter::truncate_to_step(std::uint64_t step) {
     }
     // Frame datasets may be shorter than the step dataset after an interrupted append.
     hsize_t shortest = c.frames;
-    for (const auto& e : m.elements)
-      shortest = std::min(shortest, dataset_dims(m.cx, e.value.get()).at(0));
+    for (const auto& e : m.elements) {
+      if (e.value.valid()) shortest = std::min(shortest, dataset_dims(m.cx, e.value.get()).at(0));
+    }
     c.frames = shortest;
   }
   truncate(c);
@@ -957,8 +1041,8 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
       // free space at its end on close, and then records the new end; that file is consistent.)
       const std::optional<std::uint64_t> eof = recorded_eof(path);
       if (!ec && size < bytes_at_checkpoint && eof && *eof > size) {
-        throw H5mdError("h5md " + path.string() + ": the file is shorter (" +
-                        std::to_string(size) + " bytes) than when the checkpoint was written (" +
+        throw H5mdError("h5md " + path.string() + ": the file is shorter (" + std::to_string(size) +
+                        " bytes) than when the checkpoint was written (" +
                         std::to_string(bytes_at_checkpoint) + " bytes): truncated or damaged");
       }
       if (!ec) extend_to_recorded_eof(path);
@@ -1024,10 +1108,23 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
       read_rows(cx, o.elements[3].value.get(), H5T_NATIVE_DOUBLE, k, 1, edges, "box edges");
       read_rows(cx, o.elements[4].value.get(), H5T_NATIVE_DOUBLE, k, 1, &offset,
                 "lees_edwards offset");
+      // Files written before the per-frame shear rate, stage and alpha: unknown (NaN, -1).
+      H5mdFrameInfo info{-1, std::numeric_limits<double>::quiet_NaN()};
+      s.shear_rate = std::numeric_limits<double>::quiet_NaN();
+      if (o.elements[7].value.valid()) {
+        read_rows(cx, o.elements[7].value.get(), H5T_NATIVE_DOUBLE, k, 1, &s.shear_rate,
+                  "lees_edwards shear_rate");
+      }
+      if (o.elements[8].value.valid()) {
+        read_rows(cx, o.elements[8].value.get(), H5T_NATIVE_INT32, k, 1, &info.stage, "stage");
+      }
+      if (o.elements[9].value.valid()) {
+        read_rows(cx, o.elements[9].value.get(), H5T_NATIVE_DOUBLE, k, 1, &info.alpha, "alpha");
+      }
       s.collisions = static_cast<std::uint64_t>(step);
       s.L = edges[0];
       s.offset = offset;
-      w.append_frame(s);
+      w.append_frame(s, info);
     }
     for (const auto& [name, n] : c.observables) {
       if (n == 0) continue;

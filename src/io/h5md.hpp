@@ -3,7 +3,10 @@
 //
 // Layout (step = collision count, int64; time = simulation time, float64):
 //   /h5md                          version = [1, 1]
-//     author/                      name
+//     author/                      name (a person: H5mdMetadata::author)
+//     modules/units/               version = [1, 0], system = "reduced" (H5MD units module):
+//                                  value and time datasets carry a `unit` attribute in sigma,
+//                                  m, E (energy, k_B = 1) and tau = sigma sqrt(m / E)
 //     creator/                     name = "granshear", version = "<kVersion> (<git describe>)"
 //   /particles/all
 //     position/{step, time, value [frame][N][3] float64}
@@ -17,6 +20,9 @@
 //       offset/{step, time, value [frame][1] float64}    Lees-Edwards offset in [0, L)
 //       direction/{step, time, value [frame][1] int32}   shear (flow) direction, 0 = x
 //       normal/{step, time, value [frame][1] int32}      shear-plane normal, 1 = y
+//       shear_rate/{step, time, value [frame][1] float64} shear rate a in force at the frame
+//     stage/{step, time, value [frame] int32}         index of the configuration's stage
+//     alpha/{step, time, value [frame] float64}       that stage's coefficient of restitution
 //   /observables/<name>/{step, time, value [sample] or [sample][dim] float64}
 //   /parameters                    attributes config (the effective TOML), seed, and any extras
 //
@@ -52,6 +58,17 @@ class H5mdError : public Error {
  public:
   using Error::Error;
 };
+
+// What a frame records besides the snapshot (the shear rate is Snapshot::shear_rate).
+struct H5mdFrameInfo {
+  std::int32_t stage = 0;
+  double alpha = 1.0;
+};
+
+// The H5MD author (a person): `configured` if not empty (the configuration's [meta] author),
+// else $GRANSHEAR_AUTHOR, else the login name of the user (password database, then $USER,
+// $LOGNAME), else "unknown".
+std::string h5md_author(const std::string& configured = "");
 
 struct H5mdMetadata {
   std::string author = "unknown";  // /h5md/author name (a person, per H5MD)
@@ -90,10 +107,11 @@ class H5mdWriter {
   // `bytes_at_checkpoint` (0 = unknown): the file's size when the checkpoint was written (after
   // sync()). A file now shorter than that and shorter than the end its superblock records is
   // damaged (refused without handing it to HDF5, which does not survive every truncated file);
-  // a cleanly closed file may be shorter (HDF5 frees space at its end on close) and is fine. A file at least that long but shorter than the end
-  // its superblock records was cut off by a failed write (full disk, file size limit) after the
-  // checkpoint: it is extended with zeros to that end (only the part written after the
-  // checkpoint is missing; nothing else of the old file changes) and then copied as usual.
+  // a cleanly closed file may be shorter (HDF5 frees space at its end on close) and is fine. A file
+  // at least that long but shorter than the end its superblock records was cut off by a failed
+  // write (full disk, file size limit) after the checkpoint: it is extended with zeros to that end
+  // (only the part written after the checkpoint is missing; nothing else of the old file changes)
+  // and then copied as usual.
   static H5mdWriter resume(const std::filesystem::path& path, std::size_t n_particles,
                            const H5mdCounts& counts, std::uint64_t bytes_at_checkpoint = 0);
   // Open a file written by H5mdWriter to append to it in place. Checks the layout and N. After
@@ -106,7 +124,8 @@ class H5mdWriter {
   ~H5mdWriter();  // closes the file (errors ignored; call close() to see them)
 
   // Positions, velocities, images (zeros if the snapshot has none), box, Lees-Edwards offset.
-  void append_frame(const Snapshot& s);
+  // Also the shear rate, stage index and alpha of the frame.
+  void append_frame(const Snapshot& s, const H5mdFrameInfo& info = {});
   // One sample of a scalar or fixed-size vector observable; the group is created on first use,
   // later samples must have the same size. Names: letters, digits, '_', '-', '.'.
   void append_observable(std::string_view name, std::uint64_t step, double time, double value);

@@ -8,6 +8,7 @@ add_library(granshear_observables STATIC
   fourier_modes.cpp
   local_temperature.cpp
   mode_growth.cpp
+  order_parameter.cpp
   pressure.cpp
   profiles.cpp
   running_stats.cpp

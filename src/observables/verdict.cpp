@@ -14,7 +14,7 @@ namespace {
 
 struct Exceed {
   double fraction = 0, max = 0, rms = 0;
-  std::size_t n = 0;
+  std::size_t n = 0, above = 0;
 };
 
 Exceed exceed(std::span<const double> x, double threshold) {
@@ -28,6 +28,7 @@ Exceed exceed(std::span<const double> x, double threshold) {
     sq += v * v;
     mx = std::max(mx, v);
   }
+  e.above = above;
   e.fraction = static_cast<double>(above) / static_cast<double>(x.size());
   e.max = mx;
   e.rms = std::sqrt(sq / static_cast<double>(x.size()));
@@ -79,16 +80,25 @@ StabilityVerdict stability_verdict(const VerdictInput& in) {
   const bool coupled = v.density_structure || v.temperature_structure || v.unsteady_T;
   v.unstable = v.flow_structure && coupled;
 
-  char buf[512];
+  // The counts behind each fraction, and the count the fraction must reach, so that a
+  // borderline case reads unambiguously (9.95 % is not 10 %).
+  auto counted = [&](const Exceed& e) {
+    char b[160];
+    std::snprintf(b, sizeof b, "%zu of %zu samples = %.6g%%, need >= %.6g%% = %.6g samples",
+                  e.above, e.n, 100 * e.fraction, 100 * fs, fs * static_cast<double>(e.n));
+    return std::string(b);
+  };
+  char buf[1024];
   std::snprintf(buf, sizeof buf,
-                "%s: flow %s (|ux|/sqrt(T) > %.2f in %.1f%% of samples, need %.0f%%); "
-                "density mode %s (%.1f%% above %.0f floors); temperature mode %s (%.1f%%); "
-                "T rel. std %.4f vs bound %.4f (%s)",
+                "%s: flow %s (|ux|/sqrt(T) > %.6g in %s); "
+                "density mode %s (above %.6g floors in %s); temperature mode %s (above %.6g "
+                "floors in %s); T rel. std %.6g %s bound %.6g (%s)",
                 v.verdict(), v.flow_structure ? "yes" : "no", kUxThermalThreshold,
-                100 * v.ux_fraction_above, 100 * fs, v.density_structure ? "yes" : "no",
-                100 * v.density_fraction_above, kModeFloorMultiple,
-                v.temperature_structure ? "yes" : "no", 100 * v.temperature_fraction_above,
-                v.T_relative_std, v.T_relative_std_bound, v.unsteady_T ? "unsteady" : "steady");
+                counted(ux).c_str(), v.density_structure ? "yes" : "no", kModeFloorMultiple,
+                counted(dn).c_str(), v.temperature_structure ? "yes" : "no", kModeFloorMultiple,
+                counted(tm).c_str(), v.T_relative_std,
+                v.unsteady_T ? ">" : "<=", v.T_relative_std_bound,
+                v.unsteady_T ? "unsteady" : "steady");
   v.reason = buf;
   return v;
 }

@@ -20,6 +20,7 @@
 #include "io/csv.hpp"
 #include "io/h5md.hpp"
 #include "io/json.hpp"
+#include "io/number_format.hpp"
 #include "io/xyz.hpp"
 #include "observables/temperature.hpp"
 #include "rules/constant_alpha.hpp"
@@ -124,6 +125,8 @@ struct Simulation::Impl {
   double stage_cpu_start = 0;
   Snapshot snap;  // scratch
   std::optional<CollapseDetector> collapse;  // watches the stage for inelastic collapse
+  // The crystalline order at each finished stage's end (kept in the checkpoint).
+  std::vector<StageOrder> stage_orders;
 
   std::size_t particle_count = 0;
   double box = 0;
@@ -219,7 +222,8 @@ struct Simulation::Impl {
     profiles.emplace(dir / "profiles.csv", profile_columns());
     if (cfg.output.h5md) {
       io::H5mdMetadata meta;
-      meta.author = "granshear";
+      // A person ([meta] author, $GRANSHEAR_AUTHOR or the login name), not the program.
+      meta.author = io::h5md_author(cfg.meta.count("author") ? cfg.meta.at("author") : "");
       meta.config_toml = config_toml;
       meta.seed = cfg.system.seed;
       meta.parameters = {{"version", std::string(kVersion) + " (" + kGitDescribe + ")"}};
@@ -368,10 +372,13 @@ struct Simulation::Impl {
     sample();
     snapshot();
     frame();
+    take_snapshot();
+    record_stage_order(stage_orders, ds.stage, snap);
     checkpoint();
     write_summary();
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
     progress.finish_stage(c, ds.last_temperature, cpu_seconds() - stage_cpu_start);
+    print_stage_warnings(dir, ds.stage);  // not steady, not melted
   }
 
   // --- inelastic collapse (collapse_detector.hpp) --------------------------------------------
@@ -500,7 +507,7 @@ struct Simulation::Impl {
     char name[64];
     std::snprintf(name, sizeof name, "snapshot_%012llu.xyz", static_cast<unsigned long long>(c));
     io::XyzInfo info = {{"Stage", stage_cfg().name},
-                        {"Alpha", std::to_string(ds.alpha)},
+                        {"Alpha", io::format_g17(ds.alpha)},
                         {"Seed", std::to_string(cfg.system.seed)},
                         {"Version", kVersion}};
     io::write_xyz(dir / "snapshots" / name, snap, info);
@@ -513,7 +520,7 @@ struct Simulation::Impl {
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
     if (c == ds.last_frame_collisions) return;
     take_snapshot();
-    h5->append_frame(snap);
+    h5->append_frame(snap, {ds.stage, ds.alpha});
     ds.last_frame_collisions = c;
   }
 
@@ -537,6 +544,7 @@ struct Simulation::Impl {
     io::CheckpointBuilder b;
     b.put("config", config_toml);
     b.put("driver", ds);
+    b.put("stage_orders", serialize_stage_orders(stage_orders));
     if (h5) {
       b.put("h5md_counts", h5->counts().serialize());
       // Its size now (after the fsync): a resume refuses a shorter file as damaged and tells
@@ -570,7 +578,7 @@ struct Simulation::Impl {
 
   void write_summary() {
     flush_outputs();
-    write_summary_json(dir, cfg, particle_count, box);
+    write_summary_json(dir, cfg, particle_count, box, stage_orders);
   }
 
   // --- resume ---------------------------------------------------------------------------------
@@ -588,6 +596,7 @@ struct Simulation::Impl {
                        std::to_string(ds.format) + ", this build reads " +
                        std::to_string(kDriverFormat));
     }
+    if (r.has("stage_orders")) stage_orders = parse_stage_orders(r.get_string("stage_orders"));
     EngineImage img;
     try {
       img = get_engine_image(r, "checkpoint " + (dir / "checkpoint.bin").string());

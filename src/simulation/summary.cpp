@@ -2,22 +2,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "core/hard_sphere_phases.hpp"
 #include "granshear/version.hpp"
 #include "io/csv.hpp"
 #include "io/json.hpp"
+#include "io/number_format.hpp"
 #include "observables/blocking.hpp"
 #include "observables/pressure.hpp"
+#include "observables/verdict.hpp"
 
 namespace granshear::simulation {
 
 namespace {
 
 using json = nlohmann::ordered_json;
+
+// Why a blocking error is flagged (docs/output-formats.md, "Summary").
+constexpr const char* kErrorNote =
+    "not converged: the blocking analysis found no plateau with at least 16 blocks -- the "
+    "window is too short for the series' correlation time (or the series drifts) -- so the "
+    "error is the largest block error available, a lower bound";
 
 json number(double x) {
   return std::isfinite(x) ? json(x) : json(nullptr);
@@ -42,13 +52,166 @@ json stat(const std::vector<double>& x) {
   j["relative_std"] = number(b.relative_stddev);
   j["samples"] = finite.size();
   j["error_converged"] = b.converged;
+  if (!b.converged) j["error_note"] = kErrorNote;
+  return j;
+}
+
+// Numbers in sentences (reasons, warnings): six significant digits.
+std::string g(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+
+// "k of n samples = p%; the limit is 10%"
+std::string count_text(double fraction, std::size_t n) {
+  const auto k = static_cast<std::size_t>(std::llround(fraction * static_cast<double>(n)));
+  return std::to_string(k) + " of " + std::to_string(n) + " window samples (" + g(100 * fraction) +
+         "%; the limit is " + g(100 * observables::kSustainedFraction) + "%)";
+}
+
+json order_json(const StageOrder& o) {
+  json j;
+  j["quantity"] =
+      "FCC Bragg amplitude |(1/N) sum exp(i G.r)|, max over G = (2 pi M / L)(+-1, +-1, 1)";
+  j["collisions"] = o.collisions;
+  j["cells"] = o.order.cells;
+  j["amplitude"] = number(o.order.amplitude);
+  j["amplitudes"] = json::array();
+  for (double a : o.order.amplitudes) j["amplitudes"].push_back(number(a));
+  j["fluid_level"] = number(o.order.fluid_level);
+  j["threshold"] = number(o.order.threshold);
+  j["crystalline"] = o.order.crystalline;
   return j;
 }
 
 }  // namespace
 
+void record_stage_order(std::vector<StageOrder>& orders, std::size_t stage, const Snapshot& s) {
+  std::erase_if(orders, [&](const StageOrder& o) { return o.stage == stage; });
+  orders.push_back({stage, s.collisions, observables::fcc_bragg_order(s)});
+}
+
+void print_stage_warnings(const std::filesystem::path& dir, std::size_t stage) {
+  for (const std::string& w : stage_warnings(io::read_json(dir / "summary.json"), stage)) {
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  }
+}
+
+std::string serialize_stage_orders(const std::vector<StageOrder>& orders) {
+  json a = json::array();
+  for (const StageOrder& o : orders) {
+    json j = order_json(o);
+    j["stage"] = o.stage;
+    j["N"] = o.order.N;
+    a.push_back(j);
+  }
+  return a.dump();
+}
+
+std::vector<StageOrder> parse_stage_orders(const std::string& text) {
+  std::vector<StageOrder> out;
+  for (const json& j : json::parse(text)) {
+    StageOrder o;
+    o.stage = j.at("stage").get<std::size_t>();
+    o.collisions = j.at("collisions").get<std::uint64_t>();
+    o.order.N = j.at("N").get<std::size_t>();
+    o.order.cells = j.at("cells").get<int>();
+    auto num = [](const json& x) { return x.is_null() ? NAN : x.get<double>(); };
+    o.order.amplitude = num(j.at("amplitude"));
+    for (int k = 0; k < 4; ++k) o.order.amplitudes[k] = num(j.at("amplitudes").at(k));
+    o.order.fluid_level = num(j.at("fluid_level"));
+    o.order.threshold = num(j.at("threshold"));
+    o.order.crystalline = j.at("crystalline").get<bool>();
+    out.push_back(o);
+  }
+  return out;
+}
+
+Steadiness judge_steadiness(std::size_t N, std::span<const double> T,
+                            std::span<const double> ux_thermal, std::span<const double> density,
+                            std::span<const double> temperature) {
+  Steadiness st;
+  if (T.size() < kSteadyMinSamples) {
+    st.reasons.push_back("too few samples to judge: " + std::to_string(T.size()) +
+                         " in the averaging window, at least " + std::to_string(kSteadyMinSamples) +
+                         " needed");
+    return st;
+  }
+  const observables::StabilityVerdict v =
+      observables::stability_verdict({N, T, ux_thermal, density, temperature});
+  if (v.unsteady_T) {
+    st.reasons.push_back("T fluctuates: relative std over the window " + g(v.T_relative_std) +
+                         " > " + g(v.T_relative_std_bound) + " (max(0.05, 5 sqrt(2/(3N))))");
+  }
+  // The mode analysis's drift test: the window's halves.
+  const std::size_t half = T.size() / 2;
+  const observables::BlockingResult b1 = observables::block_average(T.subspan(0, half));
+  const observables::BlockingResult b2 = observables::block_average(T.subspan(half));
+  const double se = std::hypot(b1.std_error, b2.std_error);
+  const double diff = std::abs(b1.mean - b2.mean);
+  const double drift = se > 0 ? diff / se : (diff > 0 ? INFINITY : 0.0);
+  if (drift > 4.0 && diff > 0.005 * std::abs(v.T_mean)) {
+    st.reasons.push_back("T drifts: T = " + g(b1.mean) + " and " + g(b2.mean) +
+                         " in the halves of the window, " + g(100 * diff / std::abs(v.T_mean)) +
+                         "% and " + g(drift) +
+                         " combined standard errors apart (limits 0.5% and 4 errors)");
+  }
+  if (v.flow_structure) {
+    st.reasons.push_back("the flow is not uniform: |u_x(k1)|/sqrt(T) > " +
+                         g(observables::kUxThermalThreshold) + " in " +
+                         count_text(v.ux_fraction_above, v.ux_samples) + ", max " + g(v.ux_max) +
+                         " = " + g(v.ux_max / v.ux_floor) + " noise floors");
+  }
+  if (v.density_structure) {
+    st.reasons.push_back("density structure: |n(k1)|/n > " + g(v.density_threshold) + " (" +
+                         g(observables::kModeFloorMultiple) + " noise floors) in " +
+                         count_text(v.density_fraction_above, v.density_samples) + ", max " +
+                         g(v.density_max));
+  }
+  if (v.temperature_structure) {
+    st.reasons.push_back("temperature structure: |T(k1)|/T > " + g(v.temperature_threshold) + " (" +
+                         g(observables::kModeFloorMultiple) + " noise floors) in " +
+                         count_text(v.temperature_fraction_above, v.temperature_samples) +
+                         ", max " + g(v.temperature_max));
+  }
+  st.steady = st.reasons.empty();
+  return st;
+}
+
+std::vector<std::string> stage_warnings(const nlohmann::ordered_json& summary, std::size_t stage) {
+  std::vector<std::string> out;
+  if (!summary.contains("stages") || stage >= summary["stages"].size()) return out;
+  const json& js = summary["stages"][stage];
+  const std::string name =
+      "stage " + std::to_string(stage) + " '" + js.value("name", std::string()) + "'";
+  if (js.contains("steady") && js["steady"].is_boolean() && !js["steady"].get<bool>()) {
+    std::string w = name + " is not a steady " +
+                    std::string(js.value("shear_rate", 0.0) != 0 ? "uniform shear" : "state") + ":";
+    for (const json& r : js.value("reasons", json::array())) w += " " + r.get<std::string>() + ";";
+    w.back() = '.';
+    if (js.value("shear_rate", 0.0) != 0) {
+      w += " Its means (eta*, N1, T, ...) in summary.json are not steady-state rheology "
+           "(\"rheology_valid\": false).";
+    }
+    out.push_back(w);
+  }
+  if (js.contains("order_parameter") && js["order_parameter"].value("crystalline", false)) {
+    const json& o = js["order_parameter"];
+    std::string w = name + " ended as a crystal: FCC Bragg amplitude " +
+                    g(o.value("amplitude", 0.0)) + " > " + g(o.value("threshold", 0.0)) +
+                    " (a fluid gives ~1/sqrt(N) = " + g(o.value("fluid_level", 0.0)) +
+                    "): the lattice did not melt";
+    const std::string f = freezing_warning(summary.value("density", 0.0));
+    w += f.empty() ? " (lengthen the melting stage)." : "; the " + f + ".";
+    out.push_back(w);
+  }
+  return out;
+}
+
 void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& cfg,
-                        std::size_t n_particles, double box) {
+                        std::size_t n_particles, double box,
+                        const std::vector<StageOrder>& orders) {
   const io::CsvTable table = io::read_csv(dir / "timeseries.csv");
   const double density = static_cast<double>(n_particles) / (box * box * box);
   auto col = [&](const char* name) { return table.column_as_double(name); };
@@ -89,25 +252,31 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
     }
     json js;
     js["index"] = s;
+    json order = nullptr;
+    for (const StageOrder& o : orders) {
+      if (o.stage == s) order = order_json(o);
+    }
     js["name"] = cfg.stages[s].name;
     js["alpha"] = cfg.stages[s].alpha;
     js["tc"] = cfg.stages[s].tc;
     js["samples"] = rows.size();
     if (rows.empty()) {
       js["complete"] = false;
+      if (!order.is_null()) js["order_parameter"] = order;
       stages.push_back(js);
       continue;
     }
     const std::vector<double> shear = col("shear_rate");
     js["shear_rate"] = shear[rows.back()];
     js["shear_rate_from"] = cfg.stages[s].shear_rate.energy_balance ? "energy-balance" : "config";
-    js["first_collisions"] = collisions[rows.front()];
-    js["last_collisions"] = collisions[rows.back()];
+    js["first_collisions"] =
+        static_cast<std::uint64_t>(collisions[rows.front()]);  // an integer, written as one
+    js["last_collisions"] = static_cast<std::uint64_t>(collisions[rows.back()]);
     js["first_time"] = time[rows.front()];
     js["last_time"] = time[rows.back()];
     const std::size_t skip = static_cast<std::size_t>(kSummarySkipFraction * rows.size());
     const std::vector<std::size_t> window(rows.begin() + skip, rows.end());
-    js["window_first_collisions"] = collisions[window.front()];
+    js["window_first_collisions"] = static_cast<std::uint64_t>(collisions[window.front()]);
     auto series = [&](const std::vector<double>& c) {
       std::vector<double> v;
       for (std::size_t r : window) v.push_back(c[r]);
@@ -151,6 +320,29 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
       modes[f] = m;
     }
     js["max_mode_amplitudes_k1"] = modes;
+    // Steadiness of the window (the reproduction's criteria), and whether its means are rheology.
+    {
+      const std::vector<double> ux = col("mode_ux_amp"), nm = col("mode_n_amp"),
+                                tm = col("mode_T_amp");
+      std::vector<double> wT, wux, wn, wt;
+      for (std::size_t r : window) {
+        wT.push_back(T[r]);
+        wux.push_back(ux[r] / std::sqrt(T[r]));
+        wn.push_back(nm[r]);
+        wt.push_back(tm[r] / T[r]);
+      }
+      const Steadiness st = judge_steadiness(n_particles, wT, wux, wn, wt);
+      js["steady"] = st.steady;
+      js["reasons"] = st.reasons;
+      js["rheology_valid"] = st.steady && a != 0;
+      if (a == 0) {
+        js["rheology_note"] = "no shear in this stage (a = 0): no rheology";
+      } else if (!st.steady) {
+        js["rheology_note"] =
+            "not a steady uniform shear (see reasons): the means are not steady-state rheology";
+      }
+    }
+    js["order_parameter"] = order;
     js["complete"] = true;
     stages.push_back(js);
   }

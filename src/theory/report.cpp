@@ -1,10 +1,13 @@
 #include "theory/report.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iomanip>
 #include <stdexcept>
 #include <string>
+
+#include "io/number_format.hpp"
 
 namespace granshear::theory {
 namespace {
@@ -12,17 +15,15 @@ namespace {
 std::ofstream open_csv(const std::filesystem::path& file) {
   std::ofstream out(file);
   if (!out) throw std::runtime_error("cannot write " + file.string());
-  out << std::setprecision(12);
   return out;
 }
 
-// An empty CSV field for a non-finite value; "inf" where infinity has a meaning.
+// Every number of the CSVs: round-trip precision (io/number_format.hpp, "%.17g", integers as
+// integers); an empty field for a non-finite value, "inf" where infinity has a meaning.
 std::string csv_number(double x) {
   if (std::isnan(x)) return "";
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  std::ostringstream s;
-  s << std::setprecision(12) << x;
-  return s.str();
+  return io::format_g17(x);
 }
 
 void check_written(const std::ofstream& out, const std::filesystem::path& file) {
@@ -67,7 +68,10 @@ nlohmann::ordered_json theory_json(const StabilitySummary& s, const Coefficients
   j["density"] = s.density;
   j["alpha"] = s.alpha;
   j["temperature"] = s.temperature;
-  j["particles"] = s.particles;
+  // An integer count is written as an integer (13500, not 13500.0).
+  j["particles"] = std::floor(s.particles) == s.particles && std::abs(s.particles) < 9.0e15
+                       ? nlohmann::ordered_json(static_cast<std::int64_t>(s.particles))
+                       : nlohmann::ordered_json(s.particles);
   j["box_length"] = s.box_length;
   j["k_box"] = s.k_box;
   j["k_c"] = json_number(s.k_c);
@@ -89,9 +93,9 @@ void write_dispersion_csv(const std::filesystem::path& file, const std::vector<S
   for (Branch b : kAllBranches) out << ',' << branch_name(b) << "_re," << branch_name(b) << "_im";
   out << '\n';
   for (const Spectrum& s : table) {
-    out << s.k;
+    out << csv_number(s.k);
     for (Branch b : kAllBranches)
-      out << ',' << s[b].eigenvalue.real() << ',' << s[b].eigenvalue.imag();
+      out << ',' << csv_number(s[b].eigenvalue.real()) << ',' << csv_number(s[b].eigenvalue.imag());
     out << '\n';
   }
   check_written(out, file);
@@ -101,7 +105,8 @@ void write_kc_vs_alpha_csv(const std::filesystem::path& file,
                            const std::vector<AlphaCurvePoint>& curve) {
   std::ofstream out = open_csv(file);
   out << "alpha,k_c\n";
-  for (const AlphaCurvePoint& p : curve) out << p.alpha << ',' << csv_number(p.k_c) << '\n';
+  for (const AlphaCurvePoint& p : curve)
+    out << csv_number(p.alpha) << ',' << csv_number(p.k_c) << '\n';
   check_written(out, file);
 }
 
@@ -109,17 +114,19 @@ void write_Nc_vs_alpha_csv(const std::filesystem::path& file,
                            const std::vector<AlphaCurvePoint>& curve) {
   std::ofstream out = open_csv(file);
   out << "alpha,N_c\n";
-  for (const AlphaCurvePoint& p : curve) out << p.alpha << ',' << csv_number(p.N_c) << '\n';
+  for (const AlphaCurvePoint& p : curve)
+    out << csv_number(p.alpha) << ',' << csv_number(p.N_c) << '\n';
   check_written(out, file);
 }
 
 void write_stability_diagram_csv(const std::filesystem::path& file, double particles,
                                  const std::vector<BoundaryPoint>& boundary) {
   std::ofstream out = open_csv(file);
-  out << "# alpha_c(density) for N = " << particles
+  out << "# alpha_c(density) for N = " << csv_number(particles)
       << "; unstable below alpha_c; empty alpha_c: stable for every alpha\n";
   out << "density,alpha_c\n";
-  for (const BoundaryPoint& p : boundary) out << p.density << ',' << csv_number(p.alpha_c) << '\n';
+  for (const BoundaryPoint& p : boundary)
+    out << csv_number(p.density) << ',' << csv_number(p.alpha_c) << '\n';
   check_written(out, file);
 }
 
@@ -127,16 +134,16 @@ void write_stability_map_csv(const std::filesystem::path& file, double particles
                              double temperature, const std::vector<double>& densities,
                              const std::vector<double>& alphas) {
   std::ofstream out = open_csv(file);
-  out << "# N = " << particles << ", T = " << temperature << "\n";
+  out << "# N = " << csv_number(particles) << ", T = " << csv_number(temperature) << "\n";
   out << "density,alpha,k_c,N_c,growth_rate\n";
   for (double n : densities) {
     const double k = box_wavevector(n, particles);
     for (double alpha : alphas) {
       const LinearizedHydrodynamics op(n, temperature, alpha);
       const double kc = critical_wavevector_closed_form(op);
-      out << n << ',' << alpha << ',' << csv_number(kc) << ','
-          << csv_number(critical_particle_number(n, kc)) << ',' << spectrum(op, k).growth_rate()
-          << '\n';
+      out << csv_number(n) << ',' << csv_number(alpha) << ',' << csv_number(kc) << ','
+          << csv_number(critical_particle_number(n, kc)) << ','
+          << csv_number(spectrum(op, k).growth_rate()) << '\n';
     }
   }
   check_written(out, file);

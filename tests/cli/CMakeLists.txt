@@ -6,9 +6,10 @@ set(GRANSHEAR_CLI_ENV
 
 add_test(NAME cli_run COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_run.py)
 add_test(NAME cli_plots COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_plots.py)
+add_test(NAME cli_steady COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_steady.py)
 add_test(NAME cli_reproduce_quick
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_reproduce_quick.py)
-set_tests_properties(cli_run cli_plots cli_reproduce_quick PROPERTIES
+set_tests_properties(cli_run cli_plots cli_steady cli_reproduce_quick PROPERTIES
   LABELS cli ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 900)
 
 add_test(NAME cli_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.sh

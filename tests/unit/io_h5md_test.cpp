@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -50,11 +51,16 @@ void observe(H5mdWriter& w, int k) {
   w.append_observable("pressure_tensor", step, t, p);
 }
 
+// Per-frame stage and alpha: frame k is in stage k / 2 with alpha 1 - 0.1 (k / 2).
+H5mdFrameInfo info(int k) {
+  return {k / 2, 1.0 - 0.1 * (k / 2)};
+}
+
 // The whole "run": frames every 2 samples.
 void run(H5mdWriter& w, std::size_t n, int from, int to) {
   for (int k = from; k < to; ++k) {
     observe(w, k);
-    if (k % 2 == 0) w.append_frame(frame(n, k / 2));
+    if (k % 2 == 0) w.append_frame(frame(n, k / 2), info(k / 2));
   }
 }
 
@@ -86,6 +92,9 @@ nlohmann::json expected(std::size_t n, int samples) {
       f["time"] = s.time;
       f["L"] = s.L;
       f["offset"] = s.offset;
+      f["shear_rate"] = s.shear_rate;
+      f["stage"] = info(k / 2).stage;
+      f["alpha"] = info(k / 2).alpha;
       for (std::size_t i = 0; i < n; ++i) {
         f["r"].push_back({s.r[i].x, s.r[i].y, s.r[i].z});
         f["v"].push_back({s.v[i].x, s.v[i].y, s.v[i].z});
@@ -354,6 +363,27 @@ TEST(IoH5md, CountsSerializeRoundTrip) {
   c.observables = {{"T", 340}, {"mode_ux_amp", 339}};
   EXPECT_EQ(H5mdCounts::parse(c.serialize()), c);
   EXPECT_THROW(H5mdCounts::parse("T 3\n"), H5mdError);
+}
+
+}  // namespace
+}  // namespace granshear::io
+
+namespace granshear::io {
+namespace {
+
+// The H5MD author is a person: the configured name, else $GRANSHEAR_AUTHOR, else the login name.
+TEST(IoH5md, AuthorFromConfigurationThenEnvironment) {
+  const char* saved = std::getenv("GRANSHEAR_AUTHOR");
+  const std::string keep = saved ? saved : "";
+  EXPECT_EQ(h5md_author("A. Person"), "A. Person");
+  ::setenv("GRANSHEAR_AUTHOR", "B. Person", 1);
+  EXPECT_EQ(h5md_author(""), "B. Person");
+  EXPECT_EQ(h5md_author("A. Person"), "A. Person");
+  ::unsetenv("GRANSHEAR_AUTHOR");
+  const std::string login = h5md_author("");
+  EXPECT_FALSE(login.empty());
+  EXPECT_NE(login, "granshear");
+  if (saved) ::setenv("GRANSHEAR_AUTHOR", keep.c_str(), 1);
 }
 
 }  // namespace

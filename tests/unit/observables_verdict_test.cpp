@@ -171,3 +171,24 @@ TEST(ObservablesVerdict, DegenerateInputs) {
   EXPECT_NE(text.find("0.5 sqrt(T)"), std::string_view::npos);
   EXPECT_NE(text.find("10 times"), std::string_view::npos);
 }
+
+// Issue 15: a borderline fraction reads unambiguously -- the counts and the count needed, not a
+// percentage rounded to the threshold ("10.0% of samples, need 10%").
+TEST(ObservablesVerdict, ReasonPrintsTheUnroundedComparison) {
+  const std::size_t N = 13500;
+  // 1000 samples, 99 of them above 0.5: 9.9 %, just short of 10 %.
+  std::vector<double> ux(1000, 0.1);
+  for (std::size_t i = 0; i < 99; ++i) ux[i * 10] = 0.9;
+  const std::vector<double> T(1000, 1.0);
+  const auto v = obs::stability_verdict({N, T, ux, {}, {}});
+  EXPECT_FALSE(v.flow_structure);
+  EXPECT_NE(v.reason.find("flow no (|ux|/sqrt(T) > 0.5 in 99 of 1000 samples = 9.9%, need >= "
+                          "10% = 100 samples)"),
+            std::string::npos)
+      << v.reason;
+  ux[5] = 0.9;  // the 100th: exactly the threshold, which counts
+  const auto w = obs::stability_verdict({N, T, ux, {}, {}});
+  EXPECT_TRUE(w.flow_structure);
+  EXPECT_NE(w.reason.find("in 100 of 1000 samples = 10%"), std::string::npos) << w.reason;
+  EXPECT_NE(w.reason.find("T rel. std 0 <= bound 0.05 (steady)"), std::string::npos) << w.reason;
+}

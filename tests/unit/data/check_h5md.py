@@ -4,7 +4,8 @@
 usage: check_h5md.py FILE.h5 EXPECTED.json
 
 EXPECTED.json (written by io_h5md_test): {"N", "radius", "author", "config", "seed",
-"parameters": {name: value}, "frames": [{"step", "time", "L", "offset", "r", "v", "image"}],
+"parameters": {name: value}, "frames": [{"step", "time", "L", "offset", "r", "v", "image",
+"shear_rate", "stage", "alpha"}] (the last three optional),
 "observables": {name: {"step": [...], "time": [...], "value": [...]}}}.
 Exits non-zero with a message on the first mismatch.
 """
@@ -45,6 +46,33 @@ def main():
         expect(list(f["h5md"].attrs["version"]) == [1, 1], "h5md version is not [1, 1]")
         expect(text(f["h5md/author"].attrs["name"]) == exp["author"], "author name")
         expect(text(f["h5md/creator"].attrs["name"]) == "granshear", "creator name")
+        # H5MD 1.1 units module and `unit` attributes (issue 15)
+        units = f["h5md/modules/units"]
+        expect(list(units.attrs["version"]) == [1, 0], "units module version")
+        expect(text(units.attrs["system"]) == "reduced", "units system")
+        for attr in ("sigma", "m", "E", "tau"):
+            expect(attr in units.attrs, "units module attribute " + attr)
+        want_units = {"particles/all/position/value": "sigma",
+                      "particles/all/position/time": "tau",
+                      "particles/all/velocity/value": "sigma tau-1",
+                      "particles/all/box/edges/value": "sigma",
+                      "particles/all/radius": "sigma",
+                      "particles/all/lees_edwards/offset/value": "sigma",
+                      "particles/all/lees_edwards/shear_rate/value": "tau-1"}
+        for name in exp["observables"]:
+            expect(text(f["observables/%s/time" % name].attrs["unit"]) == "tau",
+                   "observable %s time unit" % name)
+        if "T" in exp["observables"]:
+            want_units["observables/T/value"] = "E"
+        if "pressure_tensor" in exp["observables"]:
+            want_units["observables/pressure_tensor/value"] = "E sigma-3"
+        for ds, unit in want_units.items():
+            expect("unit" in f[ds].attrs, ds + " has no unit attribute")
+            expect(text(f[ds].attrs["unit"]) == unit,
+                   "%s unit %r, expected %r" % (ds, text(f[ds].attrs["unit"]), unit))
+        for ds in ("particles/all/image/value", "particles/all/stage/value",
+                   "particles/all/alpha/value"):
+            expect("unit" not in f[ds].attrs, ds + " is dimensionless but has a unit")
         expect(len(text(f["h5md/creator"].attrs["version"])) > 0, "creator version empty")
 
         p = f["particles/all"]
@@ -60,7 +88,8 @@ def main():
         expect(p["position/step"].dtype == np.int64, "step dtype")
         # step/time shared through hard links
         for other in ("velocity", "image", "box/edges", "lees_edwards/offset",
-                      "lees_edwards/direction", "lees_edwards/normal"):
+                      "lees_edwards/direction", "lees_edwards/normal", "lees_edwards/shear_rate",
+                      "stage", "alpha"):
             for ds in ("step", "time"):
                 expect(same_object(f, "particles/all/position/" + ds,
                                    "particles/all/%s/%s" % (other, ds)),
@@ -81,6 +110,12 @@ def main():
                 expect(ds in le[name], "missing lees_edwards/%s/%s" % (name, ds))
             expect(le[name + "/value"].shape == (F, 1), "lees_edwards/%s/value shape" % name)
         expect(le["direction/value"].dtype.kind == "i", "lees_edwards direction dtype")
+        expect(le["shear_rate/value"].shape == (F, 1), "lees_edwards/shear_rate/value shape")
+        expect(le["shear_rate/value"].dtype == np.float64, "lees_edwards shear_rate dtype")
+        expect(p["stage/value"].shape == (F,) and p["stage/value"].dtype == np.int32,
+               "stage/value shape %s dtype %s" % (p["stage/value"].shape, p["stage/value"].dtype))
+        expect(p["alpha/value"].shape == (F,) and p["alpha/value"].dtype == np.float64,
+               "alpha/value shape or dtype")
 
         for k, fr in enumerate(frames):
             expect(p["position/step"][k] == fr["step"], "frame %d step" % k)
@@ -94,6 +129,10 @@ def main():
             expect(le["offset/value"][k, 0] == off, "frame %d lees_edwards offset" % k)
             expect(le["direction/value"][k, 0] == 0, "frame %d lees_edwards direction" % k)
             expect(le["normal/value"][k, 0] == 1, "frame %d lees_edwards normal" % k)
+            if "stage" in fr:
+                expect(le["shear_rate/value"][k, 0] == fr["shear_rate"], "frame %d shear rate" % k)
+                expect(p["stage/value"][k] == fr["stage"], "frame %d stage" % k)
+                expect(p["alpha/value"][k] == fr["alpha"], "frame %d alpha" % k)
 
         obs = f["observables"]
         expect(sorted(obs.keys()) == sorted(exp["observables"].keys()),
