@@ -12,6 +12,7 @@ in blocks) loses that line only; rows whose field count does not match the heade
     snaps = rundir.list_snapshots("run")        # [SnapshotInfo(collisions, time, path), ...]
     s = rundir.read_xyz(snaps[-1].path)         # Snapshot: pos, vel (N x 3), L, offset, ...
     cfg = rundir.read_config("run"); summ = rundir.read_summary("run")
+    frames = rundir.read_frame_info("run")     # per H5MD frame: step, time, stage, alpha, a (h5py)
 
 Column layout of timeseries.csv: collisions, events, time, stage, T, T_local, T_ab, P_ab, Z,
 collision_rate, dissipation_rate, px, py, pz, pec_px, shear_rate, alpha, strain_offset, then for
@@ -427,6 +428,30 @@ def read_summary(run_dir) -> dict:
         return json.loads(path.read_text())
     except (OSError, ValueError):
         return {}
+
+
+def read_frame_info(run_dir) -> dict[str, np.ndarray] | None:
+    """Per-frame record of trajectory.h5: step, time, offset, shear_rate, stage, alpha (arrays,
+    one entry per frame). None without a trajectory; shear_rate, stage and alpha are None for a
+    file written before granshear recorded them. Needs h5py (imported here only)."""
+    path = Path(run_dir) / "trajectory.h5"
+    if not path.is_file():
+        return None
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        p = f["particles/all"]
+
+        def get(name, column=False):
+            if name not in p:
+                return None
+            v = p[name][()]
+            return v[:, 0] if column else v
+
+        return {"step": p["position/step"][()], "time": p["position/time"][()],
+                "offset": get("lees_edwards/offset/value", True),
+                "shear_rate": get("lees_edwards/shear_rate/value", True),
+                "stage": get("stage/value"), "alpha": get("alpha/value")}
 
 
 def box_side(run_dir, N: int | None = None) -> float | None:

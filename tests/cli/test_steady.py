@@ -17,7 +17,9 @@ usage: test_steady.py   with GRANSHEAR_EXECUTABLE=path/to/granshear
 import json
 import os
 import subprocess
+import sys
 import unittest
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -25,6 +27,7 @@ import numpy as np
 from cli_support import RunDirTestCase
 
 EXE = os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear")
+HERE = Path(__file__).resolve().parent
 
 HEATING = """
 [meta]
@@ -141,6 +144,15 @@ class Steady(RunDirTestCase):
             self.assertEqual(p["lees_edwards/shear_rate/value"].attrs["unit"], "tau-1")
             self.assertEqual(f["observables/T/value"].attrs["unit"], "E")
             self.assertEqual(list(f["h5md/modules/units"].attrs["version"]), [1, 0])
+        # The Python reader sees the same (python/granshear/rundir.py).
+        sys.path.insert(0, os.environ.get("GRANSHEAR_PYTHON_DIR", str(HERE.parents[1] / "python")))
+        from granshear import rundir
+        fi = rundir.read_frame_info(out)
+        self.assertEqual(list(fi["stage"]), [0, 0, 1, 1, 1, 1])
+        self.assertEqual(list(fi["shear_rate"]), [0, 0, 1.5, 1.5, 1.5, 1.5])
+        self.assertEqual(list(fi["alpha"]), [1.0, 1.0, 0.999, 0.999, 0.999, 0.999])
+        self.assertEqual(list(fi["step"]), list(steps))
+        self.assertIsNone(rundir.read_frame_info(self.dir / "nowhere"))
         snaps = sorted((out / "snapshots").iterdir())
         header = snaps[-1].read_text().splitlines()[1]
         self.assertIn(" Alpha=0.999 ", header + " ")  # round-trip %.17g, not 0.999000
