@@ -386,5 +386,53 @@ TEST(IoH5md, AuthorFromConfigurationThenEnvironment) {
   if (saved) ::setenv("GRANSHEAR_AUTHOR", keep.c_str(), 1);
 }
 
+// A file written before the per-frame shear rate, stage and alpha existed: appending in place is
+// refused with a message, and resume() rebuilds it with the elements added (stage -1, alpha and
+// shear rate NaN for the old frames), after which frames append as usual.
+TEST(IoH5md, ResumeAddsThePerFrameElementsToAnOlderFile) {
+  TempDir dir;
+  constexpr std::size_t n = 4;
+  const auto p = dir / "old.h5";
+  std::string saved;
+  {
+    H5mdWriter w(p, n, metadata());
+    run(w, n, 0, 4);  // frames 0 and 1
+    saved = w.counts().serialize();
+  }
+  std::string out;
+  ASSERT_EQ(test::run(kPython +
+                          " -c \"import h5py,sys; f=h5py.File(sys.argv[1],'a'); "
+                          "p=f['particles/all']; del p['stage']; del p['alpha']; "
+                          "del p['lees_edwards/shear_rate']\" " +
+                          p.string(),
+                      &out),
+            0)
+      << out;
+  {
+    auto w = H5mdWriter::open_existing(p, n);
+    try {
+      w.append_frame(frame(n, 2), info(2));
+      ADD_FAILURE() << "appended to a file without the per-frame elements";
+    } catch (const H5mdError& e) {
+      EXPECT_NE(std::string(e.what()).find("older granshear"), std::string::npos) << e.what();
+    }
+  }
+  {
+    auto w = H5mdWriter::resume(p, n, H5mdCounts::parse(saved));
+    EXPECT_EQ(w.frames(), 2u);
+    w.append_frame(frame(n, 2), info(2));
+  }
+  ASSERT_EQ(test::run(kPython +
+                          " -c \"import h5py,sys,math; f=h5py.File(sys.argv[1]); "
+                          "p=f['particles/all']; s=list(p['stage/value'][()]); "
+                          "a=p['alpha/value'][()]; r=p['lees_edwards/shear_rate/value'][()]; "
+                          "assert s==[-1,-1,1], s; assert math.isnan(a[0]) and a[2]==0.9, a; "
+                          "assert math.isnan(r[1,0]) and r[2,0]==0.2, r\" " +
+                          p.string(),
+                      &out),
+            0)
+      << out;
+}
+
 }  // namespace
 }  // namespace granshear::io
