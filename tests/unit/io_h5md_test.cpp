@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -50,11 +51,16 @@ void observe(H5mdWriter& w, int k) {
   w.append_observable("pressure_tensor", step, t, p);
 }
 
+// Per-frame stage and alpha: frame k is in stage k / 2 with alpha 1 - 0.1 (k / 2).
+H5mdFrameInfo info(int k) {
+  return {k / 2, 1.0 - 0.1 * (k / 2)};
+}
+
 // The whole "run": frames every 2 samples.
 void run(H5mdWriter& w, std::size_t n, int from, int to) {
   for (int k = from; k < to; ++k) {
     observe(w, k);
-    if (k % 2 == 0) w.append_frame(frame(n, k / 2));
+    if (k % 2 == 0) w.append_frame(frame(n, k / 2), info(k / 2));
   }
 }
 
@@ -86,6 +92,9 @@ nlohmann::json expected(std::size_t n, int samples) {
       f["time"] = s.time;
       f["L"] = s.L;
       f["offset"] = s.offset;
+      f["shear_rate"] = s.shear_rate;
+      f["stage"] = info(k / 2).stage;
+      f["alpha"] = info(k / 2).alpha;
       for (std::size_t i = 0; i < n; ++i) {
         f["r"].push_back({s.r[i].x, s.r[i].y, s.r[i].z});
         f["v"].push_back({s.v[i].x, s.v[i].y, s.v[i].z});
@@ -354,6 +363,75 @@ TEST(IoH5md, CountsSerializeRoundTrip) {
   c.observables = {{"T", 340}, {"mode_ux_amp", 339}};
   EXPECT_EQ(H5mdCounts::parse(c.serialize()), c);
   EXPECT_THROW(H5mdCounts::parse("T 3\n"), H5mdError);
+}
+
+}  // namespace
+}  // namespace granshear::io
+
+namespace granshear::io {
+namespace {
+
+// The H5MD author is a person: the configured name, else $GRANSHEAR_AUTHOR, else the login name.
+TEST(IoH5md, AuthorFromConfigurationThenEnvironment) {
+  const char* saved = std::getenv("GRANSHEAR_AUTHOR");
+  const std::string keep = saved ? saved : "";
+  EXPECT_EQ(h5md_author("A. Person"), "A. Person");
+  ::setenv("GRANSHEAR_AUTHOR", "B. Person", 1);
+  EXPECT_EQ(h5md_author(""), "B. Person");
+  EXPECT_EQ(h5md_author("A. Person"), "A. Person");
+  ::unsetenv("GRANSHEAR_AUTHOR");
+  const std::string login = h5md_author("");
+  EXPECT_FALSE(login.empty());
+  EXPECT_NE(login, "granshear");
+  if (saved) ::setenv("GRANSHEAR_AUTHOR", keep.c_str(), 1);
+}
+
+// A file written before the per-frame shear rate, stage and alpha existed: appending in place is
+// refused with a message, and resume() rebuilds it with the elements added (stage -1, alpha and
+// shear rate NaN for the old frames), after which frames append as usual.
+TEST(IoH5md, ResumeAddsThePerFrameElementsToAnOlderFile) {
+  TempDir dir;
+  constexpr std::size_t n = 4;
+  const auto p = dir / "old.h5";
+  std::string saved;
+  {
+    H5mdWriter w(p, n, metadata());
+    run(w, n, 0, 4);  // frames 0 and 1
+    saved = w.counts().serialize();
+  }
+  std::string out;
+  ASSERT_EQ(test::run(kPython +
+                          " -c \"import h5py,sys; f=h5py.File(sys.argv[1],'a'); "
+                          "p=f['particles/all']; del p['stage']; del p['alpha']; "
+                          "del p['lees_edwards/shear_rate']\" " +
+                          p.string(),
+                      &out),
+            0)
+      << out;
+  {
+    auto w = H5mdWriter::open_existing(p, n);
+    try {
+      w.append_frame(frame(n, 2), info(2));
+      ADD_FAILURE() << "appended to a file without the per-frame elements";
+    } catch (const H5mdError& e) {
+      EXPECT_NE(std::string(e.what()).find("older granshear"), std::string::npos) << e.what();
+    }
+  }
+  {
+    auto w = H5mdWriter::resume(p, n, H5mdCounts::parse(saved));
+    EXPECT_EQ(w.frames(), 2u);
+    w.append_frame(frame(n, 2), info(2));
+  }
+  ASSERT_EQ(test::run(kPython +
+                          " -c \"import h5py,sys,math; f=h5py.File(sys.argv[1]); "
+                          "p=f['particles/all']; s=list(p['stage/value'][()]); "
+                          "a=p['alpha/value'][()]; r=p['lees_edwards/shear_rate/value'][()]; "
+                          "assert s==[-1,-1,1], s; assert math.isnan(a[0]) and a[2]==0.9, a; "
+                          "assert math.isnan(r[1,0]) and r[2,0]==0.2, r\" " +
+                          p.string(),
+                      &out),
+            0)
+      << out;
 }
 
 }  // namespace
