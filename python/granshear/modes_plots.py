@@ -28,6 +28,12 @@ import math
 import sys
 from pathlib import Path
 
+
+class NotMade(str):
+    """Returned by a plot function instead of a file name: why the plot was not made."""
+
+
+TIME_LABEL = r"lag $t$ / ($\sigma\sqrt{m/T_0}$)"
 FIELDS = ["n", "T", "ux", "uy", "uz"]
 LABEL = {"n": "n", "T": "T", "ux": "u_x", "uy": "u_y", "uz": "u_z"}
 
@@ -45,7 +51,8 @@ def plot_correlations(mode, out: Path):
 
     c = mode.get("correlation")
     if not c:
-        return None
+        return NotMade(f"correlation_m{mode.get('m')}.png: modes.json has no correlation matrix "
+                       f"for m = {mode.get('m')} (the window is too short for any lag)")
     t = np.array(c["lags"], dtype=float)
     el = {(e["a"], e["b"]): e for e in c["elements"]}
     fig, axes = plt.subplots(5, 5, figsize=(15, 12), sharex=True)
@@ -69,7 +76,7 @@ def plot_correlations(mode, out: Path):
             ax.set_title(f"{'Re' if part == 're' else 'Im'} C[{LABEL[a]},{LABEL[b]}]", fontsize=9)
             ax.tick_params(labelsize=7)
             if i == 4:
-                ax.set_xlabel("t", fontsize=8)
+                ax.set_xlabel(TIME_LABEL, fontsize=8)
     axes[0][0].legend(fontsize=6, loc="upper right")
     fig.suptitle(f"m = {mode['m']}, k = {mode['k']:.4g}: C_ab(t) / sqrt|C_aa(0) C_bb(0)|")
     fig.tight_layout()
@@ -90,7 +97,8 @@ def plot_branches(data, out: Path):
             if b.get("ok") and b.get("gamma") is not None:
                 rows.append((m["m"], b))
     if not rows:
-        return None
+        return NotMade("branches.png: no branch was fitted (every decay-rate fit of modes.json "
+                       "failed or was not attempted)")
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 5))
     markers = {"shear_x": "s", "shear_y": "D", "sound": "o", "heat": "^", "sound+": ">",
                "sound-": "<"}
@@ -102,13 +110,14 @@ def plot_branches(data, out: Path):
         if b["branch"] in ("sound", "sound+", "sound-"):
             ax2.errorbar(b["theory_omega"], b["omega"], yerr=b["omega_error"], fmt=mk, color=col,
                          label=f"m={m} {b['branch']}")
-    for ax, what in ((ax1, "decay rate gamma = -Re lambda"), (ax2, "frequency omega = -Im lambda")):
+    for ax, what in ((ax1, r"decay rate $\gamma = -\mathrm{Re}\,\lambda$"),
+                     (ax2, r"frequency $\omega = -\mathrm{Im}\,\lambda$")):
         lo, hi = ax.get_xlim()
         lo2, hi2 = ax.get_ylim()
         lim = [min(lo, lo2, 0), max(hi, hi2)]
         ax.plot(lim, lim, color="0.5", lw=0.8)
-        ax.set_xlabel("theory " + what)
-        ax.set_ylabel("measured")
+        ax.set_xlabel("theory " + what + r" / ($\sqrt{T_0/m}/\sigma$)")
+        ax.set_ylabel("measured, same units")
         ax.legend(fontsize=7)
     ax1.set_title("decay rates (theory: run state; balance state where a projection used it)", fontsize=9)
     ax2.set_title("frequencies (pair fit: |Im lambda|)")
@@ -126,7 +135,8 @@ def plot_lift_up(data, out: Path):
 
     ms = [m for m in data["modes"] if (m.get("lift_up_response") or {}).get("R")]
     if not ms:
-        return None
+        return NotMade("lift_up.png: modes.json has no lift-up response (no shear in the window, "
+                       "or no u_y correlation)")
     fig, axes = plt.subplots(1, len(ms), figsize=(5 * len(ms), 4), squeeze=False)
     for ax, m in zip(axes[0], ms):
         r = m["lift_up_response"]
@@ -139,7 +149,8 @@ def plot_lift_up(data, out: Path):
         if r.get("slope") is not None:
             ax.plot(t, r["slope"] * t, color="C2", ls=":", label=f"fitted slope {r['slope']:.3g}")
         ax.axvspan(r["fit_first"], r["fit_last"], color="0.9", zorder=0)
-        ax.set_xlabel("t")
+        ax.set_xlabel(TIME_LABEL)
+        ax.set_ylabel(r"$R(t)$ (dimensionless: $a t$)")
         ax.set_title(f"m = {m['m']}: [C_xy(t) - C_xy(0) C_yy(t)/C_yy(0)] / C_yy(t)", fontsize=9)
         ax.legend(fontsize=7)
     fig.tight_layout()
@@ -156,7 +167,7 @@ def plot_growth(data, out: Path):
 
     ser = data.get("series")
     if not ser or not ser.get("time"):
-        return None
+        return NotMade("growth.png: modes.json has no amplitude series")
     t = np.array(ser["time"], dtype=float)
     ms = ser["modes"]
     fig, axes = plt.subplots(len(ms), 1, figsize=(10, 3.2 * len(ms)), squeeze=False, sharex=True)
@@ -176,27 +187,31 @@ def plot_growth(data, out: Path):
                             lw=2, ls="--")
         ax.axhline(1, color="0.5", lw=0.8)
         ax.axhline(3, color="0.5", lw=0.8, ls=":")
-        ax.set_ylabel("|A| / floor")
+        ax.set_ylabel(r"$|A_k|$ / noise floor")
         ax.set_title(f"m = {e['m']} (dashed: fitted growth; dotted: 3 floors, the departure level)",
                      fontsize=9)
         ax.legend(fontsize=7, ncol=5)
-    axes[-1, 0].set_xlabel("t")
+    axes[-1, 0].set_xlabel(r"time $t$ / ($\sigma\sqrt{m/T_0}$)")
     fig.tight_layout()
     fig.savefig(out / "growth.png", dpi=90)
     plt.close(fig)
     return "growth.png"
 
 
-def make_plots(out: Path):
+def make_plots(out: Path, skipped: list | None = None):
+    """Make every plot; returns the files written. Reasons for plots not made are appended to
+    `skipped` (strings "file: why")."""
     data = json.loads((out / "modes.json").read_text())
     written = []
-    for m in data.get("modes", []):
-        name = plot_correlations(m, out)
-        if name:
-            written.append(name)
-    for fn in (plot_branches, plot_lift_up, plot_growth):
-        name = fn(data, out)
-        if name:
+    results = [plot_correlations(m, out) for m in data.get("modes", [])]
+    if not data.get("modes"):
+        results.append(NotMade("correlation_m<m>.png: modes.json has no modes"))
+    results += [fn(data, out) for fn in (plot_branches, plot_lift_up, plot_growth)]
+    for name in results:
+        if isinstance(name, NotMade):
+            if skipped is not None:
+                skipped.append(str(name))
+        elif name:
             written.append(name)
     return written
 
@@ -360,8 +375,12 @@ def main(argv=None) -> int:
     if not (out / "modes.json").exists():
         print(f"modes_plots: no {out / 'modes.json'}", file=sys.stderr)
         return 2
-    for name in make_plots(out):
+    skipped = []
+    for name in make_plots(out, skipped):
         print(out / name)
+    for why in skipped:
+        print(f"not made: {why}")
+    sys.stdout.flush()
     return 0
 
 

@@ -51,6 +51,52 @@ FIELD_TITLE = {"n": "density", "T": "temperature", "ux": r"$u_x$ (flow)", "uy": 
 MODE_PANELS = ("n", "T", "ux", "uz")
 SNAP_LABELS = "abcdefghijklmnopqrstuvwxyz"
 
+# Units (docs/figures.md): m = sigma = k_B = 1 and T_0 the unit of temperature of the
+# configuration (the default initial temperature, and that of the reproduction's melts, is 1 T_0).
+T_LABEL = r"$T$ / $T_0$"
+V_UNIT = r"$\sqrt{T_0/m}$"
+TIME_UNIT = r"$\sigma\sqrt{m/T_0}$"
+STRESS_UNIT = r"$T_0/\sigma^3$"
+PER_GRAIN_LABEL = r"collisions per grain $2C/N$ (= mean free times)"
+SNAPSHOT_MARK = dict(marker="v", color="k", ms=6, ls="none")
+
+
+def snapshot_legend_handle(what="snapshots"):
+    """A legend entry for the triangles that mark snapshot times."""
+    from matplotlib.lines import Line2D
+
+    return Line2D([], [], label=what, **SNAPSHOT_MARK)
+
+
+def add_per_grain_axis(ax, N, scale=1.0, label=None):
+    """A secondary x axis on top in collisions per grain, 2 C / N (each collision involves two
+    grains, so this is also the number of mean free times elapsed). `scale` is the divisor of the
+    bottom axis (collisions / scale)."""
+    if not N or N <= 0:
+        return None
+    f = 2.0 * scale / N
+    sec = ax.secondary_xaxis("top", functions=(lambda x: x * f, lambda y: y / f))
+    sec.set_xlabel(label or PER_GRAIN_LABEL, fontsize=8)
+    sec.tick_params(labelsize=7.5)
+    return sec
+
+
+def clip_log_bottom(ax, values, floor):
+    """On a log axis, keep the lower limit within three decades of the noise floor: a sample of a
+    perfect lattice (|n_k| ~ 1e-15) would otherwise stretch the axis over fifteen decades.
+    Returns True if some values lie below the axis."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v) & (v > 0)]
+    fl = np.asarray(floor, dtype=float) if floor is not None else np.array([])
+    fl = fl[np.isfinite(fl) & (fl > 0)]
+    if not len(v) or not len(fl):
+        return False
+    lo = float(np.min(fl)) * 1e-3
+    if float(np.min(v)) < lo:
+        ax.set_ylim(bottom=lo)
+        return True
+    return False
+
 
 def style():
     plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsize": 7.5,
@@ -96,8 +142,10 @@ def draw_stage_lines(ax, ts, names, scale, label=True):
         ax.axvline(cb / scale, color="0.5", ls=":", lw=0.9)
         if label:
             name = names[nxt] if isinstance(nxt, int) and 0 <= nxt < len(names) else str(nxt)
-            ax.annotate(" " + name, (cb / scale, 0.98), xycoords=("data", "axes fraction"),
-                        ha="left", va="top", fontsize=7, color="0.35")
+            ax.annotate(name + " \u2192", (cb / scale, 0.97), xycoords=("data", "axes fraction"),
+                        xytext=(3, 0), textcoords="offset points", ha="left", va="top",
+                        fontsize=7, color="0.3", zorder=10,
+                        bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
 
 
 def last_stage_rows(ts):
@@ -175,7 +223,7 @@ def panel_vx_vs_y(ax, s, v_unit=1.0, show_profile=True):
         yy = np.array([-s.L / 2, s.L / 2])
         ax.plot(yy, s.shear_rate * yy / v_unit, color="k", lw=1.0, label=r"$a\,y$ (imposed)")
     ax.set_xlim(-s.L / 2, s.L / 2)
-    ax.set_xlabel(r"$y / \sigma$")
+    ax.set_xlabel(r"$y$ / $\sigma$")
 
 
 def panel_peculiar_vx_vs_z(ax, s, v_unit=1.0, nbins=24):
@@ -198,7 +246,7 @@ def panel_peculiar_vx_vs_z(ax, s, v_unit=1.0, nbins=24):
                 lw=1.8, label=r"$A\sin(2\pi z/L+\phi)+c$: $A$=%.3g, $\phi$=%.2f"
                 % (fit["A"], fit["phi"]))
     ax.set_xlim(-s.L / 2, s.L / 2)
-    ax.set_xlabel(r"$z / \sigma$")
+    ax.set_xlabel(r"$z$ / $\sigma$")
     return fit
 
 
@@ -245,7 +293,7 @@ def panel_density_z(ax, s, prof, fit=None, sample_dt=None, color="tab:green"):
         ax.axvline(zmax, color="tab:red", ls="--", lw=1.0, label=r"max of fitted $u_x(z)$")
         ax.axvline(zmin, color="tab:purple", ls="--", lw=1.0, label=r"min of fitted $u_x(z)$")
     ax.set_xlim(-s.L / 2, s.L / 2)
-    ax.set_xlabel(r"$z / \sigma$")
+    ax.set_xlabel(r"$z$ / $\sigma$")
     return src
 
 
@@ -253,38 +301,158 @@ def panel_density_z(ax, s, prof, fit=None, sample_dt=None, color="tab:green"):
 # Figures of one run
 
 
-def fig_temperature(ts, names, snaps, out):
+def legend_below(fig, ax_or_axes, ncol=3, handles=None, labels=None):
+    """One legend for the figure, below the axes, so that it hides no data and no stage label."""
+    axes = np.atleast_1d(ax_or_axes).ravel()
+    if handles is None:
+        handles, labels = [], []
+        for ax in axes:
+            for h, lab in zip(*ax.get_legend_handles_labels()):
+                if lab not in labels and not lab.startswith("_"):
+                    handles.append(h)
+                    labels.append(lab)
+    if handles:
+        fig.legend(handles, labels, loc="lower center", ncol=ncol, frameon=False,
+                   fontsize=7.5)
+    return len(handles)
+
+
+def legend_rows(n, ncol):
+    return max(1, math.ceil(n / ncol))
+
+
+def cooling_stages(run_dir, ts):
+    """[(row slice, stage name, alpha)] of the stages that cool freely: alpha < 1 and no shear
+    (homogeneous cooling, Haff's law), from config.toml and the stage column."""
+    cfg = rundir.read_config(run_dir).get("stage", [])
+    out = []
+    for a, b, v in rundir.stage_segments(ts):
+        try:
+            v = int(v)
+        except (TypeError, ValueError):
+            continue
+        if not 0 <= v < len(cfg):
+            continue
+        st = cfg[v]
+        alpha = st.get("alpha", 1.0)
+        rate = st.get("shear_rate", 0.0)
+        if isinstance(alpha, (int, float)) and alpha < 1 and isinstance(rate, (int, float)) \
+                and rate == 0 and b - a >= 3:
+            out.append((slice(a, b), str(st.get("name", f"stage {v}")), float(alpha)))
+    return out
+
+
+def haff_fit(tau, T):
+    """Least-squares fit of log T = log(T_s / (1 + tau / tau0)^2): returns (T_s, tau0) or None."""
+    from scipy.optimize import curve_fit
+
+    ok = np.isfinite(tau) & np.isfinite(T) & (T > 0) & (tau >= 0)
+    if ok.sum() < 3:
+        return None
+    x, y = tau[ok], np.log(T[ok])
+
+    def model(x, lts, ltau0):
+        return lts - 2.0 * np.log1p(x / np.exp(ltau0))
+
+    # start: tau0 from the time the temperature falls to a quarter (Haff: tau = tau0)
+    q = np.nonzero(y <= y[0] - math.log(4.0))[0]
+    guess = x[q[0]] if len(q) and x[q[0]] > 0 else max(float(x[-1]), 1e-9)
+    import warnings
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            p, _ = curve_fit(model, x, y, p0=(y[0], math.log(guess)), maxfev=5000)
+    except (RuntimeError, ValueError):
+        return None
+    return float(np.exp(p[0])), float(np.exp(p[1]))
+
+
+def fig_cooling(run_dir, ts, out):
+    """cooling.png: each freely cooling stage on log-log axes, T against the time since the stage
+    started, with the fitted Haff's law T_s / (1 + tau / tau0)^2 (slope -2 at late times). Returns
+    the file written, or None if the run has no such stage."""
+    stages = cooling_stages(run_dir, ts)
+    if not stages or "time" not in ts:
+        return None
+    fig, axes = plt.subplots(1, len(stages), figsize=(5.6 * len(stages) + 0.6, 4.5),
+                             squeeze=False)
+    for ax, (rows, name, alpha) in zip(axes[0], stages):
+        t = ts["time"][rows]
+        T = ts["T"][rows]
+        a = rows.start
+        # the stage starts where the previous one ended (its last sample), else at its first
+        t_start = float(ts["time"][a - 1]) if a > 0 else float(t[0])
+        T_start = float(ts["T"][a - 1]) if a > 0 else float(T[0])
+        tau = t - t_start
+        pos = tau > 0
+        ax.loglog(tau[pos], T[pos], color="tab:red", lw=1.3, label=r"$T$ (simulation)")
+        fit = haff_fit(np.r_[0.0, tau[pos]], np.r_[T_start, T[pos]])
+        if fit is not None:
+            Ts, tau0 = fit
+            tt = np.geomspace(max(tau[pos].min(), 1e-12), tau[pos].max(), 200)
+            ax.loglog(tt, Ts / (1 + tt / tau0) ** 2, color="k", ls="--", lw=1.0,
+                      label=r"Haff's law $T_s/(1+\tau/\tau_0)^2$, fitted:" "\n"
+                      f"$T_s$ = {Ts:.3g} $T_0$, $\\tau_0$ = {tau0:.3g} " + TIME_UNIT)
+            ax.axvline(tau0, color="0.6", ls=":", lw=0.9, label=r"$\tau = \tau_0$")
+        ax.set_xlabel(r"time since the stage started, $\tau$ / (" + TIME_UNIT + ")")
+        ax.set_ylabel(T_LABEL)
+        ax.set_title(f"homogeneous cooling, stage '{name}', $\\alpha$ = {alpha:g}"
+                     " (Haff: slope $-2$ at late times)", fontsize=8.5)
+        ax.grid(alpha=0.3, which="both", lw=0.4)
+        ax.legend(loc="lower left", fontsize=7)
+    fig.tight_layout()
+    path = out / "cooling.png"
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def fig_temperature(ts, names, snaps, out, N=None):
     c = ts["collisions"]
     scale, xl = collisions_scale(np.nanmax(c) if len(c) else 0)
-    fig, ax = plt.subplots(figsize=(7, 3.6))
+    fig, ax = plt.subplots(figsize=(7, 4.6))
     ax.plot(c / scale, ts["T"], color="tab:red", lw=1.2, label=r"$T$ (relative to $a\,y$)")
     if "T_local" in ts:
-        ax.plot(c / scale, ts["T_local"], color="tab:blue", lw=0.9, alpha=0.8,
+        ax.plot(c / scale, ts["T_local"], color="tab:blue", lw=0.9, ls="--", alpha=0.8,
                 label=r"$T_{local}$ (relative to binned mean flow)")
+    # A run that cools over decades (homogeneous cooling) is read on a log axis.
+    T = ts["T"][np.isfinite(ts["T"]) & (ts["T"] > 0)]
+    if len(T) and T.max() / T.min() > 30:
+        ax.set_yscale("log")
     draw_stage_lines(ax, ts, names, scale)
     for i, s in enumerate(snaps):
         j = int(np.argmin(np.abs(c - s.collisions))) if len(c) else None
         if j is not None:
-            ax.plot(s.collisions / scale, ts["T"][j], "v", color="k", ms=6)
-            ax.annotate(SNAP_LABELS[i], (s.collisions / scale, ts["T"][j]),
+            ax.plot(s.collisions / scale, ts["T"][j], **SNAPSHOT_MARK)
+            ax.annotate(f"({SNAP_LABELS[i]})", (s.collisions / scale, ts["T"][j]),
                         textcoords="offset points", xytext=(0, 6), ha="center", fontsize=8)
-    ax.set_xlabel(xl)
-    ax.set_ylabel("granular temperature")
-    ax.legend(loc="best")
+    ax.set_xlabel(xl + " (C, all grains)")
+    ax.set_ylabel(T_LABEL)
+    add_per_grain_axis(ax, N, scale)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
+    h, lab = ax.get_legend_handles_labels()
+    if snaps:
+        h.append(snapshot_legend_handle())
+        lab.append("(a), (b), ...: the snapshots of vx_vs_y, peculiar_vx_vs_z, density_z")
+    h.append(plt.Line2D([], [], color="0.5", ls=":", lw=0.9))
+    lab.append("stage boundary (the next stage named)")
+    legend_below(fig, ax, ncol=2, handles=h, labels=lab)
+    fig.tight_layout(rect=(0, 0.05 * legend_rows(len(h), 2) + 0.01, 1, 1))
     fig.savefig(out / "temperature_vs_collisions.png", dpi=DPI)
     plt.close(fig)
+    return fig
 
 
-def fig_modes(ts, names, out):
+def fig_modes(ts, names, out, N=None):
     c = ts["collisions"]
     scale, xl = collisions_scale(np.nanmax(c) if len(c) else 0)
     ms = rundir.mode_numbers(ts)
-    fig, axes = plt.subplots(2, 2, figsize=(8, 5.6), sharex=True)
+    fig, axes = plt.subplots(2, 2, figsize=(8.4, 6.8), sharex=True)
     colors = {1: "tab:blue", 2: "tab:orange", 3: "tab:green"}
     for ax, f in zip(axes.flat, MODE_PANELS):
         any_line = False
+        values, floor1 = [], None
         for m in ms:
             amp, floor = rundir.mode_series(ts, f, m, thermal_units=True)
             if amp is None:
@@ -293,30 +461,50 @@ def fig_modes(ts, names, out):
             lw, a = (1.3, 1.0) if m == 1 else (0.7, 0.6)
             good = amp > 0
             ax.plot(c[good] / scale, amp[good], color=col, lw=lw, alpha=a, label=f"m = {m}")
+            values.append(amp[good])
             if m == 1 and floor is not None and np.any(np.isfinite(floor)):
-                ax.plot(c / scale, floor, color="k", ls="--", lw=0.9, label="noise floor")
+                ax.plot(c / scale, floor, color="k", ls="--", lw=0.9,
+                        label="noise floor of m = 1 (N independent grains)")
+                floor1 = floor
             any_line = True
         if not any_line:
             ax.text(0.5, 0.5, "no mode columns", transform=ax.transAxes, ha="center")
         else:
             ax.set_yscale("log")
-        draw_stage_lines(ax, ts, names, scale, label=(f == "n"))
-        ax.set_title(FIELD_TITLE[f] + r", $k = 2\pi m/L$")
+            if clip_log_bottom(ax, np.concatenate(values), floor1):
+                ax.text(0.99, 0.02, "values below $10^{-3}$ floor (e.g. a perfect lattice) "
+                        "not shown",
+                        transform=ax.transAxes, ha="right", va="bottom", fontsize=6.5,
+                        color="0.35")
+        draw_stage_lines(ax, ts, names, scale, label=(f in ("n", "T")))
+        ax.set_title(FIELD_TITLE[f] + r", $k = 2\pi m/L$", fontsize=8.5)
         ax.set_ylabel(FIELD_LABEL[f])
         ax.grid(alpha=0.3, lw=0.4)
-    axes[0, 0].legend(loc="lower right", ncol=2)
+    for ax in axes[0]:
+        add_per_grain_axis(ax, N, scale, label="collisions per grain $2C/N$")
     for ax in axes[1]:
-        ax.set_xlabel(xl)
-    fig.tight_layout()
+        ax.set_xlabel(xl + " (C)")
+    h, lab = axes[0, 0].get_legend_handles_labels()
+    h.append(plt.Line2D([], [], color="0.5", ls=":", lw=0.9))
+    lab.append("stage boundary")
+    legend_below(fig, axes, ncol=3, handles=h, labels=lab)
+    fig.suptitle("Fourier amplitudes along $z$ in thermal units (velocities / $\\sqrt{T}$, "
+                 "$T_k$ / T, $n_k$ / $\\bar n$)", fontsize=9)
+    fig.tight_layout(rect=(0, 0.045 * legend_rows(len(h), 3) + 0.01, 1, 0.98))
     fig.savefig(out / "modes.png", dpi=DPI)
     plt.close(fig)
+    return fig
 
 
-def fig_snapshots(loaded, prof, sample_dt, out):
-    """vx_vs_y.png, peculiar_vx_vs_z.png and density_z.png for the loaded snapshots."""
+GRAIN_HANDLE = dict(color="tab:blue", marker="o", ls="none", ms=3)
+
+
+def fig_snapshots(loaded, prof, sample_dt, out, figures=None):
+    """vx_vs_y.png, peculiar_vx_vs_z.png and density_z.png for the loaded snapshots (the Figures
+    go to figures[file name] if a dict is given)."""
     n = len(loaded)
     r, cc = grid_for(n)
-    figsize = (3.6 * cc + 0.6, 2.9 * r + 0.5)
+    figsize = (3.6 * cc + 0.6, 2.9 * r + 1.1)
     f1, a1 = plt.subplots(r, cc, figsize=figsize, squeeze=False, sharey=True)
     f2, a2 = plt.subplots(r, cc, figsize=figsize, squeeze=False, sharey=True)
     f3, a3 = plt.subplots(r, cc, figsize=figsize, squeeze=False, sharey=True)
@@ -325,52 +513,80 @@ def fig_snapshots(loaded, prof, sample_dt, out):
         lab = SNAP_LABELS[i] if n > 1 else None
         ax = a1.flat[i]
         panel_vx_vs_y(ax, s)
-        ax.set_title(snapshot_title(s, lab))
+        ax.set_title(snapshot_title(s, lab), fontsize=8)
         ax = a2.flat[i]
         fit = panel_peculiar_vx_vs_z(ax, s)
         fits.append(fit)
-        ax.set_title(snapshot_title(s, lab))
+        ax.set_title(snapshot_title(s, lab), fontsize=8)
+        if fit["ok"]:
+            ax.text(0.98, 0.97, f"$A$ = {fit['A']:.3g}, $\\phi$ = {fit['phi']:.2f}",
+                    transform=ax.transAxes, ha="right", va="top", fontsize=7,
+                    bbox=dict(fc="white", ec="none", alpha=0.8))
         ax = a3.flat[i]
         panel_density_z(ax, s, prof, fit, sample_dt)
-        ax.set_title(snapshot_title(s, lab))
-    for axes, yl in ((a1, r"$v_x$"), (a2, r"$v_x - a\,y$"), (a3, r"$n(z) / \bar n$")):
+        ax.set_title(snapshot_title(s, lab), fontsize=8)
+    for axes, yl in ((a1, r"$v_x$ / " + V_UNIT), (a2, r"$v_x - a\,y$ / " + V_UNIT),
+                     (a3, r"$n(z) / \bar n$")):
         for row in axes:
             row[0].set_ylabel(yl)
         for ax in axes.flat[:n]:
             ax.label_outer()
         for ax in axes.flat[n:]:
             ax.set_visible(False)
-        axes.flat[0].legend(loc="upper left", fontsize=6.5)
-    for f, name in ((f1, "vx_vs_y.png"), (f2, "peculiar_vx_vs_z.png"), (f3, "density_z.png")):
-        f.tight_layout()
+    figs = ((f1, a1, "vx_vs_y.png", r"$v_x$ of every grain against $y$"),
+            (f2, a2, "peculiar_vx_vs_z.png",
+             r"peculiar velocity $v_x - a\,y$ of every grain against $z$"),
+            (f3, a3, "density_z.png", "density profile along $z$"))
+    for f, axes, name, title in figs:
+        h, lab = axes.flat[0].get_legend_handles_labels()
+        if axes is a1:
+            h, lab = [plt.Line2D([], [], **GRAIN_HANDLE)] + h, ["grains"] + lab
+        elif axes is a2:
+            h = [plt.Line2D([], [], **GRAIN_HANDLE)] + h[:-1] + \
+                [plt.Line2D([], [], color="tab:red", lw=1.8)]
+            lab = ["grains"] + lab[:-1] + [r"fit $A\sin(2\pi z/L+\phi)+c$ ($A$, $\phi$ in panel)"]
+        f.suptitle(title + ("; (a), (b), ...: the snapshots marked in "
+                            "temperature_vs_collisions.png" if n > 1 else ""), fontsize=8.5)
+        legend_below(f, axes, ncol=2, handles=h, labels=lab)
+        f.tight_layout(rect=(0, 0.22 * legend_rows(len(h), 2) / figsize[1] + 0.01, 1, 0.97))
         f.savefig(out / name, dpi=DPI)
         plt.close(f)
+        if figures is not None:
+            figures[name] = f
     return fits
 
 
-def fig_stress(ts, names, out):
+def fig_stress(ts, names, out, N=None):
     c = ts["collisions"]
     scale, xl = collisions_scale(np.nanmax(c) if len(c) else 0)
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
-    for k, col in (("Pxx", "tab:blue"), ("Pyy", "tab:orange"), ("Pzz", "tab:green")):
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.6, 6), sharex=True)
+    # P_yy and P_zz nearly coincide in uniform shear: P_zz thick and light below, P_yy dashed on
+    # top, so that both stay visible.
+    for k, col, lw, ls, z in (("Pxx", "tab:blue", 1.0, "-", 2), ("Pzz", "tab:green", 2.6, "-", 1),
+                              ("Pyy", "tab:orange", 1.0, (0, (4, 2)), 3)):
         if k in ts:
-            ax1.plot(c / scale, ts[k], color=col, lw=1.0, label=f"$P_{{{k[1:]}}}$")
-    for k, col, lw in (("Pxy", "tab:red", 1.3), ("Pxz", "0.5", 0.7), ("Pyz", "0.7", 0.7)):
+            ax1.plot(c / scale, ts[k], color=col, lw=lw, ls=ls, zorder=z,
+                     alpha=0.5 if k == "Pzz" else 1.0, label=f"$P_{{{k[1:]}}}$")
+    for k, col, lw in (("Pxy", "tab:red", 1.3), ("Pxz", "0.5", 0.7), ("Pyz", "tab:cyan", 0.7)):
         if k in ts:
             ax2.plot(c / scale, ts[k], color=col, lw=lw, label=f"$P_{{{k[1:]}}}$")
     ax2.axhline(0, color="k", lw=0.5)
     draw_stage_lines(ax1, ts, names, scale)
     draw_stage_lines(ax2, ts, names, scale, label=False)
-    ax1.set_ylabel("normal stress")
-    ax2.set_ylabel("shear stress")
-    ax1.set_title("pressure tensor (kinetic + collisional)")
-    ax2.set_xlabel(xl)
+    ax1.set_ylabel("normal stress / (" + STRESS_UNIT + ")")
+    ax2.set_ylabel("shear stress / (" + STRESS_UNIT + ")")
+    ax1.set_title("pressure tensor, kinetic + collisional", fontsize=9)
+    add_per_grain_axis(ax1, N, scale)
+    ax2.set_xlabel(xl + " (C)")
     for ax in (ax1, ax2):
-        ax.legend(loc="best", ncol=3)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7.5, frameon=False)
         ax.grid(alpha=0.3)
-    fig.tight_layout()
+    h = [plt.Line2D([], [], color="0.5", ls=":", lw=0.9)]
+    legend_below(fig, ax2, ncol=1, handles=h, labels=["stage boundary (the next stage named)"])
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
     fig.savefig(out / "stress.png", dpi=DPI)
     plt.close(fig)
+    return fig
 
 
 def sample_interval(ts):
@@ -395,12 +611,16 @@ def plot_run(run_dir, out=None, k=4) -> list[Path]:
     written = []
     snaps = pick_run_snapshots(run_dir, ts, k)
     loaded = [s for s in (load_snapshot(i) for i in snaps) if s is not None]
-    fig_temperature(ts, names, [s for s in loaded], out)
+    N = rundir.n_particles(run_dir)
+    fig_temperature(ts, names, [s for s in loaded], out, N)
     written.append(out / "temperature_vs_collisions.png")
-    fig_modes(ts, names, out)
+    fig_modes(ts, names, out, N)
     written.append(out / "modes.png")
-    fig_stress(ts, names, out)
+    fig_stress(ts, names, out, N)
     written.append(out / "stress.png")
+    cooling = fig_cooling(run_dir, ts, out)
+    if cooling is not None:
+        written.append(cooling)
     if loaded:
         dt = sample_interval(ts)
         fig_snapshots(loaded, rundir.read_profiles(run_dir), 0.5 * dt if dt else None, out)

@@ -349,13 +349,14 @@ def pick_snapshots(ref: Run):
 # Figures
 
 
-def fig1(runs, ref, choice, out):
+def fig1(runs, ref, choice, out, figures=None):
+    """fig1_temperature.png; the Figure goes to figures['fig1'] if a dict is given."""
     first3 = [r for r in runs if r.index < 3]
     rest = [r for r in runs if r.index >= 3]
     mode = choice["mode"] if ref is not None else "spread"
     zoom = mode in ("cycle", "folded") and ref is not None and ref.ok
     nrow = 3 if zoom else 2
-    fig, axes = plt.subplots(nrow, 1, figsize=(7.5, 2.9 * nrow + 0.3), squeeze=False)
+    fig, axes = plt.subplots(nrow, 1, figsize=(10, 3.1 * nrow + 0.6), squeeze=False)
     axes = axes[:, 0]
     scale_max = max([float(np.nanmax(r.x())) for r in runs if r.ok] + [1.0])
     scale, xl = plot_run.collisions_scale(scale_max)
@@ -373,13 +374,24 @@ def fig1(runs, ref, choice, out):
         if missing:
             ax.text(0.99, 0.02, "not available: " + ", ".join(missing), transform=ax.transAxes,
                     ha="right", va="bottom", fontsize=7, color="0.4")
-        ax.set_ylabel(r"$T$")
-        ax.set_xlabel(xl)
+        ax.set_ylabel(plot_run.T_LABEL)
+        ax.set_xlabel(xl + " (C)")
         ax.grid(alpha=0.3)
     picked = choice["picked"] if ref is not None else []
+    # Collisions per grain on top, for the largest N of the panel (the N = 500 run of the top
+    # panel has 27 times as many per grain at the same C).
+    for ax, group in ((axes[0], first3), (axes[1], rest)):
+        Ns = [r.get("N") for r in group if r.ok and isinstance(r.get("N"), (int, float))]
+        if not Ns:
+            continue
+        Nmax, Nmin = max(Ns), min(Ns)
+        lab = f"collisions per grain $2C/N$ for N = {Nmax:g}"
+        if Nmin != Nmax:
+            lab += f"; for N = {Nmin:g} multiply by {Nmax / Nmin:.3g}"
+        plot_run.add_per_grain_axis(ax, Nmax, scale, label=lab)
 
     def mark(ax, xs, Ts, lab):
-        ax.plot(xs, Ts, "v", color="k", ms=6, zorder=5)
+        ax.plot(xs, Ts, zorder=5, **plot_run.SNAPSHOT_MARK)
         ax.annotate(f"({lab})", (xs, Ts), textcoords="offset points", xytext=(0, 7),
                     ha="center", fontsize=8, zorder=6)
 
@@ -406,12 +418,13 @@ def fig1(runs, ref, choice, out):
             ax.plot(x[sel] / zs, T[sel], color=ref.color, lw=1.1, marker=".", ms=3,
                     label=ref.label())
             ax.axvspan(cyc["c0"] / zs, cyc["c1"] / zs, color="gold", alpha=0.35, lw=0,
-                       label="chosen cycle (between two minima of the smoothed T)")
+                       label="chosen cycle (between two\nminima of the smoothed T)")
             for p in picked:
                 xs = p["info"].collisions - ref.c0
                 j = int(np.argmin(np.abs(x - xs)))
                 mark(ax, xs / zs, T[j], p["label"])
-            ax.set_xlabel(zl.replace("collisions", "collisions since the start of production"))
+            ax.set_xlabel(zl.replace("collisions", "collisions since the start of production") +
+                          " (C)")
             ax.set_title("zoom on the chosen temperature cycle", fontsize=8.5)
         else:
             for k, cyc in enumerate(choice["cycles"]):
@@ -427,23 +440,31 @@ def fig1(runs, ref, choice, out):
             ax.set_xlabel("phase within the temperature cycle (0 and 1: minima of the smoothed T)")
             ax.set_title("phase-folded temperature cycles; snapshots (a)-(d) at their phases",
                          fontsize=8.5)
-        ax.set_ylabel(r"$T$")
+        ax.set_ylabel(plot_run.T_LABEL)
         ax.grid(alpha=0.3)
-    axes[0].set_title("Temperature against collisions (snapshot times (a)-(d) marked)")
+    fig.suptitle("Temperature against collisions; (a)-(d): the snapshots of figures 2 and 3 "
+                 "and density_z", fontsize=9.5)
     if not any(r.ok for r in rest):
         axes[1].text(0.5, 0.5, "fourth run not available", transform=axes[1].transAxes,
                      ha="center")
-    for ax in axes:
-        h, _ = ax.get_legend_handles_labels()
+    for k, ax in enumerate(axes):
+        h, lab = ax.get_legend_handles_labels()
+        if picked and (k == 2 or (k == (0 if ref in first3 else 1))):
+            h.append(plot_run.snapshot_legend_handle())
+            lab.append("(a)-(d): snapshots of\nfigures 2, 3, density_z")
         if h:
-            ax.legend(loc="best", fontsize=7)
-    fig.tight_layout()
+            # outside the axes, on the right: the legend hides no curve
+            ax.legend(h, lab, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
+                      frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.98))
     fig.savefig(out / "fig1_temperature.png", dpi=DPI)
     plt.close(fig)
+    if figures is not None:
+        figures["fig1"] = fig
 
 
 def snapshot_axes(n=4):
-    return plt.subplots(2, 2, figsize=(8, 6.2), squeeze=False, sharex=True, sharey=True)
+    return plt.subplots(2, 2, figsize=(8, 6.8), squeeze=False, sharex=True, sharey=True)
 
 
 def snap_title(lab, ph, s, ref, phase_actual):
@@ -472,10 +493,14 @@ def figs_snapshots(ref, picked, vth0, out):
         title = snap_title(lab, ph, s, ref, phase_actual)
         ax = a2.flat[i]
         plot_run.panel_vx_vs_y(ax, s, v_unit=vth0)
-        ax.set_title(title)
+        ax.set_title(title, fontsize=8.5)
         ax = a3.flat[i]
         fit = plot_run.panel_peculiar_vx_vs_z(ax, s, v_unit=vth0)
-        ax.set_title(title)
+        ax.set_title(title, fontsize=8.5)
+        if fit["ok"]:
+            ax.text(0.98, 0.97, f"$A$ = {fit['A']:.3g} $v_0$, $\\phi$ = {fit['phi']:.2f}",
+                    transform=ax.transAxes, ha="right", va="top", fontsize=7,
+                    bbox=dict(fc="white", ec="none", alpha=0.8))
         ax = a4.flat[i]
         src = plot_run.panel_density_z(ax, s, prof, fit, 0.5 * dt if dt else None)
         # clustering at the extrema of u_x: density weighted with -cos(2(kz + phi)) (+1 at both
@@ -485,8 +510,8 @@ def figs_snapshots(ref, picked, vth0, out):
             z = s.pos[:, 2]
             clus = float(2 * np.mean(-np.cos(2 * (fit["k"] * z + fit["phi"]))))
             ax.text(0.02, 0.03, "excess at $u_x$ extrema: %+.3f" % clus, transform=ax.transAxes,
-                    fontsize=7, va="bottom")
-        ax.set_title(title)
+                    fontsize=7, va="bottom", bbox=dict(fc="white", ec="none", alpha=0.8))
+        ax.set_title(title, fontsize=8.5)
         T_now = None
         j = int(np.argmin(np.abs(ref.ts["collisions"] - s.collisions)))
         T_now = float(ref.ts["T"][j])
@@ -515,19 +540,30 @@ def figs_snapshots(ref, picked, vth0, out):
     for axes in (a2, a3):
         for row in axes:
             row[0].set_ylabel(r"$v_x / v_0$" if axes is a2 else r"$(v_x - a\,y) / v_0$")
-        axes.flat[0].legend(loc="upper left", fontsize=6.5)
     for row in a4:
         row[0].set_ylabel(r"$n(z) / \bar n$")
-    a4.flat[0].legend(loc="upper right", fontsize=6)
-    sub = f"{ref.label()}; $v_0$ = initial thermal velocity = {vth0:.3g}"
+    grain = plt.Line2D([], [], **plot_run.GRAIN_HANDLE)
+    h, lab = a2.flat[0].get_legend_handles_labels()
+    plot_run.legend_below(f2, a2, ncol=2, handles=[grain] + h, labels=["grains"] + lab)
+    h, lab = a3.flat[0].get_legend_handles_labels()
+    plot_run.legend_below(f3, a3, ncol=3, handles=[grain] + h[:-1] +
+                          [plt.Line2D([], [], color="tab:red", lw=1.8)],
+                          labels=["grains"] + lab[:-1] +
+                          [r"fit $A\sin(2\pi z/L+\phi)+c$ ($A$, $\phi$ in panel)"])
+    h, lab = a4.flat[0].get_legend_handles_labels()
+    plot_run.legend_below(f4, a4, ncol=2, handles=h,
+                          labels=[x.split(" (")[0] if x.startswith("$n(z)") else x
+                                  for x in lab])
+    sub = (f"{ref.label()}; $v_0$ = $\\sqrt{{T}}$ at the start of production = "
+           f"{vth0:.3g} " + plot_run.V_UNIT)
     f2.suptitle(r"$v_x$ against $y$, every grain (" + sub + ")", fontsize=9)
-    f3.suptitle(r"peculiar $v_x - a\,y$ against $z$ with $A\sin(2\pi z/L+\phi)+c$ (" + sub + ")",
-                fontsize=9)
+    f3.suptitle(r"peculiar $v_x - a\,y$ against $z$ with $A\sin(2\pi z/L+\phi)+c$" + "\n(" +
+                sub + ")", fontsize=9)
     f4.suptitle(f"density along z ({ref.label()}); dashed: extrema of the fitted $u_x(z)$",
                 fontsize=9)
     for f, name in ((f2, "fig2_vx_vs_y.png"), (f3, "fig3_peculiar_vx_vs_z.png"),
                     (f4, "density_z.png")):
-        f.tight_layout()
+        f.tight_layout(rect=(0, 0.06, 1, 0.95))
         f.savefig(out / name, dpi=DPI)
         plt.close(f)
     return records, n_used
@@ -568,13 +604,14 @@ def growth_line(r: Run, mode, rate, c_dep):
     return cc - r.c0, yy
 
 
-def fig_modes(runs, out):
-    """modes.png. Collisions on a log axis: the departure from the floor happens early (within
+def fig_modes(runs, out, figures=None):
+    """modes.png (the Figure goes to figures['modes'] if a dict is given). Collisions on a log axis: the departure from the floor happens early (within
     the first per cent of the production) and would be invisible on a linear axis that also
     shows the whole production."""
-    fig, axes = plt.subplots(2, 2, figsize=(9, 6.6), sharex=True)
+    fig, axes = plt.subplots(2, 2, figsize=(9, 7.0), sharex=True)
     lines = []
     for ax, f in zip(axes.flat, MODE_PANELS):
+        values, floors = [], []
         for r in runs:
             if not r.ok:
                 continue
@@ -585,16 +622,25 @@ def fig_modes(runs, out):
             a = amp[r.rows]
             good = np.isfinite(a) & (a > 0) & (x > 0)
             ax.plot(x[good], a[good], color=r.color, lw=0.8, label=r.label())
+            values.append(a[good])
             fl = floor[r.rows]
             okf = np.isfinite(fl) & (x > 0)
             if okf.any():
                 ax.plot(x[okf], fl[okf], color=r.color, ls="--", lw=0.9, alpha=0.9)
+                floors.append(fl[okf])
             if r.get("growing_mode") == f:
                 c_dep = r.get("departure_collisions")
-                for key, style, what in (("predicted_growth_rate", dict(color="k", lw=1.6),
+                # in the run's colour, thick: theory solid and outlined in black, measured
+                # dashed, so that they stand out from the run's own (thin) amplitude line
+                import matplotlib.patheffects as pe
+
+                edge = [pe.Stroke(linewidth=3.4, foreground="k"), pe.Normal()]
+                for key, style, what in (("predicted_growth_rate",
+                                          dict(color=r.color, lw=2.0, path_effects=edge),
                                           "theory"),
-                                         ("measured_growth_rate", dict(color="k", lw=1.2,
-                                                                       ls=":"), "measured")):
+                                         ("measured_growth_rate",
+                                          dict(color=r.color, lw=2.0, ls=(0, (2, 1.5))),
+                                          "measured")):
                     gl = growth_line(r, f, r.get(key), c_dep)
                     if gl is not None and np.any(gl[0] > 0):
                         pos = gl[0] > 0
@@ -604,23 +650,36 @@ def fig_modes(runs, out):
                         lines.append((r.name, f, what, r.get(key)))
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_title(plot_run.FIELD_TITLE[f] + r" at $k = 2\pi/L$")
+        if values and plot_run.clip_log_bottom(ax, np.concatenate(values),
+                                               np.concatenate(floors) if floors else None):
+            ax.text(0.99, 0.02, "values below $10^{-3}$ floor (e.g. a perfect lattice) "
+                    "not shown", transform=ax.transAxes, ha="right", va="bottom",
+                    fontsize=6.5, color="0.35")
+        ax.set_title(plot_run.FIELD_TITLE[f] + r" at $k = 2\pi/L$", fontsize=8.5)
         ax.set_ylabel(plot_run.FIELD_LABEL[f])
         ax.grid(alpha=0.3, lw=0.4)
     for ax in axes[1]:
-        ax.set_xlabel("collisions since the start of production")
+        ax.set_xlabel("collisions since the start of production, C")
     h, lab = axes[0, 0].get_legend_handles_labels()
     from matplotlib.lines import Line2D
+    import matplotlib.patheffects as pe
 
+    edge = [pe.Stroke(linewidth=3.4, foreground="k"), pe.Normal()]
     h += [Line2D([], [], color="0.3", ls="--", lw=0.9),
-          Line2D([], [], color="k", lw=1.6), Line2D([], [], color="k", lw=1.2, ls=":")]
-    lab += ["noise floor (same colour)", "theory growth from departure (dot)",
-            "measured growth rate"]
-    fig.legend(h, lab, loc="lower center", ncol=4, fontsize=7.5, frameon=False)
-    fig.suptitle("Fourier amplitudes at $k = 2\\pi/L$ along $z$, thermal units", fontsize=9)
-    fig.tight_layout(rect=(0, 0.07, 1, 0.97))
+          Line2D([], [], color="0.6", lw=2.0, path_effects=edge, marker="o", mfc="0.6",
+                 mec="k", ms=5),
+          Line2D([], [], color="0.6", lw=2.0, ls=(0, (2, 1.5)))]
+    lab += ["noise floor of the run (same colour)",
+            r"theory growth $A_{dep}\,e^{\lambda(t-t_{dep})}$ from the departure point (dot), "
+            "run colour", "measured growth rate from the same point, run colour"]
+    fig.legend(h, lab, loc="lower center", ncol=3, fontsize=7.5, frameon=False)
+    fig.suptitle("Fourier amplitudes at $k = 2\\pi/L$ along $z$, thermal units "
+                 "(velocities / $\\sqrt{T}$, $T_k$ / T, $n_k$ / $\\bar n$)", fontsize=9)
+    fig.tight_layout(rect=(0, 0.1, 1, 0.97))
     fig.savefig(out / "modes.png", dpi=DPI)
     plt.close(fig)
+    if figures is not None:
+        figures["modes"] = fig
     return lines
 
 

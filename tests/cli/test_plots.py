@@ -58,11 +58,13 @@ def g17(x):
 
 def make_run_dir(d, N=1000, alpha=0.7, stages=(("equilibrate", 1.0, 0.0, 40), ("production", None,
                  None, 160)), every=5000, unstable=False, snapshot_every=8, seed=1,
-                 truncate_last_line=False, nan_rows=True):
+                 truncate_last_line=False, nan_rows=True, haff=None, lattice_first=False):
     """A synthetic run directory. stages: (name, alpha, shear_rate, samples); alpha/shear None ->
     the run's alpha and an energy-balance-like shear rate. unstable: T oscillates with a period of
     40 samples in the last stage, the u_x mode grows to ~ sqrt(T) and grains cluster at its
-    extrema."""
+    extrema. haff = (T_s, tau0): a stage with alpha < 1 and no shear cools by Haff's law
+    T_s / (1 + tau / tau0)^2 (tau: time since the stage started). lattice_first: the first sample
+    is a perfect lattice (mode amplitudes 1e-15)."""
     rng = np.random.default_rng(seed)
     d = Path(d)
     (d / "snapshots").mkdir(parents=True, exist_ok=True)
@@ -81,6 +83,7 @@ def make_run_dir(d, N=1000, alpha=0.7, stages=(("equilibrate", 1.0, 0.0, 40), ("
         st_alpha = alpha if st_alpha is None else st_alpha
         st_a = a_prod if st_a is None else st_a
         last = si == len(stages) - 1
+        t_stage = t
         for j in range(ns):
             c += every
             sample += 1
@@ -92,6 +95,8 @@ def make_run_dir(d, N=1000, alpha=0.7, stages=(("equilibrate", 1.0, 0.0, 40), ("
                 T = (0.75 if st_a > 0 else 1.0) * (1 + 0.01 * rng.normal())
                 grow = 0.0
             t += every / (N * 1.25 * math.sqrt(T))
+            if haff and st_alpha < 1 and st_a == 0:
+                T = haff[0] / (1 + (t - t_stage) / haff[1]) ** 2
             r = dict.fromkeys(cols, 0.0)
             r.update(collisions=c, events=3 * c, time=t, stage=si, T=T, T_local=T * 0.97,
                      Txx=T * 1.3, Tyy=T * 0.85, Tzz=T * 0.85, Txy=-0.2 * T * (st_a > 0),
@@ -105,6 +110,8 @@ def make_run_dir(d, N=1000, alpha=0.7, stages=(("equilibrate", 1.0, 0.0, 40), ("
                 for m in (1, 2, 3):
                     stem = f"mode_{f}" if m == 1 else f"mode_{f}_m{m}"
                     amp = fl * abs(rng.normal()) * 0.9
+                    if lattice_first and sample == 1:
+                        amp = 1e-15
                     if m == 1 and f == "ux":
                         amp = max(amp, grow * scale)
                     if m == 1 and f == "n":
@@ -453,6 +460,219 @@ class ReproduceFiguresTest(unittest.TestCase, PngChecks):
         r = run_module("granshear.reproduce_figures", d)
         self.assertEqual(r.returncode, 2)
         self.assertIn("reproduce.json", r.stderr)
+
+
+class FigureContentTest(unittest.TestCase):
+    """What a reader needs in the figures, checked on the matplotlib Figure objects: units on
+    every axis, legends that cover no axes, distinguishable lines, explained marks (issue 15)."""
+
+    UNIT_MARKS = ("T_0", r"\sigma", r"\bar n", r"\sqrt{T}", "/T", "/ T", "(C", ", C", "2C/N",
+                  "v_0", "floor", "phase")
+
+    @classmethod
+    def setUpClass(cls):
+        import matplotlib
+        matplotlib.use("Agg")
+        from granshear import plot_run, rundir
+
+        cls.plot_run, cls.rundir = plot_run, rundir
+        cls.tmp = tempfile.TemporaryDirectory(prefix="granshear_figcontent_")
+        root = Path(cls.tmp.name)
+        cls.run_dir = make_run_dir(root / "run", unstable=True, lattice_first=True)
+        cls.out = root / "figs"
+        cls.out.mkdir()
+        plot_run.style()
+        ts = rundir.read_timeseries(cls.run_dir)
+        names = rundir.stage_names(cls.run_dir)
+        snaps = [plot_run.load_snapshot(i) for i in plot_run.pick_run_snapshots(cls.run_dir, ts)]
+        cls.ts = ts
+        cls.figs = {
+            "temperature": plot_run.fig_temperature(ts, names, snaps, cls.out, 1000),
+            "modes": plot_run.fig_modes(ts, names, cls.out, 1000),
+            "stress": plot_run.fig_stress(ts, names, cls.out, 1000),
+        }
+        plot_run.fig_snapshots(snaps, rundir.read_profiles(cls.run_dir), None, cls.out, cls.figs)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def visible_axes(self, fig):
+        return [ax for ax in fig.axes if ax.get_visible()]
+
+    def test_every_axis_label_has_a_unit(self):
+        for name, fig in self.figs.items():
+            fig.canvas.draw()
+            for ax in self.visible_axes(fig):
+                for label in (ax.get_xlabel(), ax.get_ylabel()):
+                    if not label:
+                        continue  # label_outer() removes inner labels
+                    with self.subTest(figure=name, label=label):
+                        self.assertTrue(any(u in label for u in self.UNIT_MARKS),
+                                        f"{name}: axis label {label!r} names no unit")
+        # at least the main labels are there
+        ax = self.figs["temperature"].axes[0]
+        self.assertIn("T_0", ax.get_ylabel())
+        self.assertIn("collisions", ax.get_xlabel())
+        self.assertIn(r"\sigma", self.figs["vx_vs_y.png"].axes[2].get_xlabel())
+        self.assertIn(r"\sqrt{T_0/m}", self.figs["vx_vs_y.png"].axes[0].get_ylabel())
+        self.assertIn(r"T_0/\sigma^3", self.figs["stress"].axes[0].get_ylabel())
+
+    def test_collisions_per_grain_axis(self):
+        fig = self.figs["temperature"]
+        labels = [c.get_xlabel() for ax in fig.axes for c in ax.child_axes] + \
+            [ax.get_xlabel() for ax in fig.axes]
+        self.assertTrue(any("2C/N" in lab for lab in labels), labels)
+        # the secondary axis maps C to 2C/N: the top limit is 2 C_max / N
+        sec = [c for ax in fig.axes for c in ax.child_axes]
+        self.assertTrue(sec)
+        c_max = float(np.nanmax(self.ts["collisions"]))
+        scale, _ = self.plot_run.collisions_scale(c_max)
+        lo, hi = fig.axes[0].get_xlim()
+        self.assertAlmostEqual(sec[0].get_xlim()[1], hi * scale * 2 / 1000, delta=1e-6 * hi)
+
+    def test_legends_cover_no_axes(self):
+        for name, fig in self.figs.items():
+            fig.canvas.draw()
+            r = fig.canvas.get_renderer()
+            legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes
+                                           if ax.get_legend() is not None]
+            self.assertTrue(legends, f"{name}: no legend")
+            for lg in legends:
+                lb = lg.get_window_extent(r)
+                for ax in self.visible_axes(fig):
+                    if ax.get_legend() is lg:
+                        continue
+                    with self.subTest(figure=name):
+                        self.assertFalse(lb.overlaps(ax.get_window_extent(r)),
+                                         f"{name}: a legend lies over an axes")
+                for ax in self.visible_axes(fig):
+                    if ax.get_legend() is lg:
+                        self.assertFalse(lb.overlaps(ax.get_window_extent(r)),
+                                         f"{name}: a legend lies over its own axes")
+
+    def test_stage_labels_are_inside_their_axes_and_named(self):
+        fig = self.figs["temperature"]
+        texts = [t.get_text() for t in fig.axes[0].texts]
+        self.assertTrue(any("production" in t for t in texts), texts)
+
+    def test_pyy_and_pzz_are_drawn_differently(self):
+        lines = {ln.get_label(): ln for ln in self.figs["stress"].axes[0].get_lines()}
+        yy, zz = lines["$P_{yy}$"], lines["$P_{zz}$"]
+        self.assertNotEqual((yy.get_linestyle(), yy.get_linewidth()),
+                            (zz.get_linestyle(), zz.get_linewidth()))
+        self.assertGreater(yy.get_zorder(), zz.get_zorder(), "P_yy must be drawn over P_zz")
+
+    def test_snapshot_triangles_are_explained(self):
+        fig = self.figs["temperature"]
+        texts = [t.get_text() for lg in fig.legends for t in lg.get_texts()]
+        self.assertTrue(any("snapshots" in t and "(a)" in t for t in texts), texts)
+        marks = [ln for ln in fig.axes[0].get_lines() if ln.get_marker() == "v"]
+        self.assertGreaterEqual(len(marks), 2)
+
+    def test_lattice_sample_does_not_stretch_the_mode_axis(self):
+        ax = self.figs["modes"].axes[0]  # density
+        floor = 2 / math.sqrt(1000)
+        self.assertGreaterEqual(ax.get_ylim()[0], floor * 1e-3 * 0.999)
+        self.assertTrue(any("not shown" in t.get_text() for t in ax.texts))
+
+    def test_cooling_stage_on_log_log_with_haff_fit(self):
+        d = make_run_dir(Path(self.tmp.name) / "hcs", N=2000,
+                         stages=(("equilibrate", 1.0, 0.0, 20), ("cooling", 0.8, 0.0, 200)),
+                         haff=(1.0, 40.0), seed=11)
+        ts = self.rundir.read_timeseries(d)
+        stages = self.plot_run.cooling_stages(d, ts)
+        self.assertEqual([s[1] for s in stages], ["cooling"])
+        path = self.plot_run.fig_cooling(d, ts, self.out)
+        self.assertTrue(path is not None and path.is_file())
+        rows = stages[0][0]
+        t0 = ts["time"][rows.start - 1]
+        fit = self.plot_run.haff_fit(ts["time"][rows] - t0, ts["T"][rows])
+        self.assertIsNotNone(fit)
+        self.assertAlmostEqual(fit[1] / 40.0, 1.0, delta=0.02)
+        # a sheared run has no cooling figure
+        self.assertEqual(self.plot_run.cooling_stages(self.run_dir, self.ts), [])
+        r = run_module("granshear.plot_run", d, "--out", Path(self.tmp.name) / "hcs_figs")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("cooling.png", r.stdout)
+
+    def test_cooling_figure_axes_are_log_log(self):
+        import matplotlib.pyplot as plt
+        from unittest import mock
+
+        d = make_run_dir(Path(self.tmp.name) / "hcs2", N=1000,
+                         stages=(("cooling", 0.9, 0.0, 100),), haff=(1.0, 20.0), seed=12)
+        ts = self.rundir.read_timeseries(d)
+        seen = {}
+        real = plt.Figure.savefig
+
+        def spy(fig, *a, **k):
+            seen["axes"] = [(ax.get_xscale(), ax.get_yscale(), ax.get_xlabel())
+                            for ax in fig.axes]
+            return real(fig, *a, **k)
+
+        with mock.patch.object(plt.Figure, "savefig", spy):
+            self.plot_run.fig_cooling(d, ts, self.out)
+        self.assertEqual(seen["axes"][0][:2], ("log", "log"))
+        self.assertIn(r"\sigma\sqrt{m/T_0}", seen["axes"][0][2])
+
+
+class ReproductionFigureContentTest(unittest.TestCase):
+    """modes.png of a reproduction: each run's growth lines in its own colour; fig1 explains the
+    snapshot triangles and has units."""
+
+    @classmethod
+    def setUpClass(cls):
+        import matplotlib
+        matplotlib.use("Agg")
+        from granshear import reproduce_figures as rf
+
+        cls.rf = rf
+        cls.tmp = tempfile.TemporaryDirectory(prefix="granshear_reprofig_")
+        cls.dir = make_reproduction_dir(Path(cls.tmp.name) / "repro")
+        cls.rj, cls.runs = rf.load(cls.dir)
+        cls.figs = {}
+        cls.lines = rf.fig_modes(cls.runs, cls.dir, cls.figs)
+        ref, _ = rf.reference_run(cls.runs)
+        rf.fig1(cls.runs, ref, rf.pick_snapshots(ref), cls.dir, cls.figs)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_growth_lines_have_their_runs_colour(self):
+        from matplotlib.colors import to_rgba
+
+        self.assertTrue(self.lines)
+        run_colours = {to_rgba(r.color) for r in self.runs if r.ok}
+        thick = [ln for ax in self.figs["modes"].axes for ln in ax.get_lines()
+                 if ln.get_linewidth() >= 2.0 and len(ln.get_xdata()) > 1]
+        self.assertGreaterEqual(len(thick), len(self.lines))
+        for ln in thick:
+            self.assertIn(to_rgba(ln.get_color()), run_colours)
+        # two runs grow (ux and n): their lines differ in colour
+        self.assertGreaterEqual(len({to_rgba(ln.get_color()) for ln in thick}), 2)
+
+    def test_fig1_units_and_triangles(self):
+        fig = self.figs["fig1"]
+        self.assertIn("T_0", fig.axes[0].get_ylabel())
+        texts = [t.get_text() for ax in fig.axes if ax.get_legend() is not None
+                 for t in ax.get_legend().get_texts()]
+        self.assertTrue(any("(a)-(d)" in t for t in texts), texts)
+        tops = [c.get_xlabel() for ax in fig.axes for c in ax.child_axes]
+        self.assertTrue(any("2C/N" in t for t in tops), tops)
+
+
+class ModesPlotsNotMadeTest(unittest.TestCase):
+    """`python -m granshear.modes_plots DIR` names on stdout each plot it does not make."""
+
+    def test_reasons_on_stdout(self):
+        with tempfile.TemporaryDirectory() as d:
+            (Path(d) / "modes.json").write_text(json.dumps({"modes": [{"m": 1, "k": 0.3}]}))
+            r = run_module("granshear.modes_plots", d)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            for name in ("correlation_m1.png", "branches.png", "lift_up.png", "growth.png"):
+                self.assertIn(f"not made: {name}: ", r.stdout)
 
 
 if __name__ == "__main__":
