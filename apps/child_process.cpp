@@ -5,8 +5,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 #include <stdexcept>
 
 extern char** environ;
@@ -26,7 +28,8 @@ std::filesystem::path self_executable() {
   if (ec) throw std::runtime_error("cannot locate the granshear executable: " + ec.message());
   // A rebuild while this process runs replaces the file: start the new one at the same path.
   const std::string deleted = " (deleted)";
-  if (p.size() > deleted.size() && p.compare(p.size() - deleted.size(), deleted.size(), deleted) == 0) {
+  if (p.size() > deleted.size() &&
+      p.compare(p.size() - deleted.size(), deleted.size(), deleted) == 0) {
     p.resize(p.size() - deleted.size());
   }
   return p;
@@ -67,6 +70,34 @@ ChildExit wait_any_child() {
     }
     if (errno == EINTR && g_signal != 0) return {-1, 0};
     if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+  }
+}
+
+ChildExit wait_any_child_for(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0) {
+      ChildExit e{pid, 0};
+      if (WIFEXITED(status)) {
+        e.code = WEXITSTATUS(status);
+      } else if (WIFSIGNALED(status)) {
+        e.code = 128 + WTERMSIG(status);
+      }
+      return e;
+    }
+    if (pid < 0 && errno != EINTR) {
+      throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+    }
+    if (g_signal != 0) return {-1, 0};
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return {0, 0};
+    // Sleep in short slices; a stop signal interrupts nanosleep (no SA_RESTART).
+    const auto left =
+        std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(20));
+    timespec ts{0, static_cast<long>(left.count())};
+    nanosleep(&ts, nullptr);
   }
 }
 

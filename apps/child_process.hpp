@@ -3,6 +3,7 @@
 // a shell, wait for any, forward stop signals so children checkpoint before the parent exits.
 #include <sys/types.h>
 
+#include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <string>
@@ -22,6 +23,9 @@ struct ChildExit {
 };
 // Wait for any child. Returns pid -1 if a stop signal arrived while waiting.
 ChildExit wait_any_child();
+// Wait at most `timeout` for any child: pid 0 if none ended in time, -1 if a stop signal arrived
+// (as wait_any_child). For a parent that shows progress while its children run.
+ChildExit wait_any_child_for(std::chrono::milliseconds timeout);
 
 // SIGINT/SIGTERM recorded (no SA_RESTART, so waiting is interrupted); restored on destruction.
 class ForwardingStopGuard {

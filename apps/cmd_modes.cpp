@@ -66,7 +66,8 @@ std::vector<int> parse_modes(const std::string& text) {
     const auto b = item.find_first_not_of(' '), e = item.find_last_not_of(' ');
     if (b == std::string::npos) usage_error("--m '" + text + "': empty entry");
     const int v = parse_int("--m entry", item.substr(b, e - b + 1), 1);
-    if (!seen.insert(v).second) usage_error("--m '" + text + "': m = " + std::to_string(v) + " repeated");
+    if (!seen.insert(v).second)
+      usage_error("--m '" + text + "': m = " + std::to_string(v) + " repeated");
     m.push_back(v);
   }
   if (m.empty()) usage_error("--m '" + text + "': give mode numbers, e.g. --m 1,2,3");
@@ -136,10 +137,19 @@ int run_modes(const ModesArgs& a, const std::vector<std::string>& extras) {
 
   std::vector<std::string> plots;
   int rc = 0;
-  if (!a.no_plots) {
+  if (a.no_plots) {
+    std::printf("plots: not made (--no-plots)\n");
+  } else {
+    // The plotting script prints on stdout each file written and, for a plot it does not make,
+    // "not made: FILE: why".
+    std::fflush(stdout);
     const int py = run_python_module("granshear.modes_plots", {out.string()});
     if (py != 0) {
       std::fprintf(stderr, "granshear modes: plots failed (exit %d); modes.json is written\n", py);
+      std::printf(
+          "plots: not made: the plotting script (python -m granshear.modes_plots) failed "
+          "with exit status %d; its error is on stderr\n",
+          py);
       rc = 1;
     }
     for (const auto& m : result.modes) {
@@ -154,28 +164,29 @@ int run_modes(const ModesArgs& a, const std::vector<std::string>& extras) {
     std::ofstream f(out / "modes_report.md");
     f << analysis::markdown_report(result, plots);
     if (!f) {
-      std::fprintf(stderr, "granshear modes: cannot write %s\n",
-                   (out / "modes_report.md").c_str());
+      std::fprintf(stderr, "granshear modes: cannot write %s\n", (out / "modes_report.md").c_str());
       return 1;
     }
   }
   // A short summary on stdout.
   std::printf("window: t = %.6g to %.6g (%s), T = %.5g%s\n", result.window.t_start,
               result.window.t_end, result.window.stationary ? "stationary" : "NOT stationary",
-              result.window.T_mean, result.resampled ? "; interpolated grid (sampled by collisions)" : "");
+              result.window.T_mean,
+              result.resampled ? "; interpolated grid (sampled by collisions)" : "");
   for (const auto& m : result.modes) {
     for (const auto& b : m.branches) {
       if (!b.ok) continue;
-      std::printf("m = %d %-8s gamma = %.4g +- %.2g (theory %.4g)  omega = %.4g +- %.2g (theory %.4g)\n",
-                  m.m, b.branch.c_str(), b.gamma, b.gamma_error, b.theory_gamma, b.omega,
-                  b.omega_error, b.theory_omega);
+      std::printf(
+          "m = %d %-8s gamma = %.4g +- %.2g (theory %.4g)  omega = %.4g +- %.2g (theory %.4g)\n",
+          m.m, b.branch.c_str(), b.gamma, b.gamma_error, b.theory_gamma, b.omega, b.omega_error,
+          b.theory_omega);
     }
   }
   if (result.first_departure) {
-    const auto& g = result.modes[result.first_departure->first].growth[result.first_departure->second];
+    const auto& g =
+        result.modes[result.first_departure->first].growth[result.first_departure->second];
     std::printf("first departure: %s (m = %d) at t = %.5g%s\n", g.field.c_str(), g.m,
-                g.departure_time,
-                g.fit.ok ? (", rate " + std::to_string(g.fit.rate)).c_str() : "");
+                g.departure_time, g.fit.ok ? (", rate " + std::to_string(g.fit.rate)).c_str() : "");
   }
   std::printf("%s\n", (out / "modes_report.md").c_str());
   return rc;

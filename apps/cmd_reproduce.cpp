@@ -9,6 +9,7 @@
 // analysis of `granshear modes`, docs/modes.md: which mode leaves its noise floor first, its rate,
 // the theory's eigenvalue and transient gain), the theory outputs (DIR/theory), and the figures
 // and report.md (python/granshear/reproduce_figures.py).
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -47,17 +48,17 @@ constexpr std::uint64_t kSeed = 1;
 
 struct Plan {
   bool quick = false;
-  std::uint64_t melt = 50000000;         // the study's elastic melt
-  std::uint64_t production = 100000000;  // N = 13500, see production_reason()
+  std::uint64_t melt = 50000000;              // the study's elastic melt
+  std::uint64_t production = 100000000;       // N = 13500, see production_reason()
   std::uint64_t production_small = 10000000;  // N = 500, see production_reason()
   // Productions sample by simulation time (issue 9): the mode analysis needs equally spaced
   // samples that resolve the lift-up time 1 / (nu k^2) (4.8 at N = 500; 38-46 at N = 13500,
   // k = 2 pi / L) and, at N = 13500, the early growth (u_x leaves its noise floor at t ~ 3).
-  double every_time = 0.25;        // N = 13500
-  double every_time_small = 1.0;   // N = 500
-  std::uint64_t every = 500000;    // the melts' sampling interval (collisions): melt / 100
-  std::uint64_t snapshots = 25;          // snapshots per production
-  std::uint64_t cycle_snapshots = 150;   // for the run whose temperature cycle is shown
+  double every_time = 0.25;             // N = 13500
+  double every_time_small = 1.0;        // N = 500
+  std::uint64_t every = 500000;         // the melts' sampling interval (collisions): melt / 100
+  std::uint64_t snapshots = 25;         // snapshots per production
+  std::uint64_t cycle_snapshots = 150;  // for the run whose temperature cycle is shown
 };
 
 Plan make_plan(bool quick, std::uint64_t production_override) {
@@ -104,7 +105,8 @@ std::string production_reason(const Plan& p) {
     << " time units) would make 1e8 collisions 1.9e5 samples (3 GB of output). Samples are "
        "taken every "
     << p.every_time << " time units at N = 13500 (" << p.every_time_small
-    << " at N = 500), so the early growth and the lift-up time are resolved (docs/reproduction.md). "
+    << " at N = 500), so the early growth and the lift-up time are resolved "
+       "(docs/reproduction.md). "
        "The length keeps the full reproduction within about 30 minutes on two cores at the "
        "engine's speed.";
   return s.str();
@@ -118,7 +120,136 @@ struct Job {
   pid_t pid = -1;
   enum State { kWaiting, kRunning, kDone, kFailed, kSkipped } state = kWaiting;
   std::chrono::steady_clock::time_point started;
+  std::uint64_t total = 0;  // collisions of the run (its config), for the progress and ETA
+  fs::path log() const { return dir.string() + ".log"; }
+  // Progress read from the run's timeseries.csv (the child's own progress line needs a terminal).
+  bool seen = false;
+  double first_collisions = 0, collisions = 0, temperature = NAN;
+  std::chrono::steady_clock::time_point first_seen;
 };
+
+// The last complete row of DIR/timeseries.csv: collisions and T. False if there is none yet.
+bool read_last_sample(const fs::path& dir, double& collisions, double& temperature) {
+  std::ifstream f(dir / "timeseries.csv", std::ios::binary);
+  if (!f) return false;
+  std::string header;
+  if (!std::getline(f, header)) return false;
+  auto column = [&](const std::string& name) {
+    std::size_t k = 0, start = 0;
+    for (;;) {
+      const std::size_t end = header.find(',', start);
+      if (header.substr(start, end == std::string::npos ? std::string::npos : end - start) == name)
+        return static_cast<long>(k);
+      if (end == std::string::npos) return -1L;
+      start = end + 1;
+      ++k;
+    }
+  };
+  const long ic = column("collisions"), it = column("T");
+  if (ic < 0 || it < 0) return false;
+  f.seekg(0, std::ios::end);
+  const std::streamoff size = f.tellg();
+  const std::streamoff from =
+      std::max<std::streamoff>(static_cast<std::streamoff>(header.size()) + 1, size - 65536);
+  if (size <= from) return false;
+  std::string tail(static_cast<std::size_t>(size - from), '\0');
+  f.seekg(from);
+  f.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  tail.resize(static_cast<std::size_t>(f.gcount()));
+  // The last complete row ends at the last newline (a row being written has none yet).
+  const std::size_t last_nl = tail.rfind('\n');
+  if (last_nl == std::string::npos) return false;
+  const std::size_t prev_nl = last_nl == 0 ? std::string::npos : tail.rfind('\n', last_nl - 1);
+  std::size_t begin = 0;
+  if (prev_nl != std::string::npos) {
+    begin = prev_nl + 1;
+  } else if (from > static_cast<std::streamoff>(header.size()) + 1) {
+    return false;  // a row longer than the tail read
+  }
+  const std::string row = tail.substr(begin, last_nl - begin);
+  std::vector<std::string> fields;
+  std::stringstream ss(row);
+  for (std::string x; std::getline(ss, x, ',');) fields.push_back(x);
+  if (static_cast<long>(fields.size()) <= std::max(ic, it)) return false;
+  try {
+    collisions = std::stod(fields[static_cast<std::size_t>(ic)]);
+    temperature = std::stod(fields[static_cast<std::size_t>(it)]);
+  } catch (...) {
+    return false;
+  }
+  return true;
+}
+
+std::string format_seconds(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  char buf[32];
+  const long t = static_cast<long>(s + 0.5);
+  if (t >= 3600) {
+    std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  } else if (t >= 60) {
+    std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%lds", t);
+  }
+  return buf;
+}
+
+// Update j's progress from its timeseries; returns the compact text ("" if nothing yet).
+std::string job_progress(Job& j, bool compact) {
+  double c = 0, T = NAN;
+  const auto now = std::chrono::steady_clock::now();
+  if (read_last_sample(j.dir, c, T)) {
+    if (!j.seen) {
+      j.seen = true;
+      j.first_collisions = c;
+      j.first_seen = now;
+    }
+    j.collisions = c;
+    j.temperature = T;
+  }
+  char buf[256];
+  if (!j.seen) {
+    std::snprintf(buf, sizeof buf, compact ? "%s starting" : "%-18s starting (no sample yet)",
+                  j.name.c_str());
+    return buf;
+  }
+  const double wall = std::chrono::duration<double>(now - j.first_seen).count();
+  const double rate = wall > 0.5 ? (j.collisions - j.first_collisions) / wall : NAN;
+  const double frac =
+      j.total > 0 ? std::min(1.0, j.collisions / static_cast<double>(j.total)) : NAN;
+  const double eta = rate > 0 ? (static_cast<double>(j.total) - j.collisions) / rate : NAN;
+  char rate_text[32] = "?";
+  if (std::isfinite(rate)) std::snprintf(rate_text, sizeof rate_text, "%.3g", rate);
+  if (compact) {
+    std::snprintf(buf, sizeof buf, "%s %.0f%% %s/s ETA %s T=%.3g", j.name.c_str(), 100 * frac,
+                  rate_text, format_seconds(eta).c_str(), j.temperature);
+  } else {
+    std::snprintf(buf, sizeof buf,
+                  "%-18s %5.1f%%  %.4g of %.4g collisions  %s coll/s  ETA %s  T = %.4g",
+                  j.name.c_str(), 100 * frac, j.collisions, static_cast<double>(j.total), rate_text,
+                  format_seconds(eta).c_str(), j.temperature);
+  }
+  return buf;
+}
+
+void append_to_log(const Job& j, const std::string& line) {
+  std::ofstream f(j.log(), std::ios::app);
+  f << line << '\n';
+}
+
+// The last `n` lines of a log, for a failed run's message.
+std::string log_tail(const fs::path& log, std::size_t n) {
+  std::ifstream f(log);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(f, l);) {
+    if (l.empty()) continue;
+    lines.push_back(l);
+    if (lines.size() > n) lines.erase(lines.begin());
+  }
+  std::string out;
+  for (const auto& l : lines) out += "    | " + l + "\n";
+  return out;
+}
 
 std::string melt_name(int n) {
   return "melt_N" + std::to_string(n);
@@ -167,8 +298,7 @@ std::string production_config(int n, double alpha, const fs::path& init, const P
     << "[system]\ninit_file = \"" << init.string() << "\"\nseed = " << kSeed
     << "\n\n[[stage]]\nname = \"production\"\nalpha = " << alpha
     << "\nshear_rate = \"energy-balance\"\ncollisions = " << length
-    << "\n\n[output]\nevery_time = " << every
-    << "\nsnapshot_every_collisions = " << length / snaps
+    << "\n\n[output]\nevery_time = " << every << "\nsnapshot_every_collisions = " << length / snaps
     << "\ntrajectory_every_collisions = " << length / 10
     << "\ncheckpoint_every_collisions = " << length / 20 << "\nprofile_bins = 32\n";
   return s.str();
@@ -186,14 +316,33 @@ bool finished(const fs::path& dir) {
 
 // Run the jobs respecting dependencies, at most `jobs` at a time. Returns 0, or 128 + signal
 // after forwarding it to the running children (which checkpoint), or 1 if a job failed.
-int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe) {
+//
+// Each child is a `granshear run` whose stdout and stderr go to DIR/runs/<name>.log (its stage
+// lines, warnings and errors; the parent adds a start line, a progress line every
+// `progress_every` seconds and the exit status). The parent shows the progress of the running
+// children, read from their timeseries.csv: on a terminal one line rewritten in place with every
+// running run (percentage, rate, ETA, T); otherwise a plain line per running run every
+// `progress_every` seconds.
+int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe, double progress_every) {
   ForwardingStopGuard guard;
   std::map<pid_t, std::size_t> running;
   bool failed = false;
+  const bool tty = isatty(STDERR_FILENO) == 1;
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
+  bool line_shown = false;  // a progress line is on the terminal (cleared before other output)
+  auto clear_line = [&] {
+    if (line_shown) std::fputs("\r\033[K", stderr);
+    line_shown = false;
+  };
+  auto say = [&](const char* fmt, auto... args) {
+    clear_line();
+    std::fprintf(stderr, fmt, args...);
+    std::fflush(stderr);
+  };
+  auto last_tty = t0, last_plain = t0;
   for (;;) {
     for (std::size_t k = 0; k < list.size() && static_cast<int>(running.size()) < jobs; ++k) {
       Job& j = list[k];
@@ -207,37 +356,70 @@ int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe) {
       }
       if (j.state == Job::kFailed || !ready || failed) continue;
       if (finished(j.dir)) {
-        std::fprintf(stderr, "[reproduce] %-18s already finished, kept\n", j.name.c_str());
+        say("[reproduce] %-18s already finished, kept\n", j.name.c_str());
         j.state = Job::kSkipped;
         k = static_cast<std::size_t>(-1);  // dependents may be ready now
         continue;
       }
       std::vector<std::string> argv = {exe.string(), "run"};
       if (fs::exists(j.dir / "checkpoint.bin")) {
-        argv.insert(argv.end(), {"--resume", j.dir.string(), "--quiet"});
-        std::fprintf(stderr, "[reproduce] %-18s resuming from its checkpoint\n", j.name.c_str());
+        argv.insert(argv.end(), {"--resume", j.dir.string()});
+        say("[reproduce] %-18s resuming from its checkpoint (%.0f s); log %s\n", j.name.c_str(),
+            elapsed(), j.log().c_str());
       } else {
         std::error_code ec;
         fs::remove_all(j.dir, ec);  // a run that never reached a checkpoint starts again
-        argv.insert(argv.end(), {j.config.string(), "--out", j.dir.string(), "--quiet"});
-        std::fprintf(stderr, "[reproduce] %-18s started (%.0f s)\n", j.name.c_str(), elapsed());
+        argv.insert(argv.end(), {j.config.string(), "--out", j.dir.string()});
+        say("[reproduce] %-18s started (%.0f s); log %s\n", j.name.c_str(), elapsed(),
+            j.log().c_str());
       }
       fs::create_directories(j.dir.parent_path());
-      j.pid = spawn_process(argv, j.dir.string() + ".log");
+      {
+        std::string cmd;
+        for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
+        append_to_log(j, "[reproduce] " + cmd);
+      }
+      j.pid = spawn_process(argv, j.log());
       j.state = Job::kRunning;
       j.started = std::chrono::steady_clock::now();
+      j.seen = false;
       running[j.pid] = k;
     }
     if (running.empty()) break;
-    const ChildExit e = wait_any_child();
+    const ChildExit e = wait_any_child_for(std::chrono::milliseconds(tty ? 500 : 1000));
+    if (e.pid == 0) {
+      const auto now = std::chrono::steady_clock::now();
+      if (tty && now - last_tty >= std::chrono::seconds(1)) {
+        last_tty = now;
+        std::string line;
+        for (const auto& [pid, k] : running) {
+          line += (line.empty() ? "" : " | ") + job_progress(list[k], true);
+        }
+        winsize ws{};
+        const std::size_t width =
+            ioctl(STDERR_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0 ? ws.ws_col : 120;
+        if (line.size() >= width) line.resize(width - 1);
+        std::fprintf(stderr, "\r\033[K%s", line.c_str());
+        std::fflush(stderr);
+        line_shown = true;
+      }
+      if (now - last_plain >= std::chrono::duration<double>(progress_every)) {
+        last_plain = now;
+        for (const auto& [pid, k] : running) {
+          const std::string p = job_progress(list[k], false);
+          append_to_log(list[k], "[reproduce] progress: " + p);
+          if (!tty) say("[reproduce] %s (%.0f s)\n", p.c_str(), elapsed());
+        }
+      }
+      continue;
+    }
     if (e.pid < 0) {
       const int sig = ForwardingStopGuard::signal_received();
       for (const auto& [pid, k] : running) kill(pid, sig);
       for (std::size_t left = running.size(); left > 0; --left) wait_any_child();
-      std::fprintf(stderr,
-                   "[reproduce] stopped by signal %d; the runs wrote checkpoints; run the same "
-                   "command again to continue\n",
-                   sig);
+      say("[reproduce] stopped by signal %d; the runs wrote checkpoints; run the same command "
+          "again to continue\n",
+          sig);
       return 128 + sig;
     }
     const auto it = running.find(e.pid);
@@ -246,17 +428,18 @@ int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe) {
     running.erase(it);
     const double took =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - j.started).count();
+    append_to_log(j, "[reproduce] exit status " + std::to_string(e.code));
     if (e.code == 0) {
       j.state = Job::kDone;
-      std::fprintf(stderr, "[reproduce] %-18s finished in %.0f s (%.0f s)\n", j.name.c_str(), took,
-                   elapsed());
+      say("[reproduce] %-18s finished in %.0f s (%.0f s)\n", j.name.c_str(), took, elapsed());
     } else {
       j.state = Job::kFailed;
       failed = true;
-      std::fprintf(stderr, "[reproduce] %-18s FAILED (exit %d); see %s.log\n", j.name.c_str(),
-                   e.code, j.dir.string().c_str());
+      say("[reproduce] %-18s FAILED (exit %d); last lines of %s:\n%s", j.name.c_str(), e.code,
+          j.log().c_str(), log_tail(j.log(), 6).c_str());
     }
   }
+  clear_line();
   return failed ? 1 : 0;
 }
 
@@ -277,6 +460,7 @@ struct Args {
   std::string out = "results/reproduction";
   int jobs = 0;
   std::uint64_t production = 0;
+  double progress_every = 60;
 };
 
 int reproduce(const Args& a) {
@@ -321,6 +505,7 @@ int reproduce(const Args& a) {
     j.name = melt_name(n);
     j.dir = dir / "runs" / j.name;
     j.config = dir / "configs" / (j.name + ".toml");
+    j.total = plan.melt;
     write_text(j.config, melt_config(n, plan));
     list.push_back(j);
   }
@@ -330,6 +515,7 @@ int reproduce(const Args& a) {
     j.dir = dir / "runs" / j.name;
     j.config = dir / "configs" / (j.name + ".toml");
     j.deps = {melt_name(n)};
+    j.total = n < 13500 ? plan.production_small : plan.production;
     write_text(
         j.config,
         production_config(n, alpha, melt_final_snapshot(dir / "runs" / melt_name(n), plan), plan));
@@ -337,7 +523,7 @@ int reproduce(const Args& a) {
   }
   std::fprintf(stderr, "[reproduce] %s reproduction in %s with %d parallel job(s)\n",
                plan.quick ? "quick" : "full", dir.c_str(), jobs);
-  const int rc = run_jobs(list, jobs, exe);
+  const int rc = run_jobs(list, jobs, exe, a.progress_every);
   if (rc >= 128) return rc;
 
   // Analysis: one rule for every run.
@@ -424,15 +610,16 @@ int reproduce(const Args& a) {
         r["modes"]["first_departure"].is_object()) {
       const json& fd = r["modes"]["first_departure"];
       const json& lam = fd["theory_eigenvalue"];
-      std::fprintf(stderr, "  %-16s first to depart: %s (m = %d) at t = %.4g, rate %s; theory %s "
-                           "Re lambda = %.3g, lift-up gain %.3g\n",
-                   "", fd["field"].get<std::string>().c_str(), fd["m"].get<int>(),
-                   fd["departure_time"].is_number() ? fd["departure_time"].get<double>() : NAN,
-                   fd["rate"].is_number() ? std::to_string(fd["rate"].get<double>()).c_str()
-                                          : "not fitted",
-                   fd["theory_branch"].get<std::string>().c_str(),
-                   lam.is_object() && lam["re"].is_number() ? lam["re"].get<double>() : NAN,
-                   fd["lift_up_gain"].is_number() ? fd["lift_up_gain"].get<double>() : NAN);
+      std::fprintf(
+          stderr,
+          "  %-16s first to depart: %s (m = %d) at t = %.4g, rate %s; theory %s "
+          "Re lambda = %.3g, lift-up gain %.3g\n",
+          "", fd["field"].get<std::string>().c_str(), fd["m"].get<int>(),
+          fd["departure_time"].is_number() ? fd["departure_time"].get<double>() : NAN,
+          fd["rate"].is_number() ? std::to_string(fd["rate"].get<double>()).c_str() : "not fitted",
+          fd["theory_branch"].get<std::string>().c_str(),
+          lam.is_object() && lam["re"].is_number() ? lam["re"].get<double>() : NAN,
+          fd["lift_up_gain"].is_number() ? fd["lift_up_gain"].get<double>() : NAN);
     }
   }
   return (rc == 0 && analysed == static_cast<int>(runs.size())) ? 0 : 1;
@@ -451,6 +638,11 @@ void register_reproduce_command(CLI::App& app) {
   cmd->add_option("--production-collisions", args->production,
                   "Override the production length (collisions per run)")
       ->group("");
+  cmd->add_option("--progress-every", args->progress_every,
+                  "Seconds between progress lines in the logs (and on stderr when it is not a "
+                  "terminal)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->callback([args]() {
     const int rc = reproduce(*args);
     if (rc != 0) throw CLI::RuntimeError(rc);

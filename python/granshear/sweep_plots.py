@@ -139,7 +139,7 @@ def rheology(runs, ensemble, theory, out: Path):
     a_lo = max(0.0, min(alphas) - 0.05) if alphas else 0.5
     a_hi = min(1.0, max(alphas) + 0.05) if alphas else 0.99
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.8))
-    panels = [("T_over_a2", r"$T / a^2$", "T_over_a2"),
+    panels = [("T_over_a2", r"$T / (m a^2 \sigma^2)$", "T_over_a2"),
               ("eta_star", r"$\eta^* = -P_{xy} / (\eta_0 a)$", "eta_star")]
     for ax, (key, label, theory_key) in zip(axes[:2], panels):
         for i, density in enumerate(densities):
@@ -162,12 +162,15 @@ def rheology(runs, ensemble, theory, out: Path):
                                 color=colour[n], ms=6, capsize=3, label=lab)
             single = [r for r in runs if num(r, "N") == n and r.get("state") == "finished"]
             ax.plot([num(r, "alpha") for r in single], [num(r, key) for r in single], ".",
-                    color=colour[n], alpha=0.4, ms=4)
+                    color=colour[n], alpha=0.4, ms=4,
+                    label=f"N = {n:g}: single runs" if single else None)
         ax.set_xlim(a_lo, a_hi)
         ax.set_xlabel(r"$\alpha$")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.25)
-        ax.legend(fontsize=7)
+        # below the panel: the legend hides no point
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2,
+                  frameon=False)
     axes[0].set_yscale("log")
     axes[0].set_title(r"Steady temperature in units of $a^2$ (theory: $1/a(T{=}1)^2$)", fontsize=10)
     axes[1].set_title(r"Shear viscosity (theory: $\eta/\eta_0$ of Garzo-Dufty)", fontsize=10)
@@ -187,9 +190,9 @@ def rheology(runs, ensemble, theory, out: Path):
     ax.set_xlim(a_lo, a_hi)
     ax.set_xlabel(r"$\alpha$")
     ax.set_ylabel(r"$(P_{xx}-P_{yy})/nT$,  $(P_{yy}-P_{zz})/nT$")
-    ax.set_title("Normal stress differences", fontsize=10)
+    ax.set_title("Normal stress differences (o: N1, open triangles: N2)", fontsize=10)
     ax.grid(True, alpha=0.25)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
     if not any(r.get("state") == "finished" for r in runs):
         for a in axes:
             a.text(0.5, 0.5, "no finished runs yet", transform=a.transAxes, ha="center",

@@ -653,6 +653,20 @@ class ReproductionFigureContentTest(unittest.TestCase):
         # two runs grow (ux and n): their lines differ in colour
         self.assertGreaterEqual(len({to_rgba(ln.get_color()) for ln in thick}), 2)
 
+    def test_legends_cover_no_axes(self):
+        for name, fig in self.figs.items():
+            fig.canvas.draw()
+            r = fig.canvas.get_renderer()
+            legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes
+                                           if ax.get_legend() is not None]
+            self.assertTrue(legends, name)
+            for lg in legends:
+                for ax in fig.axes:
+                    if ax.get_visible():
+                        with self.subTest(figure=name):
+                            self.assertFalse(lg.get_window_extent(r).overlaps(
+                                ax.get_window_extent(r)), f"{name}: a legend lies over an axes")
+
     def test_fig1_units_and_triangles(self):
         fig = self.figs["fig1"]
         self.assertIn("T_0", fig.axes[0].get_ylabel())

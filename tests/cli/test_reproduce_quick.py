@@ -12,11 +12,16 @@ analytic a / (e nu k^2) at t = 1 / (nu k^2), within 1 % (the gain is maximised n
 The quick reproduction must also stay within 180 CPU seconds (its own and its children's,
 getrusage), the 3-minute budget measured so that a loaded machine does not fail it.
 
+Issue 15: every run's log DIR/runs/<name>.log holds the command, the child's own stage line, the
+parent's progress lines and the exit status; with stderr not a terminal (captured here) the
+parent prints plain progress lines every --progress-every seconds (collisions, rate, ETA, T).
+
 usage: test_reproduce_quick.py   with GRANSHEAR_EXECUTABLE=path/to/granshear
 """
 import json
 import math
 import os
+import re
 import resource
 import subprocess
 import tempfile
@@ -50,8 +55,8 @@ class ReproduceQuick(unittest.TestCase):
         cls.dir = Path(cls.tmp.name) / "quick"
         t0 = time.time()
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        cls.result = subprocess.run([EXE, "reproduce", "--quick", "--out", str(cls.dir), "--jobs", "2"],
-                                    capture_output=True, text=True)
+        cls.result = subprocess.run([EXE, "reproduce", "--quick", "--out", str(cls.dir), "--jobs", "2",
+                                     "--progress-every", "1"], capture_output=True, text=True)
         r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         cls.seconds = time.time() - t0
         cls.cpu_seconds = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
@@ -167,6 +172,46 @@ class ReproduceQuick(unittest.TestCase):
         self.assertIn("quick", text.lower())
         for name in FIGURES:
             self.assertIn(name, text)
+
+    PROGRESS = re.compile(r"\[reproduce\] (melt_N\d+|N\d+_alpha[\d.]+) +(\d+\.\d)%  (\S+) of (\S+) "
+                          r"collisions  (\S+) coll/s  ETA (\S+)  T = (\S+)")
+
+    def test_logs_are_written(self):
+        names = ["melt_N500", "melt_N13500", "N500_alpha0.7", "N13500_alpha0.7", "N13500_alpha0.9",
+                 "N13500_alpha0.6"]
+        for name in names:
+            with self.subTest(name):
+                log = (self.dir / "runs" / (name + ".log")).read_text()
+                lines = log.splitlines()
+                self.assertTrue(lines, name + ".log is empty")
+                self.assertTrue(lines[0].startswith("[reproduce] ") and " run " in lines[0],
+                                lines[0])
+                self.assertEqual(lines[-1], "[reproduce] exit status 0")
+                stage = "melt" if name.startswith("melt") else "production"
+                # the child's own stage line (granshear run, not --quiet)
+                self.assertRegex(log, r"\[%s\] done: \S+ collisions, T = " % stage)
+                # at least one progress line of the parent (every second; a run takes longer)
+                self.assertIn("[reproduce] progress: " + name, log)
+
+    def test_progress_lines_on_stderr(self):
+        # stderr is a pipe here: plain progress lines, no carriage returns or escape sequences
+        err = self.result.stderr
+        self.assertNotIn("\r", err)
+        self.assertNotIn("\033[", err)
+        found = {}
+        for line in err.splitlines():
+            m = self.PROGRESS.match(line)
+            if m:
+                found.setdefault(m.group(1), []).append(m.groups())
+        self.assertIn("N13500_alpha0.7", found, err[-3000:])
+        for name, rows in found.items():
+            for (_, pct, done, total, rate, eta, T) in rows:
+                self.assertTrue(0.0 <= float(pct) <= 100.0)
+                self.assertLessEqual(float(done), float(total))
+                self.assertGreater(float(T), 0.0)
+        # the percentage of a run does not go down
+        pcts = [float(r[1]) for r in found["N13500_alpha0.7"]]
+        self.assertEqual(pcts, sorted(pcts))
 
     def test_second_invocation_reuses_runs(self):
         r = subprocess.run([EXE, "reproduce", "--quick", "--out", str(self.dir), "--jobs", "2"],
