@@ -51,8 +51,9 @@ def plot_correlations(mode, out: Path):
 
     c = mode.get("correlation")
     if not c:
+        why = mode.get("correlation_note") or "no reason recorded"
         return NotMade(f"correlation_m{mode.get('m')}.png: modes.json has no correlation matrix "
-                       f"for m = {mode.get('m')} (the window is too short for any lag)")
+                       f"for m = {mode.get('m')} ({why})")
     t = np.array(c["lags"], dtype=float)
     el = {(e["a"], e["b"]): e for e in c["elements"]}
     fig, axes = plt.subplots(5, 5, figsize=(15, 12), sharex=True)
@@ -97,8 +98,12 @@ def plot_branches(data, out: Path):
             if b.get("ok") and b.get("gamma") is not None:
                 rows.append((m["m"], b))
     if not rows:
-        return NotMade("branches.png: no branch was fitted (every decay-rate fit of modes.json "
-                       "failed or was not attempted)")
+        notes = sorted({b.get("note") for m in data["modes"] for b in m.get("branches", [])
+                        if b.get("note")} | {m.get("correlation_note") for m in data["modes"]
+                                             if not m.get("correlations", True)
+                                             and m.get("correlation_note")})
+        return NotMade("branches.png: no branch was fitted" +
+                       (" (" + "; ".join(notes) + ")" if notes else ""))
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 5))
     markers = {"shear_x": "s", "shear_y": "D", "sound": "o", "heat": "^", "sound+": ">",
                "sound-": "<"}
@@ -135,8 +140,10 @@ def plot_lift_up(data, out: Path):
 
     ms = [m for m in data["modes"] if (m.get("lift_up_response") or {}).get("R")]
     if not ms:
-        return NotMade("lift_up.png: modes.json has no lift-up response (no shear in the window, "
-                       "or no u_y correlation)")
+        notes = sorted({(m.get("lift_up_response") or {}).get("note") or m.get("correlation_note")
+                        or "" for m in data["modes"]} - {""})
+        return NotMade("lift_up.png: modes.json has no lift-up response R(t)" +
+                       (" (" + "; ".join(notes) + ")" if notes else ""))
     fig, axes = plt.subplots(1, len(ms), figsize=(5 * len(ms), 4), squeeze=False)
     for ax, m in zip(axes[0], ms):
         r = m["lift_up_response"]

@@ -18,6 +18,14 @@ writes to OUTDIR (default RUN_DIR/figures):
                                  with the extrema of the fitted u_x(z) marked
   stress.png                     normal stresses P_xx, P_yy, P_zz and shear stresses P_xy, P_xz,
                                  P_yz against collisions
+  cooling.png                    only for a freely cooling stage (alpha < 1, no shear): T against
+                                 the time since the stage started on log-log axes, with the fitted
+                                 Haff's law T_s / (1 + tau / tau0)^2
+
+Units on every axis (m = sigma = k_B = 1, T_0 the configuration's unit of temperature): lengths
+/ sigma, T / T_0, velocities / sqrt(T_0 / m), time / (sigma sqrt(m / T_0)), stresses / (T_0 /
+sigma^3); collisions C at the bottom and collisions per grain 2C/N on top. Legends sit outside the
+axes; the snapshot triangles are in the legend (docs/figures.md).
 
 The snapshots are the last K (default 4) of the last stage that has snapshots, spread evenly over
 that stage (always including the last one). A run still being written is read as far as it is

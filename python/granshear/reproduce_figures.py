@@ -15,7 +15,8 @@ reads DIR/reproduce.json and the run directories DIR/runs/<name>/ and writes, in
                              least-squares fit A sin(2 pi z / L + phi) + c (k fixed)
   modes.png                  |mode| at k = 2 pi / L of n, T, u_x, u_z vs collisions for every run
                              (thermal units), noise floors, and from each run's departure point
-                             the theory's linear growth (solid) and the measured rate (dotted)
+                             the theory's linear growth (thick
+                             solid, in the run's colour) and the measured rate (thick dashed)
   density_z.png              density profile along z at the snapshots, with the extrema of the
                              fitted u_x(z)
   report.md, figures.json
@@ -376,6 +377,7 @@ def fig1(runs, ref, choice, out, figures=None):
                     ha="right", va="bottom", fontsize=7, color="0.4")
         ax.set_ylabel(plot_run.T_LABEL)
         ax.set_xlabel(xl + " (C)")
+        ax.margins(y=0.12)  # room for the (a)-(d) labels above their triangles
         ax.grid(alpha=0.3)
     picked = choice["picked"] if ref is not None else []
     # Collisions per grain on top, for the largest N of the panel (the N = 500 run of the top

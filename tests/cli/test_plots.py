@@ -682,11 +682,17 @@ class ModesPlotsNotMadeTest(unittest.TestCase):
 
     def test_reasons_on_stdout(self):
         with tempfile.TemporaryDirectory() as d:
-            (Path(d) / "modes.json").write_text(json.dumps({"modes": [{"m": 1, "k": 0.3}]}))
+            note = "window too short for correlations (12 samples, at most 2 lags)"
+            (Path(d) / "modes.json").write_text(json.dumps(
+                {"modes": [{"m": 1, "k": 0.3, "correlations": False, "correlation_note": note}]}))
             r = run_module("granshear.modes_plots", d)
             self.assertEqual(r.returncode, 0, r.stderr)
             for name in ("correlation_m1.png", "branches.png", "lift_up.png", "growth.png"):
                 self.assertIn(f"not made: {name}: ", r.stdout)
+            # the analysis' own reason is quoted
+            self.assertIn(f"not made: correlation_m1.png: modes.json has no correlation matrix for "
+                          f"m = 1 ({note})", r.stdout)
+            self.assertFalse(list(Path(d).glob("*.png")))
 
 
 if __name__ == "__main__":
