@@ -416,7 +416,14 @@ int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe, double progr
     if (e.pid < 0) {
       const int sig = ForwardingStopGuard::signal_received();
       for (const auto& [pid, k] : running) kill(pid, sig);
-      for (std::size_t left = running.size(); left > 0; --left) wait_any_child();
+      for (std::size_t left = running.size(); left > 0; --left) {
+        const ChildExit c = wait_any_child();
+        const auto jt = running.find(c.pid);
+        if (jt != running.end()) {
+          append_to_log(list[jt->second], "[reproduce] stopped by signal " + std::to_string(sig) +
+                                              "; exit status " + std::to_string(c.code));
+        }
+      }
       say("[reproduce] stopped by signal %d; the runs wrote checkpoints; run the same command "
           "again to continue\n",
           sig);
