@@ -607,9 +607,9 @@ def growth_line(r: Run, mode, rate, c_dep):
 
 
 def fig_modes(runs, out, figures=None):
-    """modes.png (the Figure goes to figures['modes'] if a dict is given). Collisions on a log axis: the departure from the floor happens early (within
-    the first per cent of the production) and would be invisible on a linear axis that also
-    shows the whole production."""
+    """modes.png (the Figure goes to figures['modes'] if a dict is given). Collisions on a log
+    axis: the departure from the floor happens early (within the first per cent of the
+    production) and would be invisible on a linear axis that also shows the whole production."""
     fig, axes = plt.subplots(2, 2, figsize=(9, 7.0), sharex=True)
     lines = []
     for ax, f in zip(axes.flat, MODE_PANELS):

@@ -55,8 +55,9 @@ class ReproduceQuick(unittest.TestCase):
         cls.dir = Path(cls.tmp.name) / "quick"
         t0 = time.time()
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        cls.result = subprocess.run([EXE, "reproduce", "--quick", "--out", str(cls.dir), "--jobs", "2",
-                                     "--progress-every", "1"], capture_output=True, text=True)
+        cls.result = subprocess.run([EXE, "reproduce", "--quick", "--out", str(cls.dir),
+                                     "--jobs", "2", "--progress-every", "1"],
+                                    capture_output=True, text=True)
         r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         cls.seconds = time.time() - t0
         cls.cpu_seconds = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
