@@ -437,6 +437,7 @@ def fig_temperature(ts, names, snaps, out, N=None):
                         textcoords="offset points", xytext=(0, 6), ha="center", fontsize=8)
     ax.set_xlabel(xl + " (C, all grains)")
     ax.set_ylabel(T_LABEL)
+    ax.margins(y=0.1)  # room for the snapshot labels above their triangles
     add_per_grain_axis(ax, N, scale)
     ax.grid(alpha=0.3)
     h, lab = ax.get_legend_handles_labels()
