@@ -880,18 +880,23 @@ struct Simulation::Impl {
     }
   }
 
+  // The command that started the run, from the status.json found by a resume.
+  static std::string original_command(const nlohmann::ordered_json& before) {
+    for (const char* key : {"started_with", "command"}) {
+      if (before.is_object() && before.contains(key) && before[key].is_string()) {
+        return before[key].get<std::string>();
+      }
+    }
+    return "";
+  }
+
   void load_checkpoint() {
     const nlohmann::ordered_json before = previous_status();
     const std::string before_state =
         before.is_object() && before.contains("state") && before["state"].is_string()
             ? before["state"].get<std::string>()
             : "";
-    for (const char* key : {"started_with", "command"}) {
-      if (started_with.empty() && before.is_object() && before.contains(key) &&
-          before[key].is_string()) {
-        started_with = before[key].get<std::string>();
-      }
-    }
+    started_with = original_command(before);
     const LoadedCheckpoint lc = choose_checkpoint();
     restore_engine(lc);
     const std::string file = lc.path.filename().string();
@@ -1071,12 +1076,7 @@ Simulation Simulation::resume(const RunOptions& options,
   if (!have_checkpoint()) {
     // Stopped (e.g. killed) before its first checkpoint: there is nothing to continue, and a run
     // is a pure function of its configuration, so it starts again in place from config.toml.
-    impl->started_with = [&] {
-      const nlohmann::ordered_json st = impl->previous_status();
-      return st.is_object() && st.contains("command") && st["command"].is_string()
-                 ? st["command"].get<std::string>()
-                 : std::string();
-    }();
+    impl->started_with = Impl::original_command(impl->previous_status());
     impl->build_initial_state();
     impl->make_sampler();
     fs::create_directories(dir / "snapshots", ec);

@@ -397,6 +397,7 @@ class DamagedCheckpoints(Base):
                               "--stop-at-collisions", "30000"]).returncode, 128 + signal.SIGTERM)
         # What a SIGKILL before the first checkpoint leaves: config.toml and partial outputs.
         (b / "checkpoint.bin").unlink()
+        (b / "checkpoint.prev.bin").unlink()
         (b / "timeseries.csv").write_text("collisions,ev")
         r = run(["run", "--resume", str(b), "--quiet"])
         self.assertEqual(r.returncode, 0, r.stderr)
