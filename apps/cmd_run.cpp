@@ -25,6 +25,7 @@ struct RunArgs {
   std::string resume;
   bool quiet = false;
   std::uint64_t stop_at = 0;
+  double status_every = 5;
 };
 
 std::string join_command_line(const RunArgs& a) {
@@ -75,6 +76,7 @@ std::optional<simulation::Simulation> set_up(const RunArgs& a, int& rc) {
     simulation::RunOptions opt;
     opt.quiet = a.quiet;
     if (a.stop_at > 0) opt.stop_at_collisions = a.stop_at;
+    opt.status_every_seconds = a.status_every;
     if (!a.resume.empty()) {
       if (!a.sets.empty()) {
         std::fprintf(stderr,
@@ -162,6 +164,10 @@ void register_run_command(CLI::App& app) {
   cmd->add_flag("--quiet", args->quiet, "No progress or stage lines");
   cmd->add_option("--stop-at-collisions", args->stop_at,
                   "Testing: stop as if signalled once this many collisions are done")
+      ->group("");
+  cmd->add_option("--status-every", args->status_every,
+                  "Testing: seconds between status.json updates within a stage (default 5)")
+      ->check(CLI::PositiveNumber)
       ->group("");
   cmd->callback([args]() {
     const int rc = run_command(*args);

@@ -133,13 +133,13 @@ struct Simulation::Impl {
   double box = 0;
 
   // status.json (write_status): rewritten at the start, at every checkpoint, at most every
-  // kStatusEverySeconds during a stage (from the progress check between chunks, never inside
+  // opt.status_every_seconds during a stage (from the progress check between chunks, never inside
   // the event loop) and at the end.
-  static constexpr double kStatusEverySeconds = 5;
   double started_unix = unix_time_now();
-  std::chrono::steady_clock::time_point status_clock{};
-  std::uint64_t status_collisions = 0;
-  double status_rate = kNaN;  // collisions per wall-clock second since the previous update
+  std::chrono::steady_clock::time_point status_clock{};  // the last update
+  std::chrono::steady_clock::time_point rate_clock{};    // the start of the rate's window
+  std::uint64_t rate_collisions = 0;
+  double status_rate = kNaN;  // collisions per wall-clock second (windows of 0.5 s at least)
   nlohmann::ordered_json checkpoint_info;  // the last checkpoint written (or resumed from)
   nlohmann::ordered_json resumed_from;     // where this process resumed, if it did
   std::string started_with;                // the command of the run's fresh start
@@ -694,10 +694,14 @@ struct Simulation::Impl {
                           : std::string();
     j["T"] = ds.last_temperature;  // at the last sample (null before the first)
     const auto now = std::chrono::steady_clock::now();
-    const double wall = std::chrono::duration<double>(now - status_clock).count();
-    if (status_clock != std::chrono::steady_clock::time_point{} && wall >= 0.5 &&
-        c >= status_collisions) {
-      status_rate = static_cast<double>(c - status_collisions) / wall;
+    const double wall = std::chrono::duration<double>(now - rate_clock).count();
+    if (rate_clock == std::chrono::steady_clock::time_point{} || c < rate_collisions) {
+      rate_clock = now;
+      rate_collisions = c;
+    } else if (wall >= 0.5) {
+      status_rate = static_cast<double>(c - rate_collisions) / wall;
+      rate_clock = now;
+      rate_collisions = c;
     }
     j["collisions_per_second"] = status_rate;
     if (!checkpoint_info.empty()) j["checkpoint"] = checkpoint_info;
@@ -708,21 +712,18 @@ struct Simulation::Impl {
     const double unix_now = unix_time_now();
     j["last_update"] = iso_utc(unix_now);
     j["last_update_unix"] = std::floor(unix_now * 1000) / 1000;
-    j["update_every_seconds"] = kStatusEverySeconds;
+    j["update_every_seconds"] = opt.status_every_seconds;
     if (!opt.command_line.empty()) j["command"] = opt.command_line;
     if (!started_with.empty()) j["started_with"] = started_with;
     if (!message.empty()) j["message"] = message;
     io::write_json_atomic(dir / "status.json", j);
-    if (wall >= 0.5 || status_clock == std::chrono::steady_clock::time_point{}) {
-      status_clock = now;
-      status_collisions = c;
-    }
+    status_clock = now;
   }
 
-  // Between chunks of a stage: status.json again once kStatusEverySeconds have passed.
+  // Between chunks of a stage: status.json again once opt.status_every_seconds have passed.
   void update_status_if_due() {
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - status_clock).count() >=
-        kStatusEverySeconds) {
+        opt.status_every_seconds) {
       write_status("running");
     }
   }

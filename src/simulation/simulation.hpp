@@ -3,7 +3,8 @@
 // snapshots, trajectory frames, checkpoints and the summary, in one output directory.
 //
 // Outputs (docs/output-formats.md): config.toml, timeseries.csv, profiles.csv, summary.json,
-// trajectory.h5 (H5MD), snapshots/*.xyz, checkpoint.bin.
+// trajectory.h5 (H5MD), snapshots/*.xyz, checkpoint.bin and checkpoint.prev.bin, status.json;
+// DIR/run.lock is held for the whole run (run_lock.hpp).
 //
 // Determinism: the engine is a pure function of its state, sampling never changes the trajectory,
 // and every schedule (samples, snapshots, frames, checkpoints) is a fixed function of the
@@ -31,6 +32,8 @@ struct RunOptions {
   std::filesystem::path out_dir;
   bool quiet = false;
   std::string command_line;  // recorded in status.json
+  // status.json is rewritten at least this often while a stage runs (and at every checkpoint).
+  double status_every_seconds = 5;
   // For tests of interruption: act as if SIGTERM arrived once this many collisions are done.
   std::optional<std::uint64_t> stop_at_collisions;
 };

@@ -237,6 +237,51 @@ class OneWriter(Base):
         self.assertEqual(status(b)["state"], "finished")
 
 
+class Status(Base):
+    def test_status_is_updated_within_a_stage_and_shows_a_dead_run(self):
+        # No periodic checkpoint: only the updates every --status-every seconds show progress.
+        cfg = self.config(CONFIG.format(prod=100000, ckpt=0).replace(
+            "collisions = 200000", "collisions = 200000000"))
+        b = self.dir / "b"
+        p = subprocess.Popen([EXE, "run", str(cfg), "--out", str(b), "--quiet",
+                              "--status-every", "0.3"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            seen = []
+
+            def progressed():
+                st = status(b)
+                if st.get("state") == "running":
+                    seen.append(st)
+                return len({s["collisions"] for s in seen}) >= 4
+
+            self.assertTrue(wait_for(p, progressed), seen[-1:])
+            st = seen[-1]
+            self.assertEqual(st["stage"], 0)
+            self.assertEqual(st["stage_name"], "equilibrate")
+            self.assertGreater(st["collisions"], 0)
+            self.assertNotIn("checkpoint", st)  # none written yet
+            self.assertEqual(st["update_every_seconds"], 0.3)
+            self.assertLess(abs(time.time() - st["last_update_unix"]), 60)
+            self.assertGreater(st["collisions_per_second"], 0)
+            self.assertEqual(st["pid"], p.pid)
+            times = [s["last_update_unix"] for s in seen]
+            self.assertEqual(times, sorted(times))
+            # About every 0.3 s, not at every chunk of collisions.
+            times = sorted(set(times))
+            self.assertGreater(min(b - a for a, b in zip(times, times[1:])), 0.2)
+            self.assertIsNone(p.poll())
+        finally:
+            p.kill()
+            p.communicate()
+        # Dead: the status still says running, with the progress it had, and the lock is free.
+        st = status(b)
+        self.assertEqual(st["state"], "running")
+        self.assertGreater(st["collisions"], 0)
+        if shutil.which("flock"):
+            self.assertTrue(lock_is_free(b))
+
+
 class TwoCheckpoints(Base):
     def test_damaged_newest_checkpoint_resumes_from_the_previous(self):
         cfg, a = self.straight(prod=200000, ckpt=20000)
