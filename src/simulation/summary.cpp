@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -111,19 +112,24 @@ std::string serialize_stage_orders(const std::vector<StageOrder>& orders) {
 
 std::vector<StageOrder> parse_stage_orders(const std::string& text) {
   std::vector<StageOrder> out;
-  for (const json& j : json::parse(text)) {
-    StageOrder o;
-    o.stage = j.at("stage").get<std::size_t>();
-    o.collisions = j.at("collisions").get<std::uint64_t>();
-    o.order.N = j.at("N").get<std::size_t>();
-    o.order.cells = j.at("cells").get<int>();
-    auto num = [](const json& x) { return x.is_null() ? NAN : x.get<double>(); };
-    o.order.amplitude = num(j.at("amplitude"));
-    for (int k = 0; k < 4; ++k) o.order.amplitudes[k] = num(j.at("amplitudes").at(k));
-    o.order.fluid_level = num(j.at("fluid_level"));
-    o.order.threshold = num(j.at("threshold"));
-    o.order.crystalline = j.at("crystalline").get<bool>();
-    out.push_back(o);
+  try {
+    for (const json& j : json::parse(text)) {
+      StageOrder o;
+      o.stage = j.at("stage").get<std::size_t>();
+      o.collisions = j.at("collisions").get<std::uint64_t>();
+      o.order.N = j.at("N").get<std::size_t>();
+      o.order.cells = j.at("cells").get<int>();
+      auto num = [](const json& x) { return x.is_null() ? NAN : x.get<double>(); };
+      o.order.amplitude = num(j.at("amplitude"));
+      for (int k = 0; k < 4; ++k) o.order.amplitudes[k] = num(j.at("amplitudes").at(k));
+      o.order.fluid_level = num(j.at("fluid_level"));
+      o.order.threshold = num(j.at("threshold"));
+      o.order.crystalline = j.at("crystalline").get<bool>();
+      out.push_back(o);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("checkpoint section 'stage_orders' is not valid: ") +
+                             e.what());
   }
   return out;
 }

@@ -153,3 +153,14 @@ TEST(SimulationSummary, WarningsForAnUnsteadyShearAndAFrozenLattice) {
   ASSERT_EQ(w2.size(), 1u);
   EXPECT_NE(w2[0].find("lengthen the melting stage"), std::string::npos) << w2[0];
 }
+
+TEST(SimulationSummary, DamagedStageOrdersAreReportedByName) {
+  for (const char* bad : {"{", "[{\"stage\": 0}]", "[{\"stage\": \"x\"}]"}) {
+    try {
+      sim::parse_stage_orders(bad);
+      ADD_FAILURE() << bad;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("'stage_orders'"), std::string::npos) << e.what();
+    }
+  }
+}
