@@ -1,6 +1,8 @@
 #pragma once
-// summary.json: per stage, steady-state means with statistical errors (block averages) computed
-// from timeseries.csv, so that a resumed run summarises exactly what an uninterrupted one does.
+// summary.json: per stage, means with statistical errors (block averages) computed from
+// timeseries.csv, so that a resumed run summarises exactly what an uninterrupted one does; whether
+// the stage is steady (and so whether its means are steady-state rheology), with the reasons; and
+// the crystalline order at the stage's end (docs/output-formats.md, "Summary").
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
