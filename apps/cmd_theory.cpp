@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "commands.hpp"
 #include "theory/enskog.hpp"
@@ -41,7 +42,7 @@ constexpr int kUsageExit = 2;
 constexpr double kDefaultParticles = 13500;  // the study's large system
 
 struct TheoryOptions {
-  std::optional<std::string> density, alpha, particles, box, temperature;
+  std::optional<std::string> density, alpha, particles, box, temperature, dimension;
   bool json = false;
   std::string out;
 };
@@ -63,6 +64,7 @@ double parse_number(const std::string& option, const std::string& text) {
 }
 
 struct Inputs {
+  int dimension = 3;
   double density, alpha, temperature, particles;
   bool particles_given, box_given;
   double box = 0.0;
@@ -70,11 +72,26 @@ struct Inputs {
 
 Inputs validate(const TheoryOptions& o) {
   Inputs in{};
-  const double n_max = th::density_from_packing_fraction(th::kRandomClosePackingFraction);
-  std::ostringstream range;
+  if (o.dimension) {
+    if (*o.dimension == "2") {
+      in.dimension = 2;
+    } else if (*o.dimension == "3") {
+      in.dimension = 3;
+    } else {
+      usage_error("--dimension '" + *o.dimension +
+                  "' is not allowed: 2 (hard disks) or 3 (hard spheres, the default)");
+    }
+  }
+  const bool disks = in.dimension == 2;
+  const double phi_max = th::random_close_packing_fraction(in.dimension);
+  const double n_max = th::density_from_packing_fraction(phi_max, in.dimension);
+  const std::string unit = disks ? "n sigma^2" : "n sigma^3";
+  std::ostringstream range, phi_text;
   range << std::setprecision(5) << n_max;
+  phi_text << phi_max;
   if (!o.density)
-    usage_error("--density is required (number density n sigma^3, 0 < n <= " + range.str() + ")");
+    usage_error("--density is required (number density " + unit + ", 0 < n <= " + range.str() +
+                ")");
   if (!o.alpha) usage_error("--alpha is required (coefficient of restitution, 0 < alpha <= 1)");
   in.density = parse_number("--density", *o.density);
   in.alpha = parse_number("--alpha", *o.alpha);
@@ -88,8 +105,10 @@ Inputs validate(const TheoryOptions& o) {
                 range.str() + ", random close packing)");
   }
   if (in.density > n_max) {
-    usage_error("--density " + *o.density + " is beyond random close packing: allowed 0 < n <= " +
-                range.str() + " (packing fraction pi n / 6 <= 0.64)");
+    usage_error("--density " + *o.density + " is beyond random close packing" +
+                (disks ? " of disks" : "") + ": allowed 0 < n <= " + range.str() +
+                " (packing fraction " + (disks ? "pi n / 4" : "pi n / 6") +
+                " <= " + phi_text.str() + ")");
   }
   if (!(in.temperature > 0.0)) {
     usage_error("--temperature " + *o.temperature + " is out of range: T must be > 0");
@@ -98,7 +117,8 @@ Inputs validate(const TheoryOptions& o) {
   in.box_given = o.box.has_value();
   if (in.particles_given && in.box_given) {
     usage_error("--particles " + *o.particles + " and --box " + *o.box +
-                " were both given: give one of them (the cell is a cube, L = (N / n)^(1/3))");
+                " were both given: give one of them (the cell is a " +
+                (disks ? "square, L = (N / n)^(1/2))" : "cube, L = (N / n)^(1/3))"));
   }
   in.particles = kDefaultParticles;
   if (in.particles_given) {
@@ -113,7 +133,7 @@ Inputs validate(const TheoryOptions& o) {
     if (!(in.box > 0.0)) {
       usage_error("--box " + *o.box + " is not allowed: the box side L must be > 0");
     }
-    in.particles = in.density * in.box * in.box * in.box;
+    in.particles = in.density * in.box * in.box * (disks ? 1.0 : in.box);
   }
   return in;
 }
@@ -126,13 +146,71 @@ std::string fmt(double x, int precision = 6) {
   return s.str();
 }
 
-void print_human(const Inputs& in, const th::StabilitySummary& s, const th::Coefficients& c,
-                 const th::LinearizedHydrodynamics& op, const th::Spectrum& sp,
-                 const th::TransientGain& tg) {
+struct DirectionalResults {
+  std::vector<th::DirectionPoint> directions;
+  std::vector<th::BoxMode> box_modes;
+  th::BoxMode first;
+};
+
+DirectionalResults directional_results(const th::LinearizedHydrodynamics& op, double box_length) {
+  DirectionalResults r;
+  r.directions = th::critical_wavevector_vs_direction(op, 7);
+  r.box_modes = th::box_modes(op, box_length, 3);
+  r.first = th::first_unstable_box_mode(r.box_modes);
+  return r;
+}
+
+double degrees(double theta) {
+  return theta * 180.0 / std::numbers::pi;
+}
+
+void print_directions(const th::StabilitySummary& s, const DirectionalResults& r) {
   std::ostream& o = std::cout;
+  const bool disks = s.dimension == 2;
+  if (disks) {
+    o << "\nstationary wavevectors (d = 2: k = k (0, 1), along the gradient direction y; the shear "
+         "does not advect them):\n";
+  } else {
+    o << "\nstationary wavevectors k = k (0, sin theta, cos theta) (no x component: not advected "
+         "by the shear; theta = 0 is z, 90 is y):\n";
+  }
+  o << "  " << std::setw(9) << "theta" << std::setw(14) << "k_c" << std::setw(14) << "L_c = 2pi/k_c"
+    << '\n';
+  for (const th::DirectionPoint& p : r.directions) {
+    o << "  " << std::setw(9) << fmt(degrees(p.theta), 4) << std::setw(14) << fmt(p.k_c, 7)
+      << std::setw(14) << fmt(p.L_c, 7) << '\n';
+  }
+  o << "  box modes k = (2 pi / L)(0, m, l) of the " << (disks ? "square" : "cube")
+    << " L = " << fmt(s.box_length) << ", fastest first:\n";
+  o << "  " << std::setw(3) << "m" << std::setw(4) << "l" << std::setw(12) << "k" << std::setw(9)
+    << "theta" << std::setw(14) << "growth rate" << std::setw(14) << "L_c" << '\n';
+  int shown = 0;
+  for (const th::BoxMode& b : r.box_modes) {
+    if (shown++ == 5) break;
+    o << "  " << std::setw(3) << b.m << std::setw(4) << b.l << std::setw(12) << fmt(b.k, 6)
+      << std::setw(9) << fmt(degrees(b.theta), 4) << std::setw(14) << fmt(b.growth_rate, 6)
+      << std::setw(14) << fmt(b.L_c, 6) << (b.growth_rate > 0 ? "  UNSTABLE" : "") << '\n';
+  }
+  if (std::isfinite(r.first.L_c)) {
+    o << "  first to turn unstable as the box grows: (m, l) = (" << r.first.m << ", " << r.first.l
+      << "), theta = " << fmt(degrees(r.first.theta), 4) << " deg, at L = " << fmt(r.first.L_c, 7)
+      << " (N = " << fmt(s.density * std::pow(r.first.L_c, s.dimension), 7) << ")\n";
+  } else {
+    o << "  no box mode turns unstable at any box size (k_c = 0 in every direction)\n";
+  }
+}
+
+void print_human(const Inputs& in, const th::StabilitySummary& s, const th::Coefficients& c,
+                 const th::LinearizedHydrodynamics& op, const th::Spectrum* sp,
+                 const th::TransientGain* tg, const std::vector<th::Complex>& eig,
+                 const DirectionalResults& dr) {
+  std::ostream& o = std::cout;
+  const bool disks = s.dimension == 2;
   o << "granshear theory: Navier-Stokes hydrodynamics with Enskog coefficients (Garzo & Dufty "
-       "1999)\n";
-  o << "state: n = " << fmt(s.density) << " (phi = " << fmt(th::packing_fraction(s.density))
+       "1999)"
+    << (disks ? ", hard disks (d = 2)" : "") << "\n";
+  o << "state: n = " << fmt(s.density)
+    << " (phi = " << fmt(th::packing_fraction(s.density, s.dimension))
     << "), alpha = " << fmt(s.alpha) << ", T = " << fmt(s.temperature)
     << ", N = " << fmt(s.particles) << (in.particles_given || in.box_given ? "" : " (default)")
     << ", L = " << fmt(s.box_length) << "\n\n";
@@ -141,7 +219,9 @@ void print_human(const Inputs& in, const th::StabilitySummary& s, const th::Coef
     o << "  " << std::left << std::setw(8) << name << std::right << std::setw(14) << fmt(v, 8)
       << "  " << what << '\n';
   };
-  row("chi", c.chi, "contact value of the pair distribution (Carnahan-Starling)");
+  row("chi", c.chi,
+      disks ? "contact value of the pair distribution (Henderson)"
+            : "contact value of the pair distribution (Carnahan-Starling)");
   row("cstar", c.cstar, "Sonine coefficient c* = 2 a2");
   row("p", c.p, "pressure");
   row("eta", c.eta, "shear viscosity");
@@ -152,11 +232,14 @@ void print_human(const Inputs& in, const th::StabilitySummary& s, const th::Coef
   row("zeta_U", c.zeta_U, "first-order cooling coefficient (xi1 = zeta_U T div u)");
   o << "\nuniform shear at T = " << fmt(s.temperature)
     << ": shear rate a = " << fmt(s.shear_rate, 8)
-    << "  (energy balance eta a^2 = (3/2) n zeta0 T; a ~ sqrt(T))\n";
-  o << "\nlinear stability, perturbations along z (vorticity direction):\n";
+    << (disks ? "  (energy balance eta a^2 = n zeta0 T; a ~ sqrt(T))\n"
+              : "  (energy balance eta a^2 = (3/2) n zeta0 T; a ~ sqrt(T))\n");
+  o << (disks ? "\nlinear stability, perturbations along y (gradient direction; no z in d = 2):\n"
+              : "\nlinear stability, perturbations along z (vorticity direction):\n");
   o << "  k_c = " << fmt(s.k_c, 8) << " (closed form), " << fmt(s.k_c_crossing, 8)
     << " (eigenvalue crossing); modes with k < k_c grow\n";
-  o << "  N_c = n (2 pi / k_c)^3 = " << fmt(s.N_c, 8) << "  (L_c = "
+  o << (disks ? "  N_c = n (2 pi / k_c)^2 = " : "  N_c = n (2 pi / k_c)^3 = ") << fmt(s.N_c, 8)
+    << "  (L_c = "
     << fmt(s.k_c > 0 && std::isfinite(s.k_c) ? 2 * std::numbers::pi / s.k_c : std::nan(""))
     << ")\n";
   o << "  alpha_c for N = " << fmt(s.particles) << ": " << fmt(s.alpha_c, 6)
@@ -165,24 +248,35 @@ void print_human(const Inputs& in, const th::StabilitySummary& s, const th::Coef
     << '\n';
   o << "  box wavevector 2 pi / L = " << fmt(s.k_box, 8) << ": "
     << (s.unstable ? "UNSTABLE" : "stable") << ", growth rate " << fmt(s.growth_rate, 8) << '\n';
-  o << "\nspectrum at k = 2 pi / L (d/dt x = lambda x):\n";
-  o << "  " << std::left << std::setw(9) << "branch" << std::right << std::setw(14) << "Re lambda"
-    << std::setw(14) << "Im lambda"
-    << "  character\n";
-  for (const th::Mode& m : sp.modes) {
-    o << "  " << std::left << std::setw(9) << th::branch_name(m.branch) << std::right
-      << std::setw(14) << fmt(m.eigenvalue.real(), 7) << std::setw(14)
-      << fmt(m.eigenvalue.imag(), 7) << "  " << th::describe(m, op) << '\n';
-  }
-  o << "\ntransient (non-modal) amplification at k = 2 pi / L, in thermal units:\n";
-  o << "  u_y -> u_x: max |u_x(t)/u_y(0)| = a / (e nu k^2) = " << fmt(tg.lift_up_gain)
-    << " at t = 1 / (nu k^2) = " << fmt(tg.lift_up_time) << '\n';
-  if (tg.bounded) {
-    o << "  largest gain of any perturbation: " << fmt(tg.max_gain)
-      << " at t = " << fmt(tg.time_of_max) << '\n';
+  if (sp != nullptr) {
+    o << "\nspectrum at k = 2 pi / L (d/dt x = lambda x):\n";
+    o << "  " << std::left << std::setw(9) << "branch" << std::right << std::setw(14) << "Re lambda"
+      << std::setw(14) << "Im lambda"
+      << "  character\n";
+    for (const th::Mode& m : sp->modes) {
+      o << "  " << std::left << std::setw(9) << th::branch_name(m.branch) << std::right
+        << std::setw(14) << fmt(m.eigenvalue.real(), 7) << std::setw(14)
+        << fmt(m.eigenvalue.imag(), 7) << "  " << th::describe(m, op) << '\n';
+    }
   } else {
-    o << "  largest gain of any perturbation: unbounded (a mode grows at this k)\n";
+    o << "\nspectrum at k = 2 pi / L along y (d/dt x = lambda x; n, T, u_x, u_y are coupled by "
+         "the shear, no branch labels):\n";
+    for (const th::Complex& l : eig) {
+      o << "  " << std::setw(14) << fmt(l.real(), 7) << std::setw(14) << fmt(l.imag(), 7) << '\n';
+    }
   }
+  if (tg != nullptr) {
+    o << "\ntransient (non-modal) amplification at k = 2 pi / L, in thermal units:\n";
+    o << "  u_y -> u_x: max |u_x(t)/u_y(0)| = a / (e nu k^2) = " << fmt(tg->lift_up_gain)
+      << " at t = 1 / (nu k^2) = " << fmt(tg->lift_up_time) << '\n';
+    if (tg->bounded) {
+      o << "  largest gain of any perturbation: " << fmt(tg->max_gain)
+        << " at t = " << fmt(tg->time_of_max) << '\n';
+    } else {
+      o << "  largest gain of any perturbation: unbounded (a mode grows at this k)\n";
+    }
+  }
+  print_directions(s, dr);
 }
 
 std::string shell_quote(const std::string& s) {
@@ -204,21 +298,35 @@ void write_outputs(const Inputs& in, const th::StabilitySummary& s, const nlohma
   if (ec)
     usage_error("--out " + dir.string() + ": cannot create the directory (" + ec.message() + ")");
 
+  const int d = in.dimension;
   double k_max = 2.0 * s.k_box;
   if (s.k_c > 0.0 && std::isfinite(s.k_c)) k_max = std::max(k_max, 3.0 * s.k_c);
   k_max = std::max(k_max, 0.5);
-  th::write_dispersion_csv(dir / "dispersion.csv", th::dispersion(op, k_max, 401));
-  const auto curve = th::critical_curve_vs_alpha(in.density, 191, 0.05);
+  if (d == 3) {
+    th::write_dispersion_csv(dir / "dispersion.csv", th::dispersion(op, k_max, 401));
+  } else {
+    std::error_code ignored;
+    fs::remove(dir / "dispersion.csv", ignored);
+  }
+  const auto curve = th::critical_curve_vs_alpha(in.density, 191, 0.05, d);
   th::write_kc_vs_alpha_csv(dir / "kc_vs_alpha.csv", curve);
   th::write_Nc_vs_alpha_csv(dir / "Nc_vs_alpha.csv", curve);
-  const double n_max = th::density_from_packing_fraction(th::kRandomClosePackingFraction);
+  const double n_max = th::density_from_packing_fraction(th::random_close_packing_fraction(d), d);
   th::write_stability_diagram_csv(dir / "stability_diagram.csv", s.particles,
-                                  th::stability_boundary(s.particles, 0.005, n_max, 245));
+                                  th::stability_boundary(s.particles, 0.005, n_max, 245, d));
   std::vector<double> densities, alphas;
   for (int i = 0; i < 61; ++i) densities.push_back(0.005 + (n_max - 0.005) * i / 60.0);
   for (int i = 0; i < 50; ++i) alphas.push_back(0.02 + 0.98 * i / 49.0);
   th::write_stability_map_csv(dir / "stability_map.csv", s.particles, s.temperature, densities,
-                              alphas);
+                              alphas, d);
+  th::write_directions_csv(dir / "directions.csv", th::critical_wavevector_vs_direction(op, 91));
+  std::vector<double> thetas;
+  if (d == 3) {
+    for (double deg : {0.0, 30.0, 45.0, 60.0, 90.0}) thetas.push_back(deg * std::numbers::pi / 180);
+  } else {
+    thetas.push_back(0.5 * std::numbers::pi);
+  }
+  th::write_growth_vs_k_csv(dir / "growth_vs_k.csv", op, k_max, 400, thetas);
   {
     std::ofstream f(dir / "theory.json");
     f << j.dump(2) << '\n';
@@ -236,24 +344,40 @@ void write_outputs(const Inputs& in, const th::StabilitySummary& s, const nlohma
     throw CLI::RuntimeError(1);
   }
   if (!quiet)
-    std::cout << "\nwrote dispersion, k_c(alpha), N_c(alpha), stability diagram (CSV, PNG) and "
-                 "theory.json to "
+    std::cout << "\nwrote " << (d == 3 ? "dispersion, " : "")
+              << "k_c(alpha), N_c(alpha), stability diagram, k_c(theta) and growth rate vs k per "
+                 "direction (CSV, PNG) and theory.json to "
               << dir.string() << '\n';
 }
 
 void run_theory(const TheoryOptions& o) {
   const Inputs in = validate(o);
   const th::StabilitySummary s =
-      th::stability_summary(in.density, in.alpha, in.particles, in.temperature);
-  const th::LinearizedHydrodynamics op(in.density, in.temperature, in.alpha);
+      th::stability_summary(in.density, in.alpha, in.particles, in.temperature, in.dimension);
+  const th::LinearizedHydrodynamics op =
+      th::LinearizedHydrodynamics::steady(in.density, in.temperature, in.alpha, in.dimension);
   const th::Coefficients c = op.coefficients().value;
-  const th::Spectrum sp = th::spectrum(op, s.k_box);
-  const th::TransientGain tg = th::transient_gain(op, s.k_box);
-  const nlohmann::ordered_json j = th::theory_json(s, c, sp, tg);
+  const DirectionalResults dr = directional_results(op, s.box_length);
+  nlohmann::ordered_json j;
+  std::optional<th::Spectrum> sp;
+  std::optional<th::TransientGain> tg;
+  std::vector<th::Complex> eig;
+  if (in.dimension == 3) {
+    sp = th::spectrum(op, s.k_box);
+    tg = th::transient_gain(op, s.k_box);
+    j = th::theory_json(s, c, *sp, *tg);
+  } else {
+    eig = th::directional_eigenvalues(op, s.k_box, 0.5 * std::numbers::pi);
+    j = th::theory_json_2d(s, c, eig);
+  }
+  j["dimension"] = in.dimension;
+  j["directions"] = th::directions_json(dr.directions);
+  j["box_modes"] = th::box_modes_json(dr.box_modes);
+  j["first_unstable"] = std::isfinite(dr.first.L_c) ? th::to_json(dr.first) : nullptr;
   if (o.json) {
     std::cout << j.dump(2) << '\n';
   } else {
-    print_human(in, s, c, op, sp, tg);
+    print_human(in, s, c, op, sp ? &*sp : nullptr, tg ? &*tg : nullptr, eig, dr);
   }
   if (!o.out.empty()) write_outputs(in, s, j, op, o.out, o.json);
 }
@@ -271,15 +395,23 @@ void register_theory_command(CLI::App& app) {
            name, [&target](const std::string& v) { target = v; }, help)
         ->type_name("NUM");
   };
-  text("--density", opt->density, "number density n sigma^3, 0 < n <= 1.2223 (phi <= 0.64)");
+  text("--density", opt->density,
+       "number density n sigma^3, 0 < n <= 1.2223 (phi <= 0.64); d = 2: n sigma^2, "
+       "0 < n <= 1.0441 (phi <= 0.82)");
   text("--alpha", opt->alpha, "coefficient of normal restitution, 0 < alpha <= 1");
-  text("--particles", opt->particles, "particles in the cubic cell (default 13500)");
-  text("--box", opt->box, "side L of the cubic cell (instead of --particles)");
+  text("--particles", opt->particles,
+       "particles in the cubic (d = 2: square) cell (default 13500)");
+  text("--box", opt->box, "side L of the cell (instead of --particles)");
+  cmd->add_option_function<std::string>(
+         "--dimension", [opt](const std::string& v) { opt->dimension = v; },
+         "3 (hard spheres, default) or 2 (hard disks; k along y)")
+      ->type_name("D");
   text("--temperature", opt->temperature, "granular temperature T (default 1)");
   cmd->add_flag("--json", opt->json, "print one JSON object instead of the report");
   cmd->add_option("--out", opt->out,
                   "directory for dispersion.csv, kc_vs_alpha.csv, Nc_vs_alpha.csv, "
-                  "stability_diagram.csv, theory.json and PNG plots")
+                  "stability_diagram.csv, stability_map.csv, directions.csv, growth_vs_k.csv, "
+                  "theory.json and PNG plots")
       ->type_name("DIR");
   cmd->callback([opt]() { run_theory(*opt); });
 }

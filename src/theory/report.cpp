@@ -3,6 +3,8 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <numbers>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -83,6 +85,88 @@ nlohmann::ordered_json theory_json(const StabilitySummary& s, const Coefficients
   return j;
 }
 
+nlohmann::ordered_json theory_json_2d(const StabilitySummary& s, const Coefficients& coefficients,
+                                      const std::vector<Complex>& eigenvalues_at_box) {
+  nlohmann::ordered_json j;
+  j["density"] = s.density;
+  j["alpha"] = s.alpha;
+  j["temperature"] = s.temperature;
+  j["particles"] = s.particles;
+  j["box_length"] = s.box_length;
+  j["k_box"] = s.k_box;
+  j["k_c"] = json_number(s.k_c);
+  j["k_c_crossing"] = json_number(s.k_c_crossing);
+  j["N_c"] = json_number(s.N_c);
+  j["alpha_c"] = json_number(s.alpha_c);
+  j["shear_rate"] = s.shear_rate;
+  j["growth_rate"] = s.growth_rate;
+  j["unstable"] = s.unstable;
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const Complex& l : eigenvalues_at_box) list.push_back({{"re", l.real()}, {"im", l.imag()}});
+  j["eigenvalues"] = list;
+  j["coefficients"] = to_json(coefficients);
+  j["transient"] = nullptr;
+  return j;
+}
+
+nlohmann::ordered_json directions_json(const std::vector<DirectionPoint>& directions) {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const DirectionPoint& p : directions) {
+    list.push_back({{"theta", p.theta},
+                    {"k_c", json_number(p.k_c)},
+                    {"k_c_crossing", json_number(p.k_c_crossing)},
+                    {"L_c", json_number(p.L_c)}});
+  }
+  return list;
+}
+
+nlohmann::ordered_json to_json(const BoxMode& b) {
+  return {{"m", b.m},
+          {"l", b.l},
+          {"k", b.k},
+          {"theta", b.theta},
+          {"k_c", json_number(b.k_c)},
+          {"L_c", json_number(b.L_c)},
+          {"growth_rate", b.growth_rate},
+          {"unstable", b.growth_rate > 0.0}};
+}
+
+nlohmann::ordered_json box_modes_json(const std::vector<BoxMode>& modes) {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const BoxMode& b : modes) list.push_back(to_json(b));
+  return list;
+}
+
+void write_directions_csv(const std::filesystem::path& file,
+                          const std::vector<DirectionPoint>& directions) {
+  std::ofstream out = open_csv(file);
+  out << "theta,k_c,k_c_crossing,L_c\n";
+  for (const DirectionPoint& p : directions) {
+    out << p.theta << ',' << csv_number(p.k_c) << ',' << csv_number(p.k_c_crossing) << ','
+        << csv_number(p.L_c) << '\n';
+  }
+  check_written(out, file);
+}
+
+void write_growth_vs_k_csv(const std::filesystem::path& file, const LinearizedHydrodynamics& op,
+                           double k_max, int points, const std::vector<double>& thetas) {
+  std::ofstream out = open_csv(file);
+  out << "k";
+  for (double t : thetas) {
+    std::ostringstream name;
+    name << std::setprecision(6) << t * 180.0 / std::numbers::pi;
+    out << ",growth_" << name.str();
+  }
+  out << '\n';
+  for (int i = 1; i <= points; ++i) {
+    const double k = k_max * i / points;
+    out << k;
+    for (double t : thetas) out << ',' << growth_rate(op, k, t);
+    out << '\n';
+  }
+  check_written(out, file);
+}
+
 void write_dispersion_csv(const std::filesystem::path& file, const std::vector<Spectrum>& table) {
   std::ofstream out = open_csv(file);
   out << "k";
@@ -125,17 +209,18 @@ void write_stability_diagram_csv(const std::filesystem::path& file, double parti
 
 void write_stability_map_csv(const std::filesystem::path& file, double particles,
                              double temperature, const std::vector<double>& densities,
-                             const std::vector<double>& alphas) {
+                             const std::vector<double>& alphas, int dimension) {
   std::ofstream out = open_csv(file);
   out << "# N = " << particles << ", T = " << temperature << "\n";
   out << "density,alpha,k_c,N_c,growth_rate\n";
   for (double n : densities) {
-    const double k = box_wavevector(n, particles);
+    const double k = box_wavevector(n, particles, dimension);
     for (double alpha : alphas) {
-      const LinearizedHydrodynamics op(n, temperature, alpha);
+      const LinearizedHydrodynamics op =
+          LinearizedHydrodynamics::steady(n, temperature, alpha, dimension);
       const double kc = critical_wavevector_closed_form(op);
       out << n << ',' << alpha << ',' << csv_number(kc) << ','
-          << csv_number(critical_particle_number(n, kc)) << ',' << spectrum(op, k).growth_rate()
+          << csv_number(critical_particle_number(n, kc, dimension)) << ',' << growth_rate(op, k)
           << '\n';
     }
   }

@@ -28,6 +28,25 @@ nlohmann::ordered_json theory_json(const StabilitySummary& summary,
                                    const Coefficients& coefficients, const Spectrum& at_box,
                                    const TransientGain& transient);
 
+// d = 2 (no branch decomposition): the same object with `dimension` 2, `eigenvalues` a list of
+// {re, im} sorted by decreasing real part (k along y) and `transient` null.
+nlohmann::ordered_json theory_json_2d(const StabilitySummary& summary,
+                                      const Coefficients& coefficients,
+                                      const std::vector<Complex>& eigenvalues_at_box);
+
+// {theta, k_c, k_c_crossing, L_c} per direction; box modes {m, l, k, theta, k_c, L_c,
+// growth_rate, unstable}; the first box mode to turn unstable as L grows.
+nlohmann::ordered_json directions_json(const std::vector<DirectionPoint>& directions);
+nlohmann::ordered_json box_modes_json(const std::vector<BoxMode>& modes);
+nlohmann::ordered_json to_json(const BoxMode& mode);
+
+// theta, k_c, k_c_crossing, L_c.
+void write_directions_csv(const std::filesystem::path& file,
+                          const std::vector<DirectionPoint>& directions);
+// k, then growth_<theta in degrees> for each theta: the largest Re lambda against k per direction.
+void write_growth_vs_k_csv(const std::filesystem::path& file, const LinearizedHydrodynamics& op,
+                           double k_max, int points, const std::vector<double>& thetas);
+
 // k, then re/im of every branch: shear_x_re, shear_x_im, shear_y_re, ..., heat_im.
 void write_dispersion_csv(const std::filesystem::path& file, const std::vector<Spectrum>& table);
 // alpha, k_c (alpha, k_c, N_c rows from critical_curve_vs_alpha).
@@ -43,6 +62,6 @@ void write_stability_diagram_csv(const std::filesystem::path& file, double parti
 // Grid of (density, alpha) with k_c, N_c and the growth rate at 2 pi / L for N particles at T.
 void write_stability_map_csv(const std::filesystem::path& file, double particles,
                              double temperature, const std::vector<double>& densities,
-                             const std::vector<double>& alphas);
+                             const std::vector<double>& alphas, int dimension = kDimension);
 
 }  // namespace granshear::theory
