@@ -337,6 +337,7 @@ void write_outputs(const Inputs& in, const th::StabilitySummary& s, const nlohma
   std::string cmd = shell_quote(GRANSHEAR_PYTHON_EXECUTABLE) + " " + shell_quote(script.string()) +
                     " " + shell_quote(dir.string());
   if (quiet) cmd += " 1>&2";
+  std::cout.flush();  // the report before the plotting script's lines
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
     std::cerr << "granshear theory: plotting failed (" << cmd << " returned " << rc

@@ -136,7 +136,7 @@ def plot_kc(d, theory, out):
     unit = r"n$\sigma^2$" if dimension(theory) == 2 else r"n$\sigma^3$"
     along = "y" if dimension(theory) == 2 else "z"
     ax.set_title(r"%s = %g: modes along %s with $k < k_c$ grow" % (unit, theory["density"], along))
-    ax.legend(fontsize=7.5, loc="upper right")
+    ax.legend(fontsize=7.5, loc="center right", framealpha=0.95)
     fig.tight_layout()
     fig.savefig(out / "kc_vs_alpha.png", dpi=120)
     plt.close(fig)
@@ -187,7 +187,7 @@ def plot_diagram(d, theory, out):
     ax.set_xlabel(r"density %s" % unit)
     ax.set_ylabel(r"coefficient of restitution $\alpha$")
     ax.set_ylim(0, 1)
-    ax.set_xlim(0, n_max)
+    ax.set_xlim(float(np.nanmin(dens)), n_max)
     ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(8))
     along = "y" if dimension(theory) == 2 else "z"
     cell = "square" if dimension(theory) == 2 else "cube"
@@ -213,17 +213,27 @@ def plot_directions(d, theory, out):
         deg = np.degrees(t["theta"])
         kc = np.where(np.isfinite(t["k_c"]), t["k_c"], np.nan)
         ax.plot(deg, kc, "k-", lw=2, label=r"$k_c(\theta)$")
-        ax.axhline(theory["k_box"], color="tab:purple", ls="-.",
-                   label=r"box $2\pi/L$ (modes (0,1), (1,0))")
-        ax.axhline(theory["k_box"] * math.sqrt(2), color="tab:purple", ls=":",
-                   label=r"box $2\sqrt{2}\pi/L$ (mode (1,1), $\theta$ = 45$^\circ$)")
+        k_top = 1.5 * max(np.nanmax(kc), 0.01)
+        modes = [m for m in theory.get("box_modes", []) if m["k"] <= k_top]
+        for unstable, style in ((True, dict(marker="o", color="tab:red", ls="none")),
+                                (False, dict(marker="o", mfc="white", color="tab:blue",
+                                             ls="none"))):
+            sel = [m for m in modes if m["unstable"] == unstable]
+            if sel:
+                ax.plot([math.degrees(m["theta"]) for m in sel], [m["k"] for m in sel],
+                        label="box modes (m, l), %s" % ("growing" if unstable else "decaying"),
+                        **style)
+            for m in sel:
+                ax.annotate("(%d,%d)" % (m["m"], m["l"]), (math.degrees(m["theta"]), m["k"]),
+                            textcoords="offset points", xytext=(4, 4), fontsize=7)
         ax.set_xlim(0, 90)
         ax.set_ylim(bottom=0)
         ax.set_xticks([0, 15, 30, 45, 60, 75, 90])
         ax.set_xlabel(r"direction $\theta$ [degrees] of $k = k(0, \sin\theta, \cos\theta)$"
                       "\n(0: vorticity z, 90: gradient y)")
-        ax.set_ylabel(r"critical wavevector $k_c\sigma$")
-        ax.set_title(r"unstable for $k < k_c(\theta)$", fontsize=10)
+        ax.set_ylabel(r"wavevector $k\sigma$")
+        ax.set_title(r"unstable for $k < k_c(\theta)$; box modes $k = (2\pi/L)(0, m, l)$, L = %.4g"
+                     % theory["box_length"], fontsize=9)
         ax.legend(fontsize=7.5)
     ax = axes[-1]
     cols = [c for c in g if c.startswith("growth_")]
@@ -236,8 +246,8 @@ def plot_directions(d, theory, out):
     ax.axvline(theory["k_box"], color="tab:purple", ls="-.", lw=1, label=r"box $2\pi/L$")
     allg = np.concatenate([g[c] for c in cols])
     hi = max(float(np.nanmax(allg)), 0.0)
-    ax.set_ylim(min(-3 * max(hi, 0.01), float(np.nanmin(allg))) if hi > 0 else None,
-                hi * 1.3 + 0.005)
+    lo = float(np.nanmin(allg))
+    ax.set_ylim(max(lo, -4 * hi) if hi > 0 else lo, hi * 1.3 + 0.005)
     ax.set_xlim(0, float(np.nanmax(g["k"])))
     ax.set_xlabel(r"wavevector $k\sigma$")
     ax.set_ylabel(r"growth rate max Re $\lambda$ [%s]" % rate_unit(theory))

@@ -27,3 +27,8 @@ set_tests_properties(cli_faults cli_errors PROPERTIES LABELS cli
 add_test(NAME cli_modes COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_modes.py)
 set_tests_properties(cli_modes PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 600)
+
+# `granshear theory` (issue 19): JSON keys, --dimension 2, directions and box modes, --out files.
+add_test(NAME cli_theory COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_theory.py)
+set_tests_properties(cli_theory PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 300)
