@@ -148,6 +148,10 @@ def plot_nc(d, theory, out):
     nc = np.where(np.isfinite(t["N_c"]) & (t["N_c"] > 0), t["N_c"], np.nan)
     dim = dimension(theory)
     ax.semilogy(t["alpha"], nc, "k-", label="$N_c = n (2\\pi/k_c)^%d$" % dim)
+    ell = mean_free_path(theory)
+    n_hydro = theory["density"] * (2 * math.pi * ell) ** dim  # k_c l = 1
+    ax.axhspan(min(np.nanmin(nc), n_hydro) / 2, n_hydro, facecolor="none", edgecolor="0.6",
+               hatch="///", lw=0, label=r"$k_c\ell > 1$: outside hydrodynamics")
     ax.axhline(theory["particles"], color="tab:purple", ls="-.",
                label="this cell, N = %g" % theory["particles"])
     studied = [n for n in (500, 13500) if n != theory["particles"]]
