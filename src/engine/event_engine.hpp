@@ -20,6 +20,9 @@
 //   predicted together: one scan of the union of their neighbourhoods, each candidate loaded once.
 // - The loop is written once, templated on the collision rule and on whether the box is sheared
 //   (no virtual calls, no allocation).
+// - Pieces in their own headers: the per-sphere event records (event_record.hpp), the best-pair
+//   tracker (best_pair.hpp) and the SSE2 first passes of the scans (simd_scan.hpp; the scalar
+//   forms, selected by GRANSHEAR_NO_SIMD, give the same results bit for bit).
 //
 // Every pair prediction and collision is the same function as the brute-force oracle's
 // (pair_prediction.hpp, collision.hpp; pair_kernel.hpp is a bit-identical form of the former),
@@ -31,7 +34,6 @@
 // simultaneous events could be resolved differently under another numbering.
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <csignal>
 #include <cstdint>
 #include <stdexcept>
@@ -41,14 +43,18 @@
 #include "core/lees_edwards.hpp"
 #include "core/snapshot.hpp"
 #include "engine/accumulators.hpp"
+#include "engine/best_pair.hpp"
 #include "engine/calendar_queue.hpp"
 #include "engine/collision.hpp"
+#include "engine/event_record.hpp"
 #include "engine/huge_page_allocator.hpp"
 #include "engine/kinetic_integral.hpp"
 #include "engine/pair_kernel.hpp"
 #include "engine/pair_prediction.hpp"
 #include "engine/rebuild_schedule.hpp"
 #include "engine/sheared_cell_grid.hpp"
+#include "engine/simd.hpp"
+#include "engine/simd_scan.hpp"
 #include "engine/system_state.hpp"
 
 namespace granshear {
@@ -69,35 +75,6 @@ struct EngineOptions {
 };
 
 enum class StopReason { kCollisions, kTime, kSignal, kNoEvents };
-
-// The per-sphere event record: the best and second-best collision candidates and the cell exit.
-struct EventSlot {
-  static constexpr std::int32_t kUnknown = -2;  // partner2: second-best not known
-  double t_coll = kNever;                       // best candidate collision time (local clock)
-  double t_cross = kNever;                      // cell exit time
-  double t_coll2 = kNever;                      // second-best candidate
-  std::int32_t partner = -1;                    // -1: no candidate
-  std::uint32_t partner_count = 0;              // partner's collision counter when predicted
-  std::int32_t partner2 = kUnknown;             // -1: no second candidate; kUnknown: not known
-  std::uint32_t partner_count2 = 0;
-  std::int32_t face = 0;  // exit face: 2 * axis + (side > 0)
-  std::int32_t pad = 0;
-};
-static_assert(sizeof(EventSlot) == 48);
-
-// The engine's own per-sphere event record: the EventSlot fields plus the calendar-queue node,
-// in one cache line (an event touches one line for its own bookkeeping).
-struct alignas(64) EventNode {
-  double t_coll = kNever, t_cross = kNever, t_coll2 = kNever;
-  double key = kNever;  // queue key
-  std::int32_t partner = -1;
-  std::uint32_t partner_count = 0;
-  std::int32_t partner2 = EventSlot::kUnknown;
-  std::uint32_t partner_count2 = 0;
-  std::int32_t qnext = -1, qprev = -1, where = -3;  // queue links (see calendar_queue.hpp)
-  std::int32_t face = 0;
-};
-static_assert(sizeof(EventNode) == 64);
 
 // Everything needed to continue a run exactly (the queue and grid are rebuilt from it).
 // All arrays are indexed by original sphere id; partner ids in `events` are original ids.
@@ -310,82 +287,11 @@ class EventEngine {
   double bytes_per_particle() const { return static_cast<double>(bytes()) / p_.size(); }
 
  private:
-  // Best and second-best candidates of one sphere, ordered by (time, partner id).
-  // Times are >= 0 (local clocks start at 0 at every rebase), so their IEEE bit patterns order
-  // like the times themselves and the updates are integer selects, without branches (in a dense
-  // fluid half the candidates are finite and the order of arrival is a coin toss).
-  struct Best {
-    std::uint64_t t1 = kInfBits, t2 = kInfBits;
-    Id j1 = -1, j2 = -1;  // j2 == EventSlot::kUnknown: the second best is not known
-    std::uint32_t c1 = 0, c2 = 0;
-
-    static std::uint64_t bits(double t) { return std::bit_cast<std::uint64_t>(t); }
-    static double time(std::uint64_t b) { return std::bit_cast<double>(b); }
-
-    // Ties go to the smaller id so the choice does not depend on the order of the cell lists;
-    // offering kNever changes nothing.
-    void offer(double t, Id j, std::uint32_t c) {
-      const std::uint64_t tb = bits(t);
-      const bool finite = tb < kInfBits;
-      const bool lt1 = tb < t1 || (tb == t1 && finite && j < j1);
-      const bool known2 = j2 != EventSlot::kUnknown;
-      const bool lt2 = known2 && (tb < t2 || (tb == t2 && finite && j < j2));
-      // New second: the old best if t beats it, else t if it beats the second.
-      const std::uint64_t n2 = lt1 ? t1 : (lt2 ? tb : t2);
-      const Id m2 = lt1 ? j1 : (lt2 ? j : j2);
-      const std::uint32_t d2 = lt1 ? c1 : (lt2 ? c : c2);
-      t1 = lt1 ? tb : t1;
-      j1 = lt1 ? j : j1;
-      c1 = lt1 ? c : c1;
-      t2 = n2;
-      j2 = m2;
-      c2 = d2;
-    }
-  };
-  static constexpr std::uint64_t kInfBits = 0x7ff0000000000000ull;
-  static Best best_of(const EventNode& e) {
-    return {Best::bits(e.t_coll), Best::bits(e.t_coll2), e.partner,
-            e.partner2,           e.partner_count,       e.partner_count2};
-  }
-  static void store(EventNode& e, const Best& b) {
-    e.t_coll = Best::time(b.t1);
-    e.partner = b.j1;
-    e.partner_count = b.c1;
-    e.t_coll2 = Best::time(b.t2);
-    e.partner2 = b.j2;
-    e.partner_count2 = b.c2;
-  }
-
   // Upper bound on the members of one cell (hard spheres: 8 in a cell of side < 1.155 sigma;
   // generous for round-off and overlapping starts) times the largest block (4 x 4 x 4 cells).
   static constexpr int kBuf = 2048;
 
   static constexpr Id kNoId = -1;
-
-  static EventNode to_node(const EventSlot& s) {
-    EventNode e;
-    e.t_coll = s.t_coll;
-    e.t_cross = s.t_cross;
-    e.t_coll2 = s.t_coll2;
-    e.partner = s.partner;
-    e.partner_count = s.partner_count;
-    e.partner2 = s.partner2;
-    e.partner_count2 = s.partner_count2;
-    e.face = s.face;
-    return e;
-  }
-  static EventSlot to_slot(const EventNode& e) {
-    EventSlot s;
-    s.t_coll = e.t_coll;
-    s.t_cross = e.t_cross;
-    s.t_coll2 = e.t_coll2;
-    s.partner = e.partner;
-    s.partner_count = e.partner_count;
-    s.partner2 = e.partner2;
-    s.partner_count2 = e.partner_count2;
-    s.face = e.face;
-    return s;
-  }
 
   void setup_geometry(double L, double shear_rate, double strain, std::size_t n) {
     if (!(L > 0)) throw std::invalid_argument("engine: box side must be positive");
@@ -570,48 +476,40 @@ class EventEngine {
     for (Id m = 0; m < n; ++m) __builtin_prefetch(&p_[ids[m]]);
   }
 
-#if defined(__SSE2__)
-  // First pass of a two-pass scan: the kernel for sphere a against the candidates ids[0, n2)
-  // (n2 even), two per SSE2 computation: the n2 results, and in hits_[0, hits) the even indices
-  // m whose pair (m, m + 1) has a finite lane, listed without a branch.
+#if GRANSHEAR_SSE2
+  // First pass of a two-pass scan (simd_scan.hpp): sphere a against the candidates
+  // ids[0, n_even), the results in res, the even indices of the pairs with a finite lane in
+  // hits_[0, hits).
   struct KernelPass {
     const double* res;
     Id hits;
   };
   template <bool S>
   [[gnu::always_inline]] KernelPass kernel_pairs(const PairKernel<S>& k, const Particle& pa,
-                                                 const Id* ids, Id n2) {
-    double* res = scratch(n2);
-    Id* hit = hits_.data();
-    Id nh = 0;
-    for (Id m = 0; m < n2; m += 2) {
-      const __m128d t = k.one2(pa, p_[ids[m]], p_[ids[m + 1]]);
-      _mm_store_pd(res + m, t);
-      hit[nh] = m;
-      nh += _mm_movemask_pd(_mm_cmplt_pd(t, _mm_set1_pd(kNever))) != 0;
-    }
-    return {res, nh};
+                                                 const Id* ids, Id n_even) {
+    double* res = scratch(n_even);
+    return {res, simd_scan::one_against_pairs(k, pa, p_.data(), ids, n_even, res, hits_.data())};
   }
 #endif
 
   // Offer the candidates ids[0, n) to sphere i (at any local time <= t_now).
   template <bool S>
-  void scan_one(const PairKernel<S>& k, Id i, const Id* ids, Id n, Best& b) {
+  void scan_one(const PairKernel<S>& k, Id i, const Id* ids, Id n, BestCandidates& b) {
     const Particle& pi = p_[i];
     Id m = 0;
-#if defined(__SSE2__)
+#if GRANSHEAR_SSE2
     // Two passes: the kernel over all pairs of candidates (results kept, the pairs with a
     // finite lane listed without a branch), then the offers for those only. Offering kNever
     // changes nothing, so the offers are those of a single pass, in the same order.
-    const Id n2 = n & ~Id{1};
-    const auto [res, nh] = kernel_pairs(k, pi, ids, n2);
+    const Id n_even = n & ~Id{1};
+    const auto [res, hits] = kernel_pairs(k, pi, ids, n_even);
     const Id* hit = hits_.data();
-    m = n2;
-    for (Id h = 0; h < nh; ++h) {
+    m = n_even;
+    for (Id h = 0; h < hits; ++h) {
       const Id q = hit[h];
-      const Id j1 = ids[q], j2 = ids[q + 1];
-      b.offer(res[q], j1, p_[j1].count);
-      b.offer(res[q + 1], j2, p_[j2].count);
+      const Id first = ids[q], second = ids[q + 1];
+      b.offer(res[q], first, p_[first].count);
+      b.offer(res[q + 1], second, p_[second].count);
     }
 #endif
     for (; m < n; ++m) {
@@ -625,13 +523,13 @@ class EventEngine {
   // Full prediction for i: the 27 cells around it, and its cell exit.
   template <bool S>
   void predict_one(const PairKernel<S>& k, Id i) {
-    Best b;
+    BestCandidates b;
     const auto blk = grid_.block_around(p_[i].cell);
     Id n;
     const Id* ids = collect(blk, n);
     scan_one(k, i, ids, n, b);
     --stats_.pair_tests;  // i itself (the kernel gives kNever for a sphere against itself)
-    store(ev_[i], b);
+    b.store(ev_[i]);
     set_exit(i);
   }
 
@@ -650,29 +548,23 @@ class EventEngine {
     Id n;
     const Id* ids = collect(blk, n);
     prefetch(ids, n);
-    Best bi, bj;
+    BestCandidates bi, bj;
     const Particle& pi = p_[i];
     const Particle& pj = p_[j];
     const double t = t_now_;
-#if defined(__SSE2__)
+#if GRANSHEAR_SSE2
     // Two passes as in scan_one(): the kernel for every candidate (lanes i and j), then the
     // offers for the candidates with a finite lane.
-    const auto P = PairKernel<S>::pair2(pi, pj, t);
     double* res = scratch(2 * n);
-    Id* hit = hits_.data();
-    Id nh = 0;
-    for (Id m = 0; m < n; ++m) {
-      const __m128d r = k.two2(P, t, p_[ids[m]]);
-      _mm_store_pd(res + 2 * m, r);
-      hit[nh] = m;
-      nh += _mm_movemask_pd(_mm_cmplt_pd(r, _mm_set1_pd(kNever))) != 0;
-    }
-    for (Id h = 0; h < nh; ++h) {
+    const Id* hit = hits_.data();
+    const Id hits =
+        simd_scan::pair_against_each(k, pi, pj, t, p_.data(), ids, n, res, hits_.data());
+    for (Id h = 0; h < hits; ++h) {
       const Id m = hit[h];
       const Id c = ids[m];
-      const std::uint32_t cc = p_[c].count;
-      bi.offer(res[2 * m], c, cc);
-      bj.offer(res[2 * m + 1], c, cc);
+      const std::uint32_t count = p_[c].count;
+      bi.offer(res[2 * m], c, count);
+      bj.offer(res[2 * m + 1], c, count);
     }
 #else
     for (Id m = 0; m < n; ++m) {
@@ -685,8 +577,8 @@ class EventEngine {
     }
 #endif
     stats_.pair_tests += 2 * static_cast<std::uint64_t>(n) - 2;
-    store(ev_[i], bi);
-    store(ev_[j], bj);
+    bi.store(ev_[i]);
+    bj.store(ev_[j]);
     set_exit(i);
     set_exit(j);
   }
@@ -717,13 +609,13 @@ class EventEngine {
     if (e.partner >= 0 && p_[e.partner].count != e.partner_count && !promote_second(e)) {
       predict_one(k, i);  // the candidates are stale: nothing to build on
     } else {
-      Best b = best_of(e);
+      BestCandidates b = BestCandidates::of(e);
       Id n = grid_.gather_entering(to, e.face, buf_.data(), kBuf);
       const Id* ids = buf_.data();
       if (n < 0) [[unlikely]]
         ids = collect(grid_.block_entering(to, e.face), n);
       scan_one(k, i, ids, n, b);
-      store(e, b);
+      b.store(e);
       set_exit(i);
     }
     schedule(i);
@@ -799,9 +691,9 @@ class EventEngine {
           }
           for (Id a = 0; a < nown; ++a) {
             const Id ia = ids[a];
-            Best ba = best_of(ev_[ia]);
+            BestCandidates ba = BestCandidates::of(ev_[ia]);
             pairs_into(k, p_[ia], ia, ids.data() + a + 1, nall - a - 1, ba);
-            store(ev_[ia], ba);
+            ba.store(ev_[ia]);
             stats_.pair_tests += nall - a - 1;
           }
         }
@@ -815,21 +707,21 @@ class EventEngine {
   // only those that do touch the other sphere's record.
   template <bool S>
   void pairs_into(const PairKernel<S>& k, const Particle& pa, Id ia, const Id* ids, std::size_t n,
-                  Best& ba) {
+                  BestCandidates& ba) {
     auto give = [&](double tt, Id ib, const Particle& pb) {
       ba.offer(tt, ib, pb.count);
-      Best bb = best_of(ev_[ib]);
+      BestCandidates bb = BestCandidates::of(ev_[ib]);
       bb.offer(tt, ia, pa.count);
-      store(ev_[ib], bb);
+      bb.store(ev_[ib]);
     };
     std::size_t m = 0;
-#if defined(__SSE2__)
+#if GRANSHEAR_SSE2
     // Two passes as in scan_one().
-    const std::size_t n2 = n & ~std::size_t{1};
-    const auto [res, nh] = kernel_pairs(k, pa, ids, static_cast<Id>(n2));
+    const std::size_t n_even = n & ~std::size_t{1};
+    const auto [res, hits] = kernel_pairs(k, pa, ids, static_cast<Id>(n_even));
     const Id* hit = hits_.data();
-    m = n2;
-    for (Id h = 0; h < nh; ++h) {
+    m = n_even;
+    for (Id h = 0; h < hits; ++h) {
       const Id q = hit[h];
       if (res[q] < kNever) give(res[q], ids[q], p_[ids[q]]);
       if (res[q + 1] < kNever) give(res[q + 1], ids[q + 1], p_[ids[q + 1]]);

@@ -15,13 +15,11 @@
 // predict_pair() in tests/unit/engine_pair_kernel_test.cpp and, end to end, by the oracle tests.
 #include <algorithm>
 #include <cmath>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 #include "core/lees_edwards.hpp"
-#include "engine/particle.hpp"
 #include "engine/pair_prediction.hpp"
+#include "engine/particle.hpp"
+#include "engine/simd.hpp"
 
 namespace granshear {
 
@@ -39,7 +37,7 @@ struct PairKernel {
     const double b = dx * dvx + dy * dvy + dz * dvz;
     const double gap = (dx * dx + dy * dy + dz * dz) - sigma2;
     const double disc = b * b - (dvx * dvx + dvy * dvy + dvz * dvz) * gap;
-#if defined(__SSE2__)
+#if GRANSHEAR_SSE2
     // Selects as masks (a compiler turns ?: on doubles into unpredictable branches).
     const __m128d zero = _mm_setzero_pd();
     const __m128d vb = _mm_set_sd(b), vgap = _mm_set_sd(gap), vdisc = _mm_set_sd(disc);
@@ -115,7 +113,7 @@ struct PairKernel {
     tb = contact(bx, by, bz, bvx, b.v.y - c.v.y, b.v.z - c.v.z, ref, sigma2);
   }
 
-#if defined(__SSE2__)
+#if GRANSHEAR_SSE2
   // Two lanes at once (SSE2, the x86-64 baseline): each lane performs exactly the scalar
   // operations above, so each lane's result is bit for bit the scalar one.
   static __m128d round2(__m128d x) {
@@ -155,16 +153,18 @@ struct PairKernel {
     return _mm_or_pd(_mm_and_pd(never, _mm_set1_pd(kNever)), _mm_andnot_pd(never, t));
   }
 
-  // The pair (a, b) of spheres at time ref, both against c: lanes (a, c) and (b, c).
-  struct Pair2 {
+  // The two spheres (a, b) of a collision at time ref, loaded as lanes 0 and 1, to be tested
+  // against third spheres with pair_against_one().
+  struct PairLanes {
     __m128d rx, ry, rz, vx, vy, vz, ref;
   };
-  static Pair2 pair2(const Particle& a, const Particle& b, double ref) {
+  static PairLanes pair_lanes(const Particle& a, const Particle& b, double ref) {
     return {_mm_set_pd(b.r.x, a.r.x), _mm_set_pd(b.r.y, a.r.y), _mm_set_pd(b.r.z, a.r.z),
             _mm_set_pd(b.v.x, a.v.x), _mm_set_pd(b.v.y, a.v.y), _mm_set_pd(b.v.z, a.v.z),
             _mm_set1_pd(ref)};
   }
-  __m128d two2(const Pair2& P, double ref, const Particle& c) const {
+  // two(a, b, ref, c) in lanes: (a, c) in lane 0, (b, c) in lane 1.
+  __m128d pair_against_one(const PairLanes& P, double ref, const Particle& c) const {
     const double dt = ref - c.t;
     const __m128d cx = _mm_set1_pd(c.r.x + c.v.x * dt), cy = _mm_set1_pd(c.r.y + c.v.y * dt),
                   cz = _mm_set1_pd(c.r.z + c.v.z * dt);
@@ -176,7 +176,7 @@ struct PairKernel {
   }
 
   // predict_pair(a, c) and predict_pair(a, d): lanes (a, c) and (a, d), any local times.
-  __m128d one2(const Particle& a, const Particle& c, const Particle& d) const {
+  __m128d one_against_two(const Particle& a, const Particle& c, const Particle& d) const {
     const __m128d at = _mm_set1_pd(a.t), ot = _mm_set_pd(d.t, c.t);
     const __m128d ref = _mm_max_pd(ot, at);  // std::max(a.t, o.t): o.t if a.t < o.t, else a.t
     const __m128d ta = _mm_sub_pd(ref, at), to = _mm_sub_pd(ref, ot);

@@ -19,12 +19,9 @@
 #include <string>
 #include <vector>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
 #include "engine/crossing_time.hpp"
 #include "engine/huge_page_allocator.hpp"
+#include "engine/simd.hpp"
 
 namespace granshear {
 
@@ -110,7 +107,7 @@ class ShearedCellGrid {
   // is bit for bit exit_reference() (checked in tests/unit/engine_cell_grid_test.cpp).
   template <bool Curved>
   CellExit exit_of(Id c, const Vec3& r, const Vec3& v, double gamma, double shear_rate) const {
-#if defined(__SSE2__)
+#if GRANSHEAR_SSE2
     const auto ic = coords(c);
     CellExit best{kNever, 0};
     const double sx = r.x - gamma * r.y;
@@ -471,7 +468,7 @@ class ShearedCellGrid {
     const double s0 = s - L_ * round_nearest((s - (lo + 0.5 * w_[a])) * inv_L_);
     const double hi = lo + w_[a];
     const bool up = b > 0;
-#if defined(__SSE2__)
+#if GRANSHEAR_SSE2
     // Branch-free (the direction of motion is a coin toss for the branch predictor).
     const __m128d vb = _mm_set_sd(b), zero = _mm_setzero_pd();
     const __m128d m_up = _mm_cmpgt_sd(vb, zero);
@@ -488,14 +485,14 @@ class ShearedCellGrid {
     // Keep the earlier exit, without a branch (which axis goes first is a coin toss too).
     const int earlier = -static_cast<int>(dt < best.dt);
     best.face ^= (best.face ^ (2 * a + static_cast<int>(up))) & earlier;
-#if defined(__SSE2__)
+#if GRANSHEAR_SSE2
     best.dt = _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(dt), _mm_set_sd(best.dt)));  // dt < best ? dt : best
 #else
     best.dt = dt < best.dt ? dt : best.dt;
 #endif
   }
 
-#if defined(__SSE2__)
+#if GRANSHEAR_SSE2
   // linear_exit()'s exit times along axes a and a + 1 (lanes 0 and 1) for cell coordinates i0,
   // i1; up gets the "moving up" bits. Lane by lane the same operations as linear_exit().
   __m128d linear_dt2(__m128d s, __m128d b, int a, int i0, int i1, int& up) const {

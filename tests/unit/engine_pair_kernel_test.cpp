@@ -79,24 +79,24 @@ void compare(double L, double shear_rate, double gamma0, std::uint64_t seed, boo
     // Against itself: never.
     ASSERT_EQ(k(a, a), kNever);
     ASSERT_EQ(k.at(a2, t, a2), kNever);
-#if defined(__SSE2__)
+#if GRANSHEAR_SSE2
     // The two-lane SSE2 forms the engine's scans use, lane by lane (exact equality of bits:
     // each lane performs the scalar operation sequence, so no tolerance).
-    // two2: the colliding pair (a2, b2) at time t against c, lanes (a2, c) and (b2, c).
-    const auto P = PairKernel<Sheared>::pair2(a2, b2, t);
+    // pair_against_one: the colliding pair (a2, b2) at time t against c, lanes (a2, c) and (b2, c).
+    const auto P = PairKernel<Sheared>::pair_lanes(a2, b2, t);
     alignas(16) double lanes[2];
-    _mm_store_pd(lanes, k.two2(P, t, c));
+    _mm_store_pd(lanes, k.pair_against_one(P, t, c));
     ASSERT_EQ(bits(lanes[0]), bits(r2)) << "n = " << n;
     ASSERT_EQ(bits(lanes[1]), bits(predict_pair(b2, c, le, inv_L, sigma2))) << "n = " << n;
     // ... and against one of its own members (never: the kernel of a sphere with itself).
-    _mm_store_pd(lanes, k.two2(P, t, a2));
+    _mm_store_pd(lanes, k.pair_against_one(P, t, a2));
     ASSERT_EQ(lanes[0], kNever);
     ASSERT_EQ(bits(lanes[1]), bits(predict_pair(b2, a2, le, inv_L, sigma2))) << "n = " << n;
-    // one2: a against two candidates at any local times, lanes (a, b) and (a, c).
-    _mm_store_pd(lanes, k.one2(a, b, c));
+    // one_against_two: a against two candidates at any local times, lanes (a, b) and (a, c).
+    _mm_store_pd(lanes, k.one_against_two(a, b, c));
     ASSERT_EQ(bits(lanes[0]), bits(ref)) << "n = " << n;
     ASSERT_EQ(bits(lanes[1]), bits(predict_pair(a, c, le, inv_L, sigma2))) << "n = " << n;
-    _mm_store_pd(lanes, k.one2(c, a, c));
+    _mm_store_pd(lanes, k.one_against_two(c, a, c));
     ASSERT_EQ(bits(lanes[0]), bits(predict_pair(c, a, le, inv_L, sigma2))) << "n = " << n;
     ASSERT_EQ(lanes[1], kNever);
 #endif
