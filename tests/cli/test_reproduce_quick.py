@@ -14,7 +14,8 @@ getrusage), the 3-minute budget measured so that a loaded machine does not fail 
 
 Issue 15: every run's log DIR/runs/<name>.log holds the command, the child's own stage line, the
 parent's progress lines and the exit status; with stderr not a terminal (captured here) the
-parent prints plain progress lines every --progress-every seconds (collisions, rate, ETA, T).
+parent prints plain progress lines every --progress-every seconds (collisions, rate, ETA, T); on a
+terminal (a pty) one compact line per update, erased before every ordinary line.
 
 usage: test_reproduce_quick.py   with GRANSHEAR_EXECUTABLE=path/to/granshear
 """
@@ -220,6 +221,63 @@ class ReproduceQuick(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr[-2000:])
         self.assertIn("already finished", r.stderr)
         self.assertNotIn("started", r.stderr)
+
+
+class ReproduceOnATerminal(unittest.TestCase):
+    """On a terminal (a pty here) `granshear reproduce` keeps one progress line up to date with
+    every running run ("name P% R/s ETA E T=..."), erased before each ordinary line, so that
+    lines never run into it. Short productions (--production-collisions) keep this cheap; the
+    analysis of such short runs is not checked."""
+
+    COMPACT = re.compile(r"(melt_N\d+|N\d+_alpha[\d.]+) (\d+)% (\S+)/s ETA (\S+) T=(\S+)")
+
+    def test_progress_line(self):
+        import pty
+
+        with tempfile.TemporaryDirectory(prefix="granshear-repro-tty-") as tmp:
+            master, slave = pty.openpty()
+            p = subprocess.Popen([EXE, "reproduce", "--quick", "--production-collisions", "200000",
+                                  "--out", str(Path(tmp) / "q"), "--jobs", "2"],
+                                 stdin=subprocess.DEVNULL, stdout=slave, stderr=slave,
+                                 close_fds=True)
+            os.close(slave)
+            out = b""
+            while True:
+                try:
+                    chunk = os.read(master, 65536)
+                except OSError:  # EIO: the child side is closed
+                    break
+                if not chunk:
+                    break
+                out += chunk
+            p.wait(timeout=600)
+            os.close(master)
+            text = out.decode(errors="replace")
+            self.assertIn("\r\033[K", text)
+            updates = [u for u in text.split("\r\033[K") if u]
+            seen = set()
+            for u in updates:
+                first = u.split("\r\n")[0].split("\n")[0]
+                if first.startswith("[reproduce]") or not first.strip():
+                    continue
+                # a progress update: " | "-separated compact segments, nothing else
+                for seg in first.split(" | "):
+                    m = self.COMPACT.fullmatch(seg) or re.fullmatch(
+                        r"(melt_N\d+|N\d+_alpha[\d.]+) starting", seg)
+                    self.assertIsNotNone(m, repr(first))
+                    seen.add(m.group(1))
+            self.assertIn("melt_N13500", seen, text[-3000:])
+            # every ordinary line starts on a clean line: what a terminal shows of it (the text
+            # after the last carriage return and erase) is the line alone, never progress text
+            for line in re.split(r"\r?\n", text):
+                if "[reproduce]" in line:
+                    visible = line.split("\r")[-1].replace("\033[K", "")
+                    self.assertTrue(visible.startswith("[reproduce]"), repr(line))
+                    self.assertNotIn("\033[K", line.split("\r")[-1][3:], repr(line))
+            for name in ("melt_N500", "melt_N13500"):
+                log = (Path(tmp) / "q" / "runs" / (name + ".log")).read_text()
+                self.assertIn("[melt] done: ", log)
+                self.assertTrue(log.rstrip().endswith("[reproduce] exit status 0"), log)
 
 
 if __name__ == "__main__":
