@@ -1,7 +1,7 @@
 #pragma once
 // The binary collision of two smooth inelastic spheres of equal mass (m = 1):
 //   v_i' = v_i - (1 + alpha)/2 (q.v_ij) q,  v_j' = v_j + (1 + alpha)/2 (q.v_ij) q,
-// with q the unit vector from j to i at contact. Shared by the fast engine and the oracle.
+// with q the unit vector from j to i at contact. (The oracle in src/oracle has its own.)
 #include <cmath>
 
 #include "engine/pair_prediction.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// The fast engine's pair test: bit for bit the same function as predict_pair() (the oracle's),
+// The fast engine's pair test: bit for bit the same function as predict_pair(),
 // written for the hot loop.
 // - Branch-free: every case of contact_time() is computed and the answer selected, so a batch of
 //   candidates runs without mispredictions and their record loads overlap.
@@ -12,7 +12,7 @@
 // (exact up to the sign of a zero), (ii) terms that are exactly +-0 without shear are dropped,
 // (iii) max and the case analysis become selects. A zero's sign never changes the result:
 // contact_time() only looks at b >= 0, squares and sums with non-zero terms. Checked against
-// predict_pair() in tests/unit/engine_pair_kernel_test.cpp and, end to end, by the oracle tests.
+// predict_pair() in tests/unit/engine_pair_kernel_test.cpp.
 #include <algorithm>
 #include <cmath>
 #if defined(__SSE2__)

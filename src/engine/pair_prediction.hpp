@@ -1,6 +1,6 @@
 #pragma once
-// Contact time of two spheres on straight-line flights, shared bit-for-bit by the fast engine and
-// the brute-force oracle. The prediction is a pure function of the two particle records: it is
+// Contact time of two spheres on straight-line flights (the fast engine's; the oracle in
+// src/oracle has its own). The prediction is a pure function of the two particle records: it is
 // evaluated at the later of the two local times, so it does not depend on when it is called.
 #include <algorithm>
 #include <cmath>

@@ -1,8 +1,8 @@
 #pragma once
 // When an engine rebuilds (all spheres to one time, time origin moved there, grid and predictions
 // rebuilt): at every strain wrap under shear, and every `every` collisions in any case, so local
-// times stay small in runs of 1e9+ collisions. Shared by the fast engine and the oracle so both
-// round the same way at the same moments.
+// times stay small in runs of 1e9+ collisions. The oracle (src/oracle) does not rebuild: it
+// keeps absolute time and an unbounded offset.
 #include <cmath>
 #include <cstdint>
 

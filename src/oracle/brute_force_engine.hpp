@@ -1,129 +1,317 @@
 #pragma once
-// The reference engine: slow and obviously correct. Every step it predicts every pair (no cells,
-// no lists, no queue, no invalidation), takes the earliest collision, and performs it. It shares
-// only the kinematic kernels (pair prediction, collision, advance, rebuild schedule) with the fast
-// engine, so the two must produce the same collisions bit for bit. For tests only: O(N^2) per event.
+// The reference engine ("oracle"): slow, plainly written, and independent of the fast engine.
+//
+// It shares only plain data with the engine (Vec3, SystemState, the rules' parameter structs) and
+// none of its physics: not the pair prediction, the collision, the boundary wrapping or the
+// rebuild schedule. Everything here is written again from the textbook:
+// - Spheres live in unfolded lab-frame coordinates and are never wrapped back into the cell.
+//   The Lees-Edwards images of sphere j are r_j + (n_x L + n_y delta(t), n_y L, n_z L) with
+//   velocity v_j + n_y a L x_hat, where delta(t) = delta0 + a L (t - t0) grows without bound (no
+//   strain wraps) and t is the absolute time (no rebasing).
+// - Every step tests every pair against the 27 images around the nearest one (n_y in
+//   n_y0 + {-1, 0, 1}, and for each n_y the x and z images n_x0 + {-1, 0, 1}, n_z0 + {-1, 0, 1}),
+//   solving |r + v tau|^2 = sigma^2 by the textbook root. Images outside that block start at
+//   least 1.5 L - sigma away along one axis, so they cannot touch before (L - sigma) / v_max
+//   (v_max: the pair's largest relative speed component over the block's rows): a root later
+//   than that horizon is not trusted; time is then advanced by the horizon and the search redone.
+// - The earliest contact is performed with v_i' = v_i - (1 + alpha)/2 (n.v_ij) n (equal masses),
+//   n the unit vector from the touching image of j to i, and alpha from the rule written again
+//   below (Restitution).
+// Cost O(27 N^2) per collision: for tests only. Comparison with the engine is done modulo the
+// periodic images (difference_modulo_images); nothing is wrapped during the run.
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
-#include "core/lees_edwards.hpp"
-#include "engine/collision.hpp"
-#include "engine/event_engine.hpp"
-#include "engine/pair_prediction.hpp"
-#include "engine/rebuild_schedule.hpp"
+#include "core/vec.hpp"
 #include "engine/system_state.hpp"
+#include "rules/constant_alpha.hpp"
+#include "rules/tc_model.hpp"
+#include "rules/velocity_dependent_alpha.hpp"
 
-namespace granshear {
+namespace granshear::oracle {
 
-struct CollisionRecord {
-  std::int32_t i, j;  // i < j
-  double time;        // absolute
-  friend bool operator==(const CollisionRecord&, const CollisionRecord&) = default;
+inline constexpr double kNone = std::numeric_limits<double>::infinity();
+
+// The coefficient of normal restitution, written again from the rules' definitions
+// (src/rules/*.hpp); only their parameters are taken from the engine's rule structs.
+struct Restitution {
+  enum class Kind { kConstant, kTC, kVelocityDependent };
+  Kind kind = Kind::kConstant;
+  double alpha = 1.0;  // constant and TC: the inelastic value
+  double tc = 0.0;     // TC: collisions within tc of a sphere's previous one are elastic
+  double alpha0 = 1.0, v_ref = 1.0, power = 1.0, alpha_min = 0.0;  // velocity-dependent
+
+  // normal_speed = |n.v_ij|; since_i, since_j = time since each sphere's previous collision.
+  double operator()(double normal_speed, double since_i, double since_j) const {
+    switch (kind) {
+      case Kind::kConstant:
+        return alpha;
+      case Kind::kTC:
+        if (since_i < tc) return 1.0;
+        if (since_j < tc) return 1.0;
+        return alpha;
+      case Kind::kVelocityDependent: {
+        double a = 1.0 - (1.0 - alpha0) * std::pow(normal_speed / v_ref, power);
+        if (a < alpha_min) a = alpha_min;
+        if (a > 1.0) a = 1.0;
+        return a;
+      }
+    }
+    return alpha;
+  }
 };
 
-template <class Rule>
-class BruteForceEngine {
- public:
-  BruteForceEngine(const SystemState& s, const Rule& rule, const EngineOptions& opt = {})
-      : rule_(rule), opt_(opt) {
-    const std::size_t n = s.size();
-    le_ = LeesEdwards{s.L, s.shear_rate, reduced_strain(s.strain)};
-    inv_L_ = 1.0 / s.L;
-    sigma2_ = opt.sigma * opt.sigma;
-    t_base_ = s.time;
-    collisions_ = s.collisions;
-    p_.resize(n);
-    last_.assign(n, -kNever);
-    for (std::size_t i = 0; i < n; ++i) {
-      p_[i].r = s.r[i];
-      p_[i].v = s.v[i];
-      wrap_into_cell(p_[i].r, p_[i].v, le_, le_.gamma0);
-      if (s.last_collision.size() == n) last_[i] = s.last_collision[i] - t_base_;
+inline Restitution restitution_of(const ConstantAlpha& r) {
+  Restitution o;
+  o.kind = Restitution::Kind::kConstant;
+  o.alpha = r.alpha;
+  return o;
+}
+inline Restitution restitution_of(const TCModel& r) {
+  Restitution o;
+  o.kind = Restitution::Kind::kTC;
+  o.alpha = r.alpha;
+  o.tc = r.tc;
+  return o;
+}
+inline Restitution restitution_of(const VelocityDependentAlpha& r) {
+  Restitution o;
+  o.kind = Restitution::Kind::kVelocityDependent;
+  o.alpha0 = r.alpha0;
+  o.v_ref = r.v_ref;
+  o.power = r.power;
+  o.alpha_min = r.alpha_min;
+  return o;
+}
+
+// The sheared periodic box: side L, shear rate a, offset delta(t) = delta0 + a L (t - t0).
+struct Box {
+  double L = 1, a = 0, delta0 = 0, t0 = 0;
+  double offset(double t) const { return delta0 + a * L * (t - t0); }
+};
+
+// One image of sphere j: shifted by (nx L + ny delta(t), ny L, nz L), moving with + ny a L in x.
+struct Image {
+  int nx = 0, ny = 0, nz = 0;
+  friend bool operator==(const Image&, const Image&) = default;
+};
+
+// Separation r_i - r_j' and relative velocity v_i - v_j' of sphere i and image n of sphere j,
+// from their unfolded positions at the common time t.
+inline void relative_to_image(const Vec3& ri, const Vec3& vi, const Vec3& rj, const Vec3& vj,
+                              const Box& box, double t, const Image& n, Vec3& dr, Vec3& dv) {
+  const double L = box.L;
+  dr.x = ri.x - rj.x - n.nx * L - n.ny * box.offset(t);
+  dr.y = ri.y - rj.y - n.ny * L;
+  dr.z = ri.z - rj.z - n.nz * L;
+  dv.x = vi.x - vj.x - n.ny * box.a * L;
+  dv.y = vi.y - vj.y;
+  dv.z = vi.z - vj.z;
+}
+
+// Earliest tau >= 0 at which |dr + dv tau| = sigma while approaching; kNone if never.
+// A tau^2 + 2 B tau + C = 0 with A = |dv|^2, B = dr.dv, C = |dr|^2 - sigma^2; an approaching
+// pair has B < 0 and touches at the smaller root (-B - sqrt(B^2 - A C)) / A. Its round-off is
+// about eps |B| / A, i.e. eps times the time to cover the separation, whatever the cancellation.
+// A pair found overlapping by round-off (C <= 0) that approaches collides at once (tau = 0).
+inline double contact_root(const Vec3& dr, const Vec3& dv, double sigma) {
+  const double A = dot(dv, dv);
+  const double B = dot(dr, dv);
+  const double C = dot(dr, dr) - sigma * sigma;
+  if (!(B < 0)) return kNone;  // receding, tangential or at rest: the distance cannot shrink
+  const double D = B * B - A * C;
+  if (D < 0) return kNone;  // the straight flights miss
+  const double tau = (-B - std::sqrt(D)) / A;
+  return tau > 0 ? tau : 0.0;
+}
+
+// The earliest contact of sphere i with any image of sphere j, trusted up to `horizon`.
+struct PairContact {
+  double tau = kNone;      // from the current time; kNone: none in the block
+  Image image;             // the image of j that i touches
+  double horizon = kNone;  // no image outside the searched block can touch before this
+};
+
+inline PairContact earliest_contact(const Vec3& ri, const Vec3& vi, const Vec3& rj, const Vec3& vj,
+                                    const Box& box, double t, double sigma) {
+  const double L = box.L;
+  PairContact best;
+  double vmax = std::fmax(std::fabs(vi.y - vj.y), std::fabs(vi.z - vj.z));
+  const int ny0 = static_cast<int>(std::lround((ri.y - rj.y) / L));
+  const int nz0 = static_cast<int>(std::lround((ri.z - rj.z) / L));
+  for (int ny = ny0 - 1; ny <= ny0 + 1; ++ny) {
+    const int nx0 = static_cast<int>(std::lround((ri.x - rj.x - ny * box.offset(t)) / L));
+    vmax = std::fmax(vmax, std::fabs(vi.x - vj.x - ny * box.a * L));
+    for (int nx = nx0 - 1; nx <= nx0 + 1; ++nx) {
+      for (int nz = nz0 - 1; nz <= nz0 + 1; ++nz) {
+        const Image n{nx, ny, nz};
+        Vec3 dr, dv;
+        relative_to_image(ri, vi, rj, vj, box, t, n, dr, dv);
+        const double tau = contact_root(dr, dv, sigma);
+        if (tau < best.tau) {
+          best.tau = tau;
+          best.image = n;
+        }
+      }
     }
-    schedule_ = RebuildSchedule::make(le_, collisions_, n, opt_.rebase_every_collisions);
+  }
+  best.horizon = vmax > 0 ? (L - sigma) / vmax : kNone;
+  return best;
+}
+
+// The difference between an unfolded sphere (the oracle's) and a primary-cell position and
+// velocity of the same sphere at the same time t, taken modulo the Lees-Edwards images: the y
+// image ny is the nearest one (it shifts x by ny delta(t) and v_x by ny a L), then x and z are
+// reduced modulo L. ny and nz are the net boundary crossings between the two.
+struct ImageDifference {
+  Vec3 dr, dv;
+  int ny = 0, nz = 0;
+};
+inline ImageDifference difference_modulo_images(const Vec3& r_unfolded, const Vec3& v_unfolded,
+                                                const Vec3& r_cell, const Vec3& v_cell,
+                                                const Box& box, double t) {
+  const double L = box.L;
+  ImageDifference d;
+  d.dr = r_unfolded - r_cell;
+  d.dv = v_unfolded - v_cell;
+  d.ny = static_cast<int>(std::lround(d.dr.y / L));
+  d.dr.y -= d.ny * L;
+  d.dr.x -= d.ny * box.offset(t);
+  d.dv.x -= d.ny * box.a * L;
+  d.dr.x -= L * std::round(d.dr.x / L);
+  d.nz = static_cast<int>(std::lround(d.dr.z / L));
+  d.dr.z -= d.nz * L;
+  return d;
+}
+
+// One performed collision.
+struct Collision {
+  std::int32_t i = -1, j = -1;  // i < j
+  double time = 0;              // absolute
+  Image image;                  // the image of j that i touched
+  double alpha = 1;             // restitution used
+  double loss = 0;              // kinetic energy lost, (1 - alpha^2) (n.v_ij)^2 / 4
+};
+
+class BruteForceOracle {
+ public:
+  // Starts from s as given: positions are taken as unfolded coordinates at s.time, the offset
+  // is delta0 = s.strain L (any value), and s.last_collision (if present) feeds the TC rule.
+  BruteForceOracle(const SystemState& s, const Restitution& rule, double sigma = 1.0)
+      : rule_(rule), sigma_(sigma) {
+    const std::size_t n = s.size();
+    if (n < 2)
+      throw std::invalid_argument("oracle: need at least 2 spheres, got " + std::to_string(n));
+    if (s.v.size() != n) throw std::invalid_argument("oracle: positions and velocities differ");
+    if (!(sigma > 0)) throw std::invalid_argument("oracle: sigma must be positive");
+    if (!(s.L > 2 * sigma)) {
+      throw std::invalid_argument("oracle: box side L = " + std::to_string(s.L) +
+                                  " must exceed 2 sigma = " + std::to_string(2 * sigma));
+    }
+    box_ = Box{s.L, s.shear_rate, s.strain * s.L, s.time};
+    t_ = s.time;
+    r_ = s.r;
+    v_ = s.v;
+    t_ref_.assign(n, s.time);
+    last_.assign(n, -kNone);
+    if (s.last_collision.size() == n) last_ = s.last_collision;
+    count_.assign(n, 0);
+    now_.resize(n);
   }
 
-  // Advance to the next collision and perform it; false if no collision will ever happen.
-  bool next_collision(CollisionRecord& rec) {
-    const std::int32_t n = static_cast<std::int32_t>(p_.size());
+  // Advance to the next collision and perform it. False if none happens before t_limit
+  // (absolute; the clock then stands at or after it) or none will ever happen.
+  bool next_collision(Collision& c, double t_limit = kNone) {
+    const std::int32_t n = static_cast<std::int32_t>(r_.size());
     for (;;) {
-      double best = kNever;
+      for (std::int32_t i = 0; i < n; ++i) now_[i] = position(i);
+      double best = kNone, horizon = kNone;
       std::int32_t bi = -1, bj = -1;
+      Image bimg;
       for (std::int32_t i = 0; i < n; ++i) {
         for (std::int32_t j = i + 1; j < n; ++j) {
-          const double t = predict_pair(p_[i], p_[j], le_, inv_L_, sigma2_);
-          if (t < best) {  // strict: ties keep the lexicographically first pair
-            best = t;
+          const PairContact pc = earliest_contact(now_[i], v_[i], now_[j], v_[j], box_, t_, sigma_);
+          if (pc.horizon < horizon) horizon = pc.horizon;
+          if (pc.tau < best) {  // strict: ties keep the lexicographically first pair
+            best = pc.tau;
             bi = i;
             bj = j;
+            bimg = pc.image;
           }
         }
       }
-      const double tw = schedule_.wrap_time;
-      if (best == kNever && tw == kNever) return false;
-      if (tw <= best) {
-        rebuild_at(tw, true);
+      if (best == kNone && horizon == kNone) return false;  // nothing moves relative to anything
+      if (best > horizon) {  // not trusted: step to the horizon and search again
+        t_ += horizon;
+        if (t_ >= t_limit) return false;
         continue;
       }
-      if (best > t_now_) t_now_ = best;
-      advance(bi, t_now_);
-      advance(bj, t_now_);
-      const CollisionOutcome out = collide(p_[bi], p_[bj], t_now_, le_, inv_L_, rule_,
-                                           t_now_ - last_[bi], t_now_ - last_[bj]);
-      last_[bi] = last_[bj] = t_now_;
-      energy_loss_ += out.loss;
-      ++collisions_;
-      rec = {bi, bj, t_base_ + t_now_};
-      if (collisions_ >= schedule_.rebase_at_collisions) rebuild_at(t_now_, false);
+      if (t_ + best > t_limit) {
+        t_ = t_limit;
+        return false;
+      }
+      t_ += best;
+      c = perform(bi, bj, bimg);
       return true;
     }
   }
 
+  double time() const { return t_; }
+  std::size_t size() const { return r_.size(); }
   std::uint64_t collisions() const { return collisions_; }
-  double time() const { return t_base_ + t_now_; }
+  std::uint64_t count(std::size_t i) const { return count_[i]; }
   double energy_loss() const { return energy_loss_; }
-  const std::vector<Particle>& particles() const { return p_; }
-
-  // Velocities of all spheres at the current time, in the primary cell (as the fast engine's).
-  std::vector<Vec3> velocities() const {
-    std::vector<Vec3> v(p_.size());
-    for (std::size_t i = 0; i < p_.size(); ++i) {
-      Vec3 r = p_[i].position_at(t_now_);
-      v[i] = p_[i].v;
-      wrap_into_cell(r, v[i], le_, le_.strain(t_now_));
-    }
-    return v;
+  const Box& box() const { return box_; }
+  // Unfolded lab-frame position and velocity of sphere i at the current time.
+  Vec3 position(std::size_t i) const { return r_[i] + v_[i] * (t_ - t_ref_[i]); }
+  const Vec3& velocity(std::size_t i) const { return v_[i]; }
+  // Total kinetic energy in the lab frame of the unfolded coordinates.
+  double kinetic_energy() const {
+    double e = 0;
+    for (const Vec3& v : v_) e += 0.5 * dot(v, v);
+    return e;
   }
 
  private:
-  void advance(std::int32_t i, double t) {
-    Particle& p = p_[i];
-    p.r += p.v * (t - p.t);
-    p.t = t;
-    wrap_into_cell(p.r, p.v, le_, le_.strain(t));
+  Collision perform(std::int32_t i, std::int32_t j, const Image& img) {
+    r_[i] = position(i);
+    r_[j] = position(j);
+    t_ref_[i] = t_ref_[j] = t_;
+    Vec3 dr, dv;
+    relative_to_image(r_[i], v_[i], r_[j], v_[j], box_, t_, img, dr, dv);
+    const Vec3 nhat = dr * (1.0 / std::sqrt(dot(dr, dr)));
+    const double u = dot(nhat, dv);  // < 0: approaching
+    const double alpha = rule_(std::fabs(u), t_ - last_[i], t_ - last_[j]);
+    const Vec3 J = nhat * (-0.5 * (1.0 + alpha) * u);  // momentum given to i
+    v_[i] += J;
+    v_[j] -= J;
+    last_[i] = last_[j] = t_;
+    ++count_[i];
+    ++count_[j];
+    ++collisions_;
+    Collision c;
+    c.i = i;
+    c.j = j;
+    c.time = t_;
+    c.image = img;
+    c.alpha = alpha;
+    c.loss = 0.25 * (1.0 - alpha * alpha) * u * u;
+    energy_loss_ += c.loss;
+    return c;
   }
 
-  void rebuild_at(double t, bool wrap) {
-    for (std::size_t i = 0; i < p_.size(); ++i) advance(static_cast<std::int32_t>(i), t);
-    le_.gamma0 = RebuildSchedule::strain_after(le_, t, wrap);
-    t_base_ += t;
-    for (std::size_t i = 0; i < p_.size(); ++i) {
-      p_[i].t = 0;
-      last_[i] -= t;
-    }
-    t_now_ = 0;
-    schedule_ = RebuildSchedule::make(le_, collisions_, p_.size(), opt_.rebase_every_collisions);
-  }
-
-  Rule rule_;
-  EngineOptions opt_;
-  LeesEdwards le_;
-  double inv_L_ = 1, sigma2_ = 1, t_now_ = 0, t_base_ = 0, energy_loss_ = 0;
+  Restitution rule_;
+  double sigma_ = 1;
+  Box box_;
+  double t_ = 0, energy_loss_ = 0;
   std::uint64_t collisions_ = 0;
-  std::vector<Particle> p_;
-  std::vector<double> last_;
-  RebuildSchedule schedule_;
+  std::vector<Vec3> r_, v_, now_;  // r_ at t_ref_ (each sphere's last collision)
+  std::vector<double> t_ref_, last_;
+  std::vector<std::uint64_t> count_;
 };
 
-}  // namespace granshear
+}  // namespace granshear::oracle

@@ -1,89 +1,194 @@
-// The fast engine against the brute-force oracle: the same initial state must give the same
-// collisions (pairs, and times to 1e-9) for 1e4 events, with and without shear, elastic and
-// inelastic. Both engines share the kinematic kernels and predictions are pure functions of the
-// two records, so in practice the sequences agree bit for bit; 1e-9 is the tolerance.
-// Any missed or spurious collision (a cell, queue or invalidation bug) changes the next pair.
+// The fast engine against the independent brute-force oracle (src/oracle/brute_force_engine.hpp,
+// which shares no physics code with the engine): event by event, the same collision (the pair
+// exactly, the absolute time to a tolerance), and at the end of every segment the same state
+// (positions and velocities modulo the Lees-Edwards images, y and z boundary crossings exactly,
+// the energy lost), over sheared and unsheared, elastic and inelastic runs (constant alpha, TC,
+// velocity-dependent) that cross several strain wraps and time rebases of the engine.
+//
+// Why segments. The two programs round differently (the oracle works in unfolded coordinates
+// with an unbounded offset and absolute time; the engine wraps, rebases and uses another form of
+// the root), and hard-sphere dynamics amplify a difference by a large factor per collision per
+// sphere. Left alone, the two trajectories part after some tens of collisions per sphere however
+// correct both are. So the oracle is restarted from the engine's state every kSegment collisions
+// per sphere and then runs on its own; every collision of the run is checked by exactly one
+// oracle segment, and a wrong root, image, impulse, rule or wrap shows up as an O(1) difference
+// or another pair (as the missed collisions this test found did: see docs/README.md).
+//
+// Tolerances. A segment starts from the same state to the last bit; the two then differ by
+// round-off, a few ulp of the coordinates (~1e-15 .. 1e-14), amplified by the dynamics. Measured
+// largest differences over all the runs below, against collisions per sphere per segment:
+//   2: time 1e-12, position 7e-12, velocity 3e-10;  4: 1e-11, 1e-10, 3e-9;  8: 1e-9, 3e-8, 7e-7.
+// With kSegment = 2, times must agree to 1e-9 relative (max(1, t): runs that cool reach large t),
+// positions to 1e-8 and velocities to 1e-8 of the velocity scale (rms speed + |a| L): one and a
+// half to three decades above round-off, and many decades below what a physics error gives.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "oracle/brute_force_engine.hpp"
 #include "rules/tc_model.hpp"
+#include "rules/velocity_dependent_alpha.hpp"
 #include "support/engine_fixtures.hpp"
 
 namespace granshear {
 namespace {
 
-template <class Rule>
-void compare_with_oracle(const SystemState& s, const Rule& rule, int events,
-                         const EngineOptions& opt = {}) {
-  EventEngine<Rule> fast(s, rule, opt);
-  BruteForceEngine<Rule> slow(s, rule, opt);  // the same rebasing schedule
-  for (int k = 0; k < events; ++k) {
-    CollisionRecord ref;
-    ASSERT_TRUE(slow.next_collision(ref));
-    ASSERT_EQ(fast.run(fast.collisions() + 1), StopReason::kCollisions);
-    // The fast engine does not report pairs directly; the pair is identified by the two spheres
-    // whose collision counters moved.
-    ASSERT_NEAR(fast.time(), ref.time, 1e-9 * std::max(1.0, std::fabs(ref.time))) << "event " << k;
-    ASSERT_EQ(fast.collision_count(ref.i), slow.particles()[ref.i].count) << "event " << k;
-    ASSERT_EQ(fast.collision_count(ref.j), slow.particles()[ref.j].count) << "event " << k;
-  }
-  // And the whole state agrees at the end.
-  const SystemState a = fast.state();
-  const std::vector<Vec3> vs = slow.velocities();
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const Vec3 d = a.v[i] - vs[i];
-    EXPECT_LT(norm(d), 1e-9) << "sphere " << i;
-  }
+constexpr int kSegment = 2;         // collisions per sphere per oracle segment
+constexpr double kTimeTol = 1e-9;   // relative to max(1, t)
+constexpr double kStateTol = 1e-8;  // positions; velocities relative to the velocity scale
+
+struct Summary {
+  int events = 0;
+  int wraps = 0;               // strain wraps of the engine (from the strain change)
+  std::uint64_t rebuilds = 0;  // engine rebuilds: wraps + rebases
+  std::uint64_t rebases() const { return rebuilds - static_cast<std::uint64_t>(wraps); }
+  double max_dt = 0, max_dr = 0, max_dv = 0;
+};
+
+// Strain wraps (reduced strain passing +-1/2) between strains g0 and g1 (unreduced).
+int wraps_between(double g0, double g1) {
+  return static_cast<int>(std::fabs(std::floor(g1 + 0.5) - std::floor(g0 + 0.5)));
 }
 
-// N = 108 = 4 * 3^3 at n = 0.25 (L = 7.56): 100 <= N <= 500 as required, small enough that the
-// O(N^2) oracle does 1e4 events in well under a second.
+template <class Rule>
+Summary compare_with_oracle(const SystemState& s0, const Rule& rule, int events,
+                            const EngineOptions& opt) {
+  Summary sum;
+  const int segment = kSegment * static_cast<int>(s0.size()) / 2;
+  EventEngine<Rule> fast(s0, rule, opt);
+  const oracle::Restitution restitution = oracle::restitution_of(rule);
+  const std::size_t n = s0.size();
+  while (sum.events < events) {
+    const SystemState start = fast.state();
+    std::vector<std::uint64_t> base(n);
+    for (std::size_t i = 0; i < n; ++i) base[i] = fast.collision_count(static_cast<int>(i));
+    const std::uint64_t rebuilds0 = fast.stats().rebuilds;
+    const double loss0 = fast.accumulators().energy_loss;
+    oracle::BruteForceOracle slow(start, restitution, opt.sigma);
+    for (int k = 0; k < segment && sum.events < events; ++k, ++sum.events) {
+      oracle::Collision c;
+      EXPECT_TRUE(slow.next_collision(c)) << "event " << sum.events;
+      if (::testing::Test::HasFailure()) return sum;
+      EXPECT_EQ(fast.run(fast.collisions() + 1), StopReason::kCollisions);
+      const double dt = std::fabs(fast.time() - c.time);
+      sum.max_dt = std::max(sum.max_dt, dt);
+      EXPECT_LT(dt, kTimeTol * std::max(1.0, std::fabs(c.time)))
+          << "event " << sum.events << ": engine t = " << fast.time() << ", oracle t = " << c.time
+          << " (pair " << c.i << "," << c.j << ")";
+      // The pair, exactly: every sphere's collision counter agrees with the oracle's, so the
+      // engine's collision moved the counters of c.i and c.j and of no other sphere.
+      for (std::size_t i = 0; i < n; ++i) {
+        EXPECT_EQ(fast.collision_count(static_cast<int>(i)) - base[i], slow.count(i))
+            << "event " << sum.events << ", sphere " << i << " (oracle pair " << c.i << "," << c.j
+            << ")";
+      }
+      if (::testing::Test::HasFailure()) return sum;
+    }
+    // The whole state at the end of the segment, modulo the periodic images.
+    const SystemState end = fast.state();
+    EXPECT_NEAR(end.time, slow.time(), kTimeTol * std::max(1.0, std::fabs(end.time)));
+    const double vscale = std::sqrt(2 * slow.kinetic_energy() / static_cast<double>(n)) +
+                          std::fabs(end.shear_rate) * end.L;
+    for (std::size_t i = 0; i < n; ++i) {
+      const oracle::ImageDifference d = oracle::difference_modulo_images(
+          slow.position(i), slow.velocity(i), end.r[i], end.v[i], slow.box(), slow.time());
+      sum.max_dr = std::max(sum.max_dr, norm(d.dr));
+      sum.max_dv = std::max(sum.max_dv, norm(d.dv));
+      EXPECT_LT(norm(d.dr), kStateTol) << "sphere " << i << " at event " << sum.events;
+      EXPECT_LT(norm(d.dv), kStateTol * vscale) << "sphere " << i << " at event " << sum.events;
+      EXPECT_EQ(d.ny, end.image[i][1] - start.image[i][1]) << "sphere " << i;
+      EXPECT_EQ(d.nz, end.image[i][2] - start.image[i][2]) << "sphere " << i;
+    }
+    const double loss = fast.accumulators().energy_loss - loss0;
+    EXPECT_NEAR(loss, slow.energy_loss(), kStateTol * std::max(1.0, slow.energy_loss()));
+    sum.wraps +=
+        wraps_between(start.strain, start.strain + s0.shear_rate * (end.time - start.time));
+    sum.rebuilds += fast.stats().rebuilds - rebuilds0;
+    if (::testing::Test::HasFailure()) return sum;
+  }
+  std::printf("events %d, wraps %d, rebuilds %llu, max |dt| %.2e, |dr| %.2e, |dv| %.2e\n",
+              sum.events, sum.wraps, static_cast<unsigned long long>(sum.rebuilds), sum.max_dt,
+              sum.max_dr, sum.max_dv);
+  return sum;
+}
+
+EngineOptions rebasing(std::uint64_t every) {
+  EngineOptions opt;
+  opt.rebase_every_collisions = every;
+  return opt;
+}
+
+// N = 108 at n = 0.25 (L = 7.56) or N = 32 at n = 0.2-0.3 (L = 4.7-5.4): the O(27 N^2) oracle
+// does a few thousand events in seconds. The engine rebases time every `every` collisions after
+// its last rebuild; under shear a = 1 it also wraps the strain every unit of time. Each run
+// asserts the rebuilds it must have crossed (wraps, and rebases between them).
 TEST(Oracle, ElasticUnsheared) {
-  compare_with_oracle(testing::melted_fluid(108, 0.25, 0.0, 11, 0), ConstantAlpha{1.0}, 10000);
+  const Summary s = compare_with_oracle(testing::melted_fluid(108, 0.25, 0.0, 11),
+                                        ConstantAlpha{1.0}, 3000, rebasing(700));
+  EXPECT_EQ(s.wraps, 0);
+  EXPECT_GE(s.rebases(), 4u);
 }
 TEST(Oracle, InelasticUnsheared) {
-  compare_with_oracle(testing::melted_fluid(108, 0.25, 0.0, 12, 0), ConstantAlpha{0.7}, 10000);
+  const Summary s = compare_with_oracle(testing::melted_fluid(32, 0.3, 0.0, 12), ConstantAlpha{0.8},
+                                        4000, rebasing(500));
+  EXPECT_GE(s.rebases(), 7u);
 }
 TEST(Oracle, ElasticSheared) {
-  compare_with_oracle(testing::melted_fluid(108, 0.25, 1.0, 13, 0), ConstantAlpha{1.0}, 10000);
+  const Summary s = compare_with_oracle(testing::melted_fluid(108, 0.25, 1.0, 13),
+                                        ConstantAlpha{1.0}, 3000, rebasing(150));
+  EXPECT_GE(s.wraps, 2);
+  EXPECT_GE(s.rebases(), 2u);
 }
 TEST(Oracle, InelasticSheared) {
-  compare_with_oracle(testing::melted_fluid(108, 0.25, 1.0, 14, 0), ConstantAlpha{0.7}, 10000);
+  const Summary s = compare_with_oracle(testing::melted_fluid(32, 0.3, 1.0, 14), ConstantAlpha{0.7},
+                                        5000, rebasing(30));
+  EXPECT_GE(s.wraps, 2);
+  EXPECT_GE(s.rebases(), 2u);
+}
+TEST(Oracle, StrongShearManyWraps) {
+  const Summary s = compare_with_oracle(testing::melted_fluid(32, 0.2, 4.0, 19), ConstantAlpha{0.9},
+                                        4000, rebasing(20));
+  EXPECT_GE(s.wraps, 10);
+  EXPECT_GE(s.rebases(), 2u);
 }
 TEST(Oracle, TcModelShearedDense) {
-  compare_with_oracle(testing::melted_fluid(108, 0.6, 1.0, 15, 0), TCModel{0.6, 0.01}, 10000);
+  const Summary s = compare_with_oracle(testing::melted_fluid(108, 0.6, 1.0, 15),
+                                        TCModel{0.6, 0.01}, 3000, rebasing(200));
+  EXPECT_GE(s.wraps, 2);
+  EXPECT_GE(s.rebases(), 2u);
+}
+TEST(Oracle, VelocityDependentSheared) {
+  const Summary s =
+      compare_with_oracle(testing::melted_fluid(32, 0.3, 1.0, 20),
+                          VelocityDependentAlpha{0.6, 1.0, 0.2, 0.05}, 4000, rebasing(30));
+  EXPECT_GE(s.wraps, 2);
+  EXPECT_GE(s.rebases(), 2u);
+}
+// Dilute boxes: flights comparable to L/2, where the engine once tested the wrong image after
+// cell crossings (see docs/README.md); before that fix these failed at the first collisions.
+TEST(Oracle, DiluteElasticUnsheared) {
+  const Summary s = compare_with_oracle(testing::melted_fluid(108, 0.05, 0.0, 21),
+                                        ConstantAlpha{1.0}, 2000, rebasing(500));
+  EXPECT_GE(s.rebases(), 3u);
+}
+TEST(Oracle, DiluteInelasticSheared) {
+  const Summary s = compare_with_oracle(testing::melted_fluid(32, 0.05, 0.5, 22),
+                                        ConstantAlpha{0.9}, 3000, rebasing(40));
+  EXPECT_GE(s.wraps, 2);
+  EXPECT_GE(s.rebases(), 2u);
 }
 // The engine renumbers spheres in cell order at rebuilds (by default only for large N): the
 // public ids and the collisions must not change.
-EngineOptions renumbering() {
-  EngineOptions opt;
-  opt.renumber = 1;
-  return opt;
-}
 TEST(Oracle, RenumberedSheared) {
-  compare_with_oracle(testing::melted_fluid(108, 0.25, 1.0, 17, 0), ConstantAlpha{0.8}, 10000,
-                      renumbering());
-}
-TEST(Oracle, RenumberedRebasingUnsheared) {
-  EngineOptions opt = renumbering();
-  opt.rebase_every_collisions = 700;
-  compare_with_oracle(testing::melted_fluid(108, 0.5, 0.0, 18, 0), ConstantAlpha{1.0}, 10000, opt);
-}
-
-TEST(Oracle, RebasingWithoutShear) {
-  // Rebase every 500 collisions: the oracle follows the same schedule.
-  SystemState s = testing::melted_fluid(108, 0.25, 0.0, 16, 0);
-  EngineOptions opt;
-  opt.rebase_every_collisions = 500;
-  EventEngine<ConstantAlpha> fast(s, ConstantAlpha{0.9}, opt);
-  BruteForceEngine<ConstantAlpha> slow(s, ConstantAlpha{0.9}, opt);
-  for (int k = 0; k < 5000; ++k) {
-    CollisionRecord ref;
-    ASSERT_TRUE(slow.next_collision(ref));
-    fast.run(fast.collisions() + 1);
-    ASSERT_NEAR(fast.time(), ref.time, 1e-9 * std::max(1.0, ref.time)) << "event " << k;
-  }
-  EXPECT_GE(fast.stats().rebuilds, 9u);
+  EngineOptions opt = rebasing(150);
+  opt.renumber = 1;
+  const Summary s =
+      compare_with_oracle(testing::melted_fluid(108, 0.25, 1.0, 17), ConstantAlpha{0.8}, 3000, opt);
+  EXPECT_GE(s.wraps, 2);
+  EXPECT_GE(s.rebases(), 2u);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // The fast engine's pair kernel (pair_kernel.hpp) must be bit for bit predict_pair(), the
-// oracle's function, in every case of the contact equation and every Lees-Edwards image.
+// engine's reference form, in every case of the contact equation and every Lees-Edwards image.
 #include <gtest/gtest.h>
 
 #include <algorithm>
