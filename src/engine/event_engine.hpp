@@ -21,10 +21,11 @@
 // - The loop is written once, templated on the collision rule and on whether the box is sheared
 //   (no virtual calls, no allocation).
 //
-// Every pair prediction and collision is the same function as the brute-force oracle's
-// (pair_prediction.hpp, collision.hpp; pair_kernel.hpp is a bit-identical form of the former),
-// and predictions are pure functions of the two records, so the two engines produce the same
-// collisions bit for bit; the tests rely on it.
+// Predictions are pure functions of the two records (pair_prediction.hpp; pair_kernel.hpp is a
+// bit-identical form of it); every record is advanced at its sphere's collisions, cell crossings
+// and rebuilds, so the minimum image at the later record time is the colliding one. The
+// brute-force oracle (src/oracle) shares none of this code; the tests compare the two collision
+// by collision.
 //
 // Numbering: internally spheres may be renumbered (EngineOptions::renumber); everything public
 // (collision_count, snapshot, state, image) speaks the original ids. Only exact ties between
@@ -711,6 +712,14 @@ class EventEngine {
     EventNode& e = ev_[i];
     Particle& p = p_[i];
     const Id to = grid_.neighbour(p.cell, e.face);
+    // Bring i to the crossing time before predicting it. A prediction takes the minimum image at
+    // the later of the two records' times; left at i's last collision, that can be a moment when
+    // the new neighbour's colliding image was more than L/2 away along some axis, and the wrong
+    // image is tested (the collision is missed and the spheres pass through each other: found by
+    // the independent oracle, tests/physics/engine_oracle_test.cpp). With no record older than
+    // its sphere's last cell change, both spheres of a prediction sit at that time in their
+    // present, neighbouring cells (4 or more per axis), where the minimum image is the right one.
+    advance(i, t_now_);
     grid_.remove(i, p.cell);
     grid_.insert(i, to);
     p.cell = to;

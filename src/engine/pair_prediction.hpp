@@ -2,6 +2,10 @@
 // Contact time of two spheres on straight-line flights (the fast engine's; the oracle in
 // src/oracle has its own). The prediction is a pure function of the two particle records: it is
 // evaluated at the later of the two local times, so it does not depend on when it is called.
+// It tests only the minimum image at that time: the caller must make it a time when the pair is
+// within L/2 of its colliding image along each axis (in the engine no record is older than its
+// sphere's last cell change, so at that time both spheres sit in their present, neighbouring
+// cells, and the grid has 4 or more cells per axis).
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -18,6 +18,8 @@
 // round-off, a few ulp of the coordinates (~1e-15 .. 1e-14), amplified by the dynamics. Measured
 // largest differences over all the runs below, against collisions per sphere per segment:
 //   2: time 1e-12, position 7e-12, velocity 3e-10;  4: 1e-11, 1e-10, 3e-9;  8: 1e-9, 3e-8, 7e-7.
+// In the dilute runs (n = 0.05) a collision amplifies more (by about the mean free path over sigma)
+// and segments are 1 collision per sphere (measured: 8e-12, 5e-11, 5e-10).
 // With kSegment = 2, times must agree to 1e-9 relative (max(1, t): runs that cool reach large t),
 // positions to 1e-8 and velocities to 1e-8 of the velocity scale (rms speed + |a| L): one and a
 // half to three decades above round-off, and many decades below what a physics error gives.
@@ -55,9 +57,9 @@ int wraps_between(double g0, double g1) {
 
 template <class Rule>
 Summary compare_with_oracle(const SystemState& s0, const Rule& rule, int events,
-                            const EngineOptions& opt) {
+                            const EngineOptions& opt, int per_sphere = kSegment) {
   Summary sum;
-  const int segment = kSegment * static_cast<int>(s0.size()) / 2;
+  const int segment = per_sphere * static_cast<int>(s0.size()) / 2;
   EventEngine<Rule> fast(s0, rule, opt);
   const oracle::Restitution restitution = oracle::restitution_of(rule);
   const std::size_t n = s0.size();
@@ -72,7 +74,9 @@ Summary compare_with_oracle(const SystemState& s0, const Rule& rule, int events,
       oracle::Collision c;
       EXPECT_TRUE(slow.next_collision(c)) << "event " << sum.events;
       if (::testing::Test::HasFailure()) return sum;
-      EXPECT_EQ(fast.run(fast.collisions() + 1), StopReason::kCollisions);
+      // (A time limit well past the oracle's collision, so that an engine that misses it stops.)
+      EXPECT_EQ(fast.run(fast.collisions() + 1, c.time + 10 * (1 + std::fabs(c.time))),
+                StopReason::kCollisions);
       const double dt = std::fabs(fast.time() - c.time);
       sum.max_dt = std::max(sum.max_dt, dt);
       EXPECT_LT(dt, kTimeTol * std::max(1.0, std::fabs(c.time)))
@@ -171,12 +175,12 @@ TEST(Oracle, VelocityDependentSheared) {
 // cell crossings (see docs/README.md); before that fix these failed at the first collisions.
 TEST(Oracle, DiluteElasticUnsheared) {
   const Summary s = compare_with_oracle(testing::melted_fluid(108, 0.05, 0.0, 21),
-                                        ConstantAlpha{1.0}, 2000, rebasing(500));
+                                        ConstantAlpha{1.0}, 2000, rebasing(500), 1);
   EXPECT_GE(s.rebases(), 3u);
 }
 TEST(Oracle, DiluteInelasticSheared) {
   const Summary s = compare_with_oracle(testing::melted_fluid(32, 0.05, 0.5, 22),
-                                        ConstantAlpha{0.9}, 3000, rebasing(40));
+                                        ConstantAlpha{0.9}, 3000, rebasing(40), 1);
   EXPECT_GE(s.wraps, 2);
   EXPECT_GE(s.rebases(), 2u);
 }
