@@ -28,6 +28,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -62,6 +63,7 @@
 #include "observables/verdict.hpp"
 #include "python_runner.hpp"
 #include "theory/enskog.hpp"
+#include "theory/linear_operator.hpp"
 #include "theory/stability.hpp"
 #include "theory/uniform_shear.hpp"
 
@@ -384,6 +386,7 @@ ResourceOverride resource_keys(const toml::table& t, const std::string& section)
 
 struct Point {
   std::optional<std::int64_t> N;
+  std::string N_key;  // where N was given ("grid.N[2]", "point[0].N")
   std::optional<double> density, alpha;
   std::vector<std::int64_t> replicas;
   ResourceOverride resources;
@@ -403,7 +406,28 @@ struct ResourceRule {
   }
 };
 
+// [melt]: one melt per (N, density, replica), reused by every alpha of that replica.
+struct MeltSpec {
+  bool reuse = false;
+  std::optional<double> collisions_per_particle;  // replaces the melt stage's collisions
+};
+
+// [production]: the production length and sampling in units of the physics, from the theory at
+// each run's (N, density, alpha) and the melt's temperature (docs/sweeps.md).
+struct ProductionSpec {
+  bool set = false;
+  double growth_times = 5;       // at least this many 1 / |Re lambda(k1)|
+  double liftup_times = 2;       // at least this many lift-up times 1 / (nu k1^2)
+  double min_time = 0;           // and at least this long
+  double max_time = 2000;        // at most this long (growth times diverge at the boundary)
+  double samples_per_time = 10;  // samples per shorter of the two times
+  std::int64_t min_samples = 200;
+  std::int64_t max_samples = 4000;
+};
+
 struct SweepSpec {
+  MeltSpec melt;
+  ProductionSpec production;
   fs::path file;  // absolute
   std::string text;
   fs::path base;                         // absolute
@@ -431,7 +455,7 @@ SweepSpec read_sweep_file(const fs::path& path) {
                      std::to_string(e.source().begin.column) +
                      ": syntax error: " + std::string(e.description()));
   }
-  check_keys(root, "", {"sweep", "grid", "point", "resources"});
+  check_keys(root, "", {"sweep", "grid", "point", "resources", "melt", "production"});
 
   const toml::table* sw = root["sweep"].as_table();
   if (!sw) {
@@ -521,10 +545,14 @@ SweepSpec read_sweep_file(const fs::path& path) {
     }
     if (const toml::node* n = grid->get("seeds")) default_replicas = seeds_value(*n, "grid.seeds");
     for (const auto& d : densities) {
-      for (const auto& n : ns) {
+      for (std::size_t in = 0; in < ns.size(); ++in) {
+        const auto& n = ns[in];
         for (const auto& a : alphas) {
           Point p;
           p.N = n;
+          p.N_key = "grid.N" + (grid->get("N") && grid->get("N")->is_array()
+                                    ? "[" + std::to_string(in) + "]"
+                                    : std::string());
           p.density = d;
           p.alpha = a;
           p.replicas = default_replicas;
@@ -542,21 +570,130 @@ SweepSpec read_sweep_file(const fs::path& path) {
       const toml::table& t = *a->get(k)->as_table();
       const std::string sec = "point[" + std::to_string(k) + "]";
       check_keys(t, sec, {"alpha", "N", "density", "seeds", "cores", "memory", "time"});
-      Point p;
-      p.origin = sec;
-      p.at = where(t);
-      if (const toml::node* n = t.get("alpha")) p.alpha = alpha_value(*n, sec + ".alpha");
-      if (const toml::node* n = t.get("N")) p.N = particles_value(*n, sec + ".N");
-      if (const toml::node* n = t.get("density")) p.density = density_value(*n, sec + ".density");
-      p.replicas = t.get("seeds") ? seeds_value(*t.get("seeds"), sec + ".seeds") : default_replicas;
-      p.resources = resource_keys(t, sec);
-      s.points.push_back(p);
+      // alpha, N and density: a value or an array of values (every combination).
+      std::vector<std::optional<double>> alphas{std::nullopt}, densities{std::nullopt};
+      std::vector<std::pair<std::optional<std::int64_t>, std::string>> ns{{std::nullopt, ""}};
+      if (const toml::node* n = t.get("alpha")) {
+        alphas.clear();
+        for (const auto& [node, key] : value_list(*n, sec + ".alpha")) {
+          const double v = alpha_value(*node, key);
+          if (std::find(alphas.begin(), alphas.end(), v) != alphas.end())
+            fail(key + " = " + io::format_shortest(v) + " repeats an earlier value", node);
+          alphas.push_back(v);
+        }
+      }
+      if (const toml::node* n = t.get("N")) {
+        ns.clear();
+        for (const auto& [node, key] : value_list(*n, sec + ".N")) {
+          const std::int64_t v = particles_value(*node, key);
+          for (const auto& e : ns)
+            if (e.first == v)
+              fail(key + " = " + std::to_string(v) + " repeats an earlier value", node);
+          ns.emplace_back(v, key);
+        }
+      }
+      if (const toml::node* n = t.get("density")) {
+        densities.clear();
+        for (const auto& [node, key] : value_list(*n, sec + ".density")) {
+          const double v = density_value(*node, key);
+          if (std::find(densities.begin(), densities.end(), v) != densities.end())
+            fail(key + " = " + io::format_shortest(v) + " repeats an earlier value", node);
+          densities.push_back(v);
+        }
+      }
+      const std::vector<std::int64_t> replicas =
+          t.get("seeds") ? seeds_value(*t.get("seeds"), sec + ".seeds") : default_replicas;
+      const ResourceOverride res = resource_keys(t, sec);
+      for (const auto& d : densities) {
+        for (const auto& [n, nkey] : ns) {
+          for (const auto& al : alphas) {
+            Point p;
+            p.origin = sec;
+            p.at = where(t);
+            p.alpha = al;
+            p.N = n;
+            p.N_key = nkey;
+            p.density = d;
+            p.replicas = replicas;
+            p.resources = res;
+            s.points.push_back(p);
+          }
+        }
+      }
     }
   }
   if (!grid && !root.get("point")) {
     fail(
         "the sweep file lists no runs: give a [grid] (alpha, N, density, seeds) or [[point]] "
         "tables (see docs/cluster.md)");
+  }
+
+  if (const toml::node* m = root.get("melt")) {
+    const toml::table* t = m->as_table();
+    if (!t) fail("melt must be a table ([melt])", m);
+    check_keys(*t, "melt", {"reuse", "collisions_per_particle"});
+    if (const toml::node* n = t->get("reuse")) {
+      auto b = n->value_exact<bool>();
+      if (!b) fail("melt.reuse must be true or false, got " + describe(*n), n);
+      s.melt.reuse = *b;
+    }
+    if (const toml::node* n = t->get("collisions_per_particle")) {
+      const double c = number_value(*n, "melt.collisions_per_particle");
+      if (!(c > 0 && c <= 1e9))
+        fail("melt.collisions_per_particle = " + io::format_shortest(c) +
+                 " is out of range: must be in (0, 1e9]",
+             n);
+      s.melt.collisions_per_particle = c;
+    }
+  }
+  if (const toml::node* pr = root.get("production")) {
+    const toml::table* t = pr->as_table();
+    if (!t) fail("production must be a table ([production])", pr);
+    check_keys(*t, "production",
+               {"growth_times", "liftup_times", "min_time", "max_time", "samples_per_time",
+                "min_samples", "max_samples"});
+    ProductionSpec& ps = s.production;
+    ps.set = true;
+    auto positive = [&](const char* key, double& out, bool zero_ok) {
+      const toml::node* n = t->get(key);
+      if (!n) return;
+      const std::string k = std::string("production.") + key;
+      const double v = number_value(*n, k);
+      if (!(zero_ok ? v >= 0 : v > 0) || v > 1e12)
+        fail(k + " = " + io::format_shortest(v) + " is out of range: must be " +
+                 (zero_ok ? ">= 0" : "> 0") + " (and at most 1e12)",
+             n);
+      out = v;
+    };
+    positive("growth_times", ps.growth_times, true);
+    positive("liftup_times", ps.liftup_times, true);
+    positive("min_time", ps.min_time, true);
+    positive("max_time", ps.max_time, false);
+    positive("samples_per_time", ps.samples_per_time, false);
+    if (const toml::node* n = t->get("min_samples")) {
+      ps.min_samples = integer_value(*n, "production.min_samples");
+      if (ps.min_samples < 1 || ps.min_samples > 100000000)
+        fail("production.min_samples = " + std::to_string(ps.min_samples) +
+                 " is out of range: must be in 1 .. 1e8",
+             n);
+    }
+    if (const toml::node* n = t->get("max_samples")) {
+      ps.max_samples = integer_value(*n, "production.max_samples");
+      if (ps.max_samples < 1 || ps.max_samples > 100000000)
+        fail("production.max_samples = " + std::to_string(ps.max_samples) +
+                 " is out of range: must be in 1 .. 1e8",
+             n);
+    }
+    if (ps.min_samples > ps.max_samples)
+      fail("production.min_samples = " + std::to_string(ps.min_samples) +
+               " exceeds production.max_samples = " + std::to_string(ps.max_samples),
+           pr);
+    if (ps.growth_times == 0 && ps.liftup_times == 0 && ps.min_time == 0)
+      fail("[production] gives no length: set growth_times, liftup_times or min_time > 0", pr);
+    if (ps.min_time > ps.max_time)
+      fail("production.min_time = " + io::format_shortest(ps.min_time) +
+               " exceeds production.max_time = " + io::format_shortest(ps.max_time),
+           pr);
   }
 
   if (const toml::node* r = root.get("resources")) {
@@ -635,6 +772,13 @@ std::uint64_t derive_seed(std::uint64_t base_seed, std::int64_t N, double densit
          ((std::uint64_t{1} << 53) - 1);
 }
 
+std::uint64_t derive_melt_seed(std::uint64_t base_seed, std::int64_t N, double density,
+                               std::int64_t replica) {
+  const std::string key = "N=" + std::to_string(N) + ",density=" + io::format_shortest(density) +
+                          ",replica=" + std::to_string(replica);
+  return splitmix64(splitmix64(base_seed) ^ fnv1a64(key)) & ((std::uint64_t{1} << 53) - 1);
+}
+
 std::string run_id(std::int64_t N, double density, double alpha, std::int64_t replica) {
   return "N" + std::to_string(N) + "_n" + io::format_shortest(density) + "_a" +
          io::format_shortest(alpha) + "_r" + std::to_string(replica);
@@ -651,6 +795,25 @@ struct Run {
   std::uint64_t seed = 0;
   Resources resources;
   io::RunConfig config;
+  std::string melt;  // id of the shared melt it starts from ([melt] reuse), else empty
+  // The theory at (N, density, alpha) and the melt's temperature, and the lengths chosen from it
+  // ([production]); NaN where not computed.
+  double growth_rate = NAN, k1 = NAN, nu = NAN, growth_time = NAN, liftup_time = NAN;
+  double production_time = NAN, every_time = NAN, N_c = NAN;
+  double est_collisions = NAN;  // production collisions at the melt's temperature
+};
+
+// A melt shared by every alpha of one (N, density, replica).
+struct Melt {
+  std::string id;
+  std::int64_t N = 0;
+  double density = 0;
+  std::int64_t replica = 0;
+  std::uint64_t seed = 0;
+  Resources resources;
+  io::RunConfig config;
+  std::string final_snapshot;  // absolute path of the melt's final XYZ snapshot
+  double est_collisions = NAN;
 };
 
 struct Plan {
@@ -659,14 +822,52 @@ struct Plan {
   std::size_t stage_index = 0;
   std::uint64_t base_seed = 0;
   std::vector<Run> runs;
+  std::vector<Melt> melts;
 };
+
+// Collisions per unit time of N grains at density n and temperature T (Enskog, Carnahan-Starling
+// contact value): N / 2 * 4 sqrt(pi) n chi sqrt(T) (sigma = 1).
+double collision_rate(double N, double density, double T) {
+  const double phi = std::numbers::pi * density / 6.0;
+  const double chi = (1.0 - phi / 2.0) / std::pow(1.0 - phi, 3);
+  return 0.5 * N * 4.0 * std::sqrt(std::numbers::pi) * density * chi * std::sqrt(T);
+}
+
+bool is_fcc_number(std::int64_t N) {
+  if (N <= 0 || N % 4 != 0) return false;
+  const auto m = static_cast<std::int64_t>(std::llround(std::cbrt(static_cast<double>(N / 4))));
+  for (std::int64_t k = std::max<std::int64_t>(1, m - 1); k <= m + 1; ++k)
+    if (4 * k * k * k == N) return true;
+  return false;
+}
+
+std::string fcc_neighbours(std::int64_t N) {
+  std::int64_t m = 1;
+  while (4 * (m + 1) * (m + 1) * (m + 1) <= N) ++m;
+  std::string s = "nearest valid values: ";
+  if (4 * m * m * m < N)
+    s += std::to_string(4 * m * m * m) + " (M = " + std::to_string(m) + ") and ";
+  return s + std::to_string(4 * (m + 1) * (m + 1) * (m + 1)) + " (M = " + std::to_string(m + 1) +
+         ")";
+}
+
+std::string melt_id(std::int64_t N, double density, std::int64_t replica) {
+  return "N" + std::to_string(N) + "_n" + io::format_shortest(density) + "_r" +
+         std::to_string(replica);
+}
+
+// seed of a shared melt: the rule of derive_seed without alpha (key "N=<N>,density=<density>,
+// replica=<replica>"), so that every alpha of one replica starts from the same melt.
+constexpr const char* kMeltSeedRule =
+    "with [melt] reuse: seed = splitmix64(splitmix64(base_seed) XOR fnv1a64(\"N=<N>,density="
+    "<density>,replica=<replica>\")) mod 2^53, shared by every alpha of that replica";
 
 toml::table* stage_table(toml::table& root, std::size_t index) {
   toml::array* a = root["stage"].as_array();
   return a && index < a->size() ? a->get(index)->as_table() : nullptr;
 }
 
-Plan make_plan(const SweepSpec& spec) {
+Plan make_plan(const SweepSpec& spec, const fs::path& sweep_dir) {
   Plan plan;
   plan.spec = spec;
   toml::table base_root;
@@ -714,6 +915,26 @@ Plan make_plan(const SweepSpec& spec) {
   plan.stage_name = base.stages[plan.stage_index].name;
   plan.base_seed = spec.seed ? *spec.seed : base.system.seed;
 
+  if (spec.melt.reuse && plan.stage_index == 0) {
+    fail("[melt] reuse = true needs a melt: the stages before sweep.stage ('" + plan.stage_name +
+         "' is the first stage of " + spec.base.string() + ")");
+  }
+  if (spec.melt.collisions_per_particle && plan.stage_index != 1) {
+    fail("melt.collisions_per_particle needs exactly one stage before sweep.stage (the melt); " +
+         spec.base.string() + " has " + std::to_string(plan.stage_index));
+  }
+  for (std::size_t k = 0; spec.melt.reuse && k < plan.stage_index; ++k) {
+    if (base.stages[k].alpha != 1.0 || base.stages[k].shear_rate.energy_balance ||
+        base.stages[k].shear_rate.value != 0) {
+      fail("[melt] reuse = true: stage '" + base.stages[k].name +
+           "' before sweep.stage is not an "
+           "elastic, unsheared melt (alpha = 1, shear_rate = 0); a shared melt must not depend "
+           "on what the sweep varies");
+    }
+  }
+  const double melt_T = base.system.temperature;
+  std::map<std::string, std::size_t> melt_index;  // melt id -> plan.melts index
+
   std::map<std::string, std::string> seen;  // id -> origin
   std::map<std::uint64_t, std::string> seeds;
   for (const Point& p : spec.points) {
@@ -738,6 +959,12 @@ Plan make_plan(const SweepSpec& spec) {
            p.at);
     }
     const double alpha = p.alpha ? *p.alpha : base.stages[plan.stage_index].alpha;
+    if (!base.system.init_file && base.system.lattice == "fcc" && !is_fcc_number(N)) {
+      fail((p.N_key.empty() ? std::string("the base configuration's system.N") : p.N_key) + " = " +
+           std::to_string(N) + ": system.N = " + std::to_string(N) +
+           " is not valid for lattice 'fcc': an fcc lattice holds N = 4 M^3 grains; " +
+           fcc_neighbours(N) + p.at);
+    }
     for (std::int64_t r : p.replicas) {
       Run run;
       run.id = run_id(N, density, alpha, r);
@@ -745,18 +972,20 @@ Plan make_plan(const SweepSpec& spec) {
       run.density = density;
       run.alpha = alpha;
       run.replica = r;
-      run.seed = derive_seed(plan.base_seed, N, density, alpha, r);
+      run.seed = spec.melt.reuse ? derive_melt_seed(plan.base_seed, N, density, r)
+                                 : derive_seed(plan.base_seed, N, density, alpha, r);
       if (auto it = seen.find(run.id); it != seen.end()) {
         fail(p.origin + " (N = " + std::to_string(N) + ", density = " +
              io::format_shortest(density) + ", alpha = " + io::format_shortest(alpha) +
              ", replica " + std::to_string(r) + ") repeats a run of " + it->second + p.at);
       }
       seen[run.id] = p.origin;
-      if (auto it = seeds.find(run.seed); it != seeds.end()) {
-        fail("runs " + it->second + " and " + run.id + " derive the same seed " +
+      const std::string seed_owner = spec.melt.reuse ? melt_id(N, density, r) : run.id;
+      if (auto it = seeds.find(run.seed); it != seeds.end() && it->second != seed_owner) {
+        fail("runs " + it->second + " and " + seed_owner + " derive the same seed " +
              std::to_string(run.seed) + "; change sweep.seed");
       }
-      seeds[run.seed] = run.id;
+      seeds[run.seed] = seed_owner;
       run.resources = spec.resources;
       for (const ResourceRule& rule : spec.rules) {
         if (rule.matches(N, density, alpha)) rule.resources.apply(run.resources);
@@ -775,6 +1004,123 @@ Plan make_plan(const SweepSpec& spec) {
       }
       sys->insert_or_assign("seed", static_cast<std::int64_t>(run.seed));
       if (p.alpha) stage_table(root, plan.stage_index)->insert_or_assign("alpha", alpha);
+      if (spec.melt.collisions_per_particle) {
+        stage_table(root, 0)->insert_or_assign(
+            "collisions", static_cast<std::int64_t>(std::ceil(*spec.melt.collisions_per_particle *
+                                                              static_cast<double>(N))));
+        stage_table(root, 0)->erase("time");
+      }
+      if (spec.production.set) {
+        // The theory at the melt's temperature (an elastic melt keeps it exactly).
+        const ProductionSpec& ps = spec.production;
+        try {
+          const theory::StabilitySummary ss =
+              theory::stability_summary(density, alpha, static_cast<double>(N), melt_T);
+          const theory::LinearizedHydrodynamics op(density, melt_T, alpha);
+          run.growth_rate = ss.growth_rate;
+          run.k1 = ss.k_box;
+          run.N_c = ss.N_c;
+          run.nu = op.kinematic_viscosity();
+        } catch (const std::exception& e) {
+          fail(p.origin + ": no theory at N = " + std::to_string(N) + ", density = " +
+               io::format_shortest(density) + ", alpha = " + io::format_shortest(alpha) +
+               " for the [production] lengths: " + e.what() + p.at);
+        }
+        run.growth_time = 1.0 / std::fabs(run.growth_rate);
+        run.liftup_time = 1.0 / (run.nu * run.k1 * run.k1);
+        run.production_time = std::clamp(std::max({ps.growth_times * run.growth_time,
+                                                   ps.liftup_times * run.liftup_time, ps.min_time}),
+                                         ps.min_time, ps.max_time);
+        run.every_time = std::min(run.growth_time, run.liftup_time) / ps.samples_per_time;
+        run.every_time =
+            std::min(run.every_time, run.production_time / static_cast<double>(ps.min_samples));
+        run.every_time =
+            std::max(run.every_time, run.production_time / static_cast<double>(ps.max_samples));
+        run.est_collisions =
+            collision_rate(static_cast<double>(N), density, melt_T) * run.production_time;
+        toml::table* st = stage_table(root, plan.stage_index);
+        st->erase("collisions");
+        st->insert_or_assign("time", run.production_time);
+        if (!root.get("output")) root.insert("output", toml::table{});
+        toml::table* out = root["output"].as_table();
+        if (!out) fail("the base configuration's output is not a table");
+        out->erase("every_collisions");
+        out->insert_or_assign("every_time", run.every_time);
+      }
+      if (spec.melt.reuse) {
+        const std::string mid = melt_id(N, density, r);
+        auto it = melt_index.find(mid);
+        if (it == melt_index.end()) {
+          // The melt: the stages before sweep.stage; the output samples by collisions (its
+          // final snapshot is what matters).
+          Melt m;
+          m.id = mid;
+          m.N = N;
+          m.density = density;
+          m.replica = r;
+          m.seed = run.seed;
+          m.resources = spec.resources;
+          for (const ResourceRule& rule : spec.rules) {
+            if (rule.matches(N, density, NAN)) rule.resources.apply(m.resources);
+          }
+          toml::table mroot = root;
+          toml::array stages;
+          for (std::size_t k = 0; k < plan.stage_index; ++k)
+            stages.push_back(*stage_table(root, k));
+          mroot.insert_or_assign("stage", std::move(stages));
+          toml::table* mout = mroot["output"].as_table();
+          if (!mout) {
+            mroot.insert("output", toml::table{});
+            mout = mroot["output"].as_table();
+          }
+          mout->insert_or_assign("xyz", true);
+          if (mout->get("every_time")) {
+            mout->erase("every_time");
+            const double melt_collisions =
+                spec.melt.collisions_per_particle
+                    ? *spec.melt.collisions_per_particle * static_cast<double>(N)
+                    : 1e6;
+            mout->insert_or_assign(
+                "every_collisions",
+                std::max<std::int64_t>(1, static_cast<std::int64_t>(melt_collisions / 100)));
+          }
+          try {
+            m.config = io::config_from_table(mroot, spec.base.string(), base_dir);
+          } catch (const io::ConfigError& e) {
+            std::string msg = e.what();
+            if (msg.rfind("config: ", 0) == 0) msg = msg.substr(8);
+            throw SweepError("sweep: melt " + mid + " (" + p.origin + "): " + msg);
+          }
+          // Its final snapshot is snapshots/snapshot_<collisions, 12 digits>.xyz: the melt
+          // stages must be given in collisions, so that the count is known now.
+          std::uint64_t mc = 0;
+          for (const auto& st : m.config.stages) {
+            if (!st.collisions)
+              fail("[melt] reuse = true: the melt stage '" + st.name +
+                   "' must be given in collisions (not time), so that the name of its final "
+                   "snapshot is known before it runs");
+            mc += *st.collisions;
+          }
+          m.est_collisions = static_cast<double>(mc);
+          char name[64];
+          std::snprintf(name, sizeof name, "snapshot_%012llu.xyz",
+                        static_cast<unsigned long long>(mc));
+          m.final_snapshot = (sweep_dir / "melts" / mid / "snapshots" / name).string();
+          it = melt_index.emplace(mid, plan.melts.size()).first;
+          plan.melts.push_back(std::move(m));
+        }
+        const Melt& m = plan.melts[it->second];
+        run.melt = mid;
+        // The production: the stages from sweep.stage on, starting from the melt's final state.
+        toml::array stages;
+        const toml::array* all = root["stage"].as_array();
+        for (std::size_t k = plan.stage_index; k < all->size(); ++k) stages.push_back(*all->get(k));
+        root.insert_or_assign("stage", std::move(stages));
+        sys->insert_or_assign("init_file", m.final_snapshot);
+        sys->insert_or_assign("N", N);
+        sys->insert_or_assign("density", density);
+        sys->erase("box");
+      }
       try {
         run.config = io::config_from_table(root, spec.base.string(), base_dir);
       } catch (const io::ConfigError& e) {
@@ -791,16 +1137,6 @@ Plan make_plan(const SweepSpec& spec) {
 // ------------------------------------------------------------------------------------------------
 // Files of the sweep directory.
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += c;
-  }
-  return q + "\"";
-}
-
 // Shortest round-trip decimal; whole numbers below 2^53 as integers (2e5 -> 200000); empty for
 // NaN and infinities.
 std::string csv_number(double x) {
@@ -810,18 +1146,68 @@ std::string csv_number(double x) {
   return io::format_shortest(x);
 }
 
-const std::vector<std::string> kRunColumns = {"id",          "N",    "density", "alpha",
-                                              "replica",     "seed", "cores",   "mem_mb",
-                                              "runtime_min", "time", "config",  "dir"};
+const std::vector<std::string> kRunColumns = {"id",
+                                              "N",
+                                              "density",
+                                              "alpha",
+                                              "replica",
+                                              "seed",
+                                              "cores",
+                                              "mem_mb",
+                                              "runtime_min",
+                                              "time",
+                                              "config",
+                                              "dir",
+                                              "melt",
+                                              "growth_rate",
+                                              "growth_time",
+                                              "liftup_time",
+                                              "production_time",
+                                              "every_time",
+                                              "theory_N_c",
+                                              "est_collisions"};
 
 std::string runs_csv(const Plan& plan) {
   std::string o = join(kRunColumns, ",") + "\n";
   for (const Run& r : plan.runs) {
-    o += join({r.id, std::to_string(r.N), io::format_shortest(r.density),
-               io::format_shortest(r.alpha), std::to_string(r.replica), std::to_string(r.seed),
-               std::to_string(r.resources.cores), std::to_string(r.resources.mem_mb),
-               std::to_string(r.resources.runtime_min), slurm_time(r.resources.runtime_min),
-               "configs/" + r.id + ".toml", "runs/" + r.id},
+    o += join({r.id,
+               std::to_string(r.N),
+               io::format_shortest(r.density),
+               io::format_shortest(r.alpha),
+               std::to_string(r.replica),
+               std::to_string(r.seed),
+               std::to_string(r.resources.cores),
+               std::to_string(r.resources.mem_mb),
+               std::to_string(r.resources.runtime_min),
+               slurm_time(r.resources.runtime_min),
+               "configs/" + r.id + ".toml",
+               "runs/" + r.id,
+               r.melt,
+               csv_number(r.growth_rate),
+               csv_number(r.growth_time),
+               csv_number(r.liftup_time),
+               csv_number(r.production_time),
+               csv_number(r.every_time),
+               csv_number(r.N_c),
+               csv_number(std::round(r.est_collisions))},
+              ",") +
+         "\n";
+  }
+  return o;
+}
+
+const std::vector<std::string> kMeltColumns = {"id",   "N",      "density", "replica",
+                                               "seed", "cores",  "mem_mb",  "runtime_min",
+                                               "time", "config", "dir",     "est_collisions"};
+
+std::string melts_csv(const Plan& plan) {
+  std::string o = join(kMeltColumns, ",") + "\n";
+  for (const Melt& m : plan.melts) {
+    o += join({m.id, std::to_string(m.N), io::format_shortest(m.density), std::to_string(m.replica),
+               std::to_string(m.seed), std::to_string(m.resources.cores),
+               std::to_string(m.resources.mem_mb), std::to_string(m.resources.runtime_min),
+               slurm_time(m.resources.runtime_min), "configs/melt_" + m.id + ".toml",
+               "melts/" + m.id, csv_number(std::round(m.est_collisions))},
               ",") +
          "\n";
   }
@@ -879,25 +1265,37 @@ WriteCounts write_sweep_directory(const Plan& plan, const fs::path& dir) {
     throw SweepError("sweep: cannot create the sweep directory '" + dir.string() +
                      "': " + ec.message());
   WriteCounts counts;
-  // Check every existing run before writing anything: a run directory started with another
-  // configuration is never silently reused.
-  for (const Run& r : plan.runs) {
-    const fs::path run_dir = dir / "runs" / r.id;
+  // Check every existing run and melt before writing anything: a run directory started with
+  // another configuration is never silently reused.
+  struct Entry {
+    std::string id;
+    const io::RunConfig* config;
+    fs::path dir;
+  };
+  std::vector<Entry> entries;
+  for (const Melt& m : plan.melts)
+    entries.push_back({"melt " + m.id, &m.config, dir / "melts" / m.id});
+  for (const Run& r : plan.runs) entries.push_back({"run " + r.id, &r.config, dir / "runs" / r.id});
+  for (const Entry& e : entries) {
+    const fs::path& run_dir = e.dir;
     if (fs::exists(run_dir / "config.toml")) {
       io::RunConfig old;
       try {
         old = io::load_config(run_dir / "config.toml");
-      } catch (const std::exception& e) {
-        throw SweepError("sweep: run " + r.id + ": cannot read its configuration " +
-                         (run_dir / "config.toml").string() + ": " + e.what());
+      } catch (const std::exception& ex) {
+        throw SweepError("sweep: " + e.id + ": cannot read its configuration " +
+                         (run_dir / "config.toml").string() + ": " + ex.what());
       }
-      if (!(old == r.config)) {
-        throw SweepError("sweep: run " + r.id + " in " + run_dir.string() +
+      if (!(old == *e.config)) {
+        throw SweepError("sweep: " + e.id + " in " + run_dir.string() +
                          " was started with another configuration than the sweep now gives (" +
-                         first_difference(old, r.config) +
+                         first_difference(old, *e.config) +
                          "); use another --out, or remove that run directory to start it again");
       }
     }
+  }
+  for (const Run& r : plan.runs) {
+    const fs::path run_dir = dir / "runs" / r.id;
     const std::string st = run_state(run_dir);
     if (st == "finished")
       ++counts.finished;
@@ -905,6 +1303,29 @@ WriteCounts write_sweep_directory(const Plan& plan, const fs::path& dir) {
       ++counts.resumable;
     else
       ++counts.fresh;
+  }
+  for (const Melt& m : plan.melts) {
+    const fs::path cfg = dir / "configs" / ("melt_" + m.id + ".toml");
+    bool write = true;
+    if (fs::exists(cfg)) {
+      try {
+        write = !(io::load_config(cfg) == m.config);
+      } catch (...) {
+        write = true;
+      }
+    }
+    if (write) {
+      io::write_file_atomic(cfg,
+                            io::to_toml(m.config, {{"sweep_melt", m.id},
+                                                   {"sweep_replica", std::to_string(m.replica)},
+                                                   {"sweep_file", plan.spec.file.string()}}));
+    }
+  }
+  if (!plan.melts.empty()) {
+    fs::create_directories(dir / "melts", ec);
+    io::write_file_atomic(dir / "melts.csv", melts_csv(plan));
+  } else if (fs::exists(dir / "melts.csv")) {
+    fs::remove(dir / "melts.csv", ec);
   }
   for (const Run& r : plan.runs) {
     const fs::path cfg = dir / "configs" / (r.id + ".toml");
@@ -936,7 +1357,23 @@ WriteCounts write_sweep_directory(const Plan& plan, const fs::path& dir) {
   j["stage"] = plan.stage_name;
   j["stage_index"] = plan.stage_index;
   j["base_seed"] = plan.base_seed;
-  j["seed_rule"] = kSeedRule;
+  j["seed_rule"] = plan.spec.melt.reuse ? kMeltSeedRule : kSeedRule;
+  j["melt_reuse"] = plan.spec.melt.reuse;
+  j["melts"] = plan.melts.size();
+  if (plan.spec.production.set) {
+    const ProductionSpec& ps = plan.spec.production;
+    j["production"] = {{"growth_times", ps.growth_times},
+                       {"liftup_times", ps.liftup_times},
+                       {"min_time", ps.min_time},
+                       {"max_time", ps.max_time},
+                       {"samples_per_time", ps.samples_per_time},
+                       {"min_samples", ps.min_samples},
+                       {"max_samples", ps.max_samples}};
+  }
+  double coll = 0;
+  for (const Melt& m : plan.melts) coll += m.est_collisions;
+  for (const Run& r : plan.runs) coll += std::isfinite(r.est_collisions) ? r.est_collisions : 0;
+  j["est_collisions"] = coll;
   j["set"] = plan.spec.sets;
   j["runs"] = plan.runs.size();
   io::write_json_atomic(dir / "sweep.json", j);
@@ -1031,6 +1468,7 @@ struct SweepArgs {
   std::string sweep_file;
   std::string out;
   std::string aggregate;
+  std::string report;
   int cores = 0;
   std::string profile;
   bool dry_run = false;
@@ -1092,9 +1530,9 @@ int sweep_command(const SweepArgs& a) {
     return 1;
   }
   const SweepSpec spec = read_sweep_file(a.sweep_file);
-  const Plan plan = make_plan(spec);
   const fs::path dir =
       normal_directory(a.out.empty() ? fs::path(a.sweep_file).stem() : fs::path(a.out));
+  const Plan plan = make_plan(spec, dir);
   const auto snakemake = find_in_path("snakemake");
   if (!snakemake) {
     std::fprintf(stderr,
@@ -1108,6 +1546,18 @@ int sweep_command(const SweepArgs& a) {
                "alpha varies stage '%s'\n",
                plan.runs.size(), c.finished, c.resumable, c.fresh, dir.c_str(),
                plan.stage_name.c_str());
+  {
+    double melt_c = 0, run_c = 0;
+    for (const Melt& m : plan.melts) melt_c += m.est_collisions;
+    for (const Run& r : plan.runs) run_c += std::isfinite(r.est_collisions) ? r.est_collisions : 0;
+    if (plan.spec.production.set || !plan.melts.empty()) {
+      std::fprintf(stderr,
+                   "[sweep] estimated collisions: %.3g in %zu melts + %.3g in productions (at the "
+                   "melt's T; unstable runs heat up and cost more), about %.2f core-hours at 5e5 "
+                   "collisions per CPU second\n",
+                   melt_c, plan.melts.size(), run_c, (melt_c + run_c) / 5e5 / 3600);
+    }
+  }
   const std::vector<std::string> argv = snakemake_command(a, *snakemake, dir);
   std::fprintf(stderr, "[sweep] %s\n", quoted_command(argv).c_str());
   const int rc = run_in_own_group(argv);
@@ -1152,53 +1602,6 @@ double json_number(const json& j, const char* key) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
 }
 
-const std::vector<std::string> kSweepColumns = {"id",
-                                                "N",
-                                                "density",
-                                                "alpha",
-                                                "replica",
-                                                "seed",
-                                                "state",
-                                                "dir",
-                                                "production_collisions",
-                                                "shear_rate",
-                                                "T_mean",
-                                                "T_relative_std",
-                                                "T_over_a2",
-                                                "T_over_a2_err",
-                                                "a_star",
-                                                "a_star_err",
-                                                "eta_star",
-                                                "eta_star_err",
-                                                "N1",
-                                                "N1_err",
-                                                "N2",
-                                                "N2_err",
-                                                "max_ux_thermal",
-                                                "max_uy_thermal",
-                                                "max_uz_thermal",
-                                                "max_n_over_floor",
-                                                "max_T_over_floor",
-                                                "growing_mode",
-                                                "measured_growth_rate",
-                                                "measured_growth_rate_error",
-                                                "predicted_growth_rate",
-                                                "N_c",
-                                                "alpha_c",
-                                                "verdict",
-                                                "verdict_detail"};
-
-// The quantities averaged over seeds in ensemble.csv.
-const std::vector<std::string> kEnsembleQuantities = {
-    "T_mean", "T_relative_std", "T_over_a2",           "a_star", "eta_star", "N1",
-    "N2",     "max_ux_thermal", "measured_growth_rate"};
-
-struct RunResult {
-  std::map<std::string, std::string> cell;  // column -> text
-  std::map<std::string, double> value;      // numeric columns
-  bool finished = false, analysed = false, unstable = false;
-};
-
 struct Theory {
   double N_c = NAN, alpha_c = NAN, T_over_a2 = NAN, eta_star = NAN, a_star = NAN,
          growth_rate_T1 = NAN;
@@ -1232,7 +1635,68 @@ Theory theory_at(double density, double alpha, double N) {
   return t;
 }
 
-int aggregate_command(const fs::path& dir_arg) {
+// Largest real part of the longitudinal (n, T, u_z) block at k: the heat-mode branch that goes
+// unstable, at the run's own state (measured temperature, imposed shear rate; the base state is
+// then not exactly steady, docs/theory.md).
+double heat_mode_rate(double density, double T, double alpha, double shear_rate, double k) {
+  try {
+    const theory::LinearizedHydrodynamics op(density, T, alpha, shear_rate);
+    const Eigen::EigenSolver<Eigen::Matrix3d> es(op.longitudinal_block(k), false);
+    double best = -INFINITY;
+    for (int i = 0; i < 3; ++i) best = std::max(best, es.eigenvalues()[i].real());
+    return best;
+  } catch (const std::exception&) {
+    return NAN;
+  }
+}
+
+json finite(double x) {
+  return std::isfinite(x) ? json(x) : json(nullptr);
+}
+
+// CPU seconds of a run directory (the sum of RUNDIR/cpu_seconds, one line per attempt, written by
+// workflow/scripts/run_one.sh) and its collisions (status.json); null where absent.
+void cost_of(const fs::path& run_dir, json& out) {
+  out["cpu_seconds"] = nullptr;
+  out["collisions"] = nullptr;
+  std::ifstream f(run_dir / "cpu_seconds");
+  double cpu = 0;
+  bool any = false;
+  for (std::string line; std::getline(f, line);) {
+    if (auto v = io::parse_double(line)) {
+      cpu += *v;
+      any = true;
+    }
+  }
+  if (any) out["cpu_seconds"] = cpu;
+  try {
+    const json s = io::read_json(run_dir / "status.json");
+    if (s.contains("collisions") && s["collisions"].is_number())
+      out["collisions"] = s["collisions"];
+  } catch (const std::exception&) {
+  }
+}
+
+// The temperature samples of the last stage of a run ("T" of timeseries.csv), for the state of
+// a growth fit's window.
+std::vector<double> production_temperatures(const fs::path& run_dir) {
+  std::vector<double> T;
+  const io::CsvTable t = io::read_csv(run_dir / "timeseries.csv");
+  const std::size_t ci = t.column_index("T");
+  const std::size_t si = t.column_index("stage");
+  if (t.rows.empty()) return T;
+  const std::string last = t.rows.back()[si];
+  for (const auto& row : t.rows) {
+    if (row[si] == last) T.push_back(io::parse_double(row[ci]).value_or(NAN));
+  }
+  return T;
+}
+
+// `granshear sweep --aggregate DIR`: every finished run analysed with the reproduction's own rule
+// (analysis::analyse_run), with its evidence and the theory at its point, into DIR/analysis.json;
+// then python/granshear/sweep_aggregate.py writes the tables, the boundary brackets, report.md and
+// the plots from it (docs/sweeps.md).
+int aggregate_command(const fs::path& dir_arg, const std::string& report_dir) {
   const fs::path dir = normal_directory(dir_arg);
   if (!fs::is_regular_file(dir / "runs.csv")) {
     std::fprintf(stderr,
@@ -1249,223 +1713,209 @@ int aggregate_command(const fs::path& dir_arg) {
     std::fprintf(stderr, "granshear sweep --aggregate: %s/runs.csv: %s\n", dir.c_str(), e.what());
     return kUsageExit;
   }
-  auto cell = [&](const std::vector<std::string>& row, const char* c) {
-    return row[table.column_index(c)];
-  };
-
-  std::vector<RunResult> results;
+  json runs = json::array();
   std::vector<std::string> unfinished;
+  std::set<double> densities, alphas;
   for (const auto& row : table.rows) {
-    RunResult r;
-    for (const char* c : {"id", "N", "density", "alpha", "replica", "seed", "dir"})
-      r.cell[c] = cell(row, c);
-    for (const char* c : {"N", "density", "alpha"})
-      r.value[c] = io::parse_double(r.cell[c]).value_or(NAN);
-    const fs::path run_dir = dir / r.cell["dir"];
+    json r;
+    for (std::size_t c = 0; c < table.columns.size(); ++c) {
+      const std::string& col = table.columns[c];
+      if (col == "id" || col == "dir" || col == "melt" || col == "config" || col == "time") {
+        r[col] = row[c];
+      } else if (auto v = io::parse_double(row[c])) {
+        r[col] = *v;
+      } else {
+        r[col] = nullptr;
+      }
+    }
+    const std::string id = r["id"];
+    const double N = r["N"].get<double>(), density = r["density"].get<double>(),
+                 alpha = r["alpha"].get<double>();
+    densities.insert(density);
+    alphas.insert(alpha);
+    const fs::path run_dir = dir / r["dir"].get<std::string>();
     const std::string state = run_state(run_dir);
-    r.cell["state"] = state;
-    r.finished = state == "finished";
-    if (!r.finished) {
-      unfinished.push_back(r.cell["id"] + " (" + state + ")");
-      results.push_back(r);
+    r["state"] = state;
+    cost_of(run_dir, r);
+    const Theory th = theory_at(density, alpha, N);
+    r["theory"] = {{"N_c", finite(th.N_c)},
+                   {"alpha_c", finite(th.alpha_c)},
+                   {"T_over_a2", finite(th.T_over_a2)},
+                   {"eta_star", finite(th.eta_star)},
+                   {"a_star", finite(th.a_star)},
+                   {"growth_rate_T1", finite(th.growth_rate_T1)}};
+    if (state != "finished") {
+      unfinished.push_back(id + " (" + state + ")");
+      runs.push_back(r);
       continue;
     }
     try {
-      const analysis::RunAnalysis ra = analysis::analyse_run(run_dir, r.cell["id"]);
+      const analysis::RunAnalysis ra = analysis::analyse_run(run_dir, id);
       const json summary = io::read_json(run_dir / "summary.json");
       json stage;
       for (const auto& s : summary.at("stages")) {
         if (s.value("complete", false)) stage = s;  // the last stage with samples: the analysed one
       }
-      auto put = [&](const std::string& col, double x) {
-        r.value[col] = x;
-        r.cell[col] = csv_number(x);
-      };
-      put("production_collisions", ra.production_collisions);
-      put("shear_rate", ra.shear_rate);
-      put("T_mean", ra.T_mean);
-      put("T_relative_std", ra.T_relative_std);
+      json a = analysis::to_json(ra);
       for (const char* q : {"T_over_a2", "a_star", "eta_star", "N1", "N2"}) {
         const Stat s = stat_of(stage, q);
-        put(q, s.mean);
-        put(std::string(q) + "_err", s.error);
+        a[std::string(q) + "_stat"] = {{"mean", finite(s.mean)}, {"error", finite(s.error)}};
       }
       const json modes = stage.contains("max_mode_amplitudes_k1") ? stage["max_mode_amplitudes_k1"]
                                                                   : json::object();
       auto mode = [&](const char* f, const char* k) {
         return modes.contains(f) ? json_number(modes[f], k) : NAN;
       };
-      put("max_ux_thermal", ra.max_mode_ux);
-      put("max_uy_thermal", mode("uy", "max_thermal_units"));
-      put("max_uz_thermal", mode("uz", "max_thermal_units"));
-      put("max_n_over_floor", mode("n", "max_over_floor"));
-      put("max_T_over_floor", mode("T", "max_over_floor"));
-      r.cell["growing_mode"] = ra.growing_mode ? *ra.growing_mode : "";
-      put("measured_growth_rate", ra.growth.ok ? ra.growth.rate : NAN);
-      put("measured_growth_rate_error", ra.growth.ok ? ra.growth.rate_error : NAN);
-      put("predicted_growth_rate", ra.predicted_growth_rate);
-      put("N_c", ra.N_c);
-      put("alpha_c", ra.alpha_c);
-      r.cell["verdict"] = ra.verdict.verdict();
-      r.cell["verdict_detail"] = ra.verdict.reason;
-      r.unstable = ra.verdict.unstable;
-      r.analysed = true;
+      a["max_uy_thermal"] = finite(mode("uy", "max_thermal_units"));
+      a["max_uz_thermal"] = finite(mode("uz", "max_thermal_units"));
+      a["max_n_over_floor"] = finite(mode("n", "max_over_floor"));
+      a["max_T_over_floor"] = finite(mode("T", "max_over_floor"));
+      const observables::StabilityVerdict& v = ra.verdict;
+      a["evidence"] = {{"T_samples", v.T_samples},
+                       {"T_mean", finite(v.T_mean)},
+                       {"T_relative_std", finite(v.T_relative_std)},
+                       {"T_relative_std_bound", finite(v.T_relative_std_bound)},
+                       {"unsteady_T", v.unsteady_T},
+                       {"ux_floor", finite(v.ux_floor)},
+                       {"ux_threshold", finite(v.ux_threshold)},
+                       {"ux_fraction_above", finite(v.ux_fraction_above)},
+                       {"ux_max", finite(v.ux_max)},
+                       {"flow_structure", v.flow_structure},
+                       {"density_floor", finite(v.density_floor)},
+                       {"density_threshold", finite(v.density_threshold)},
+                       {"density_fraction_above", finite(v.density_fraction_above)},
+                       {"density_max", finite(v.density_max)},
+                       {"density_structure", v.density_structure},
+                       {"temperature_floor", finite(v.temperature_floor)},
+                       {"temperature_threshold", finite(v.temperature_threshold)},
+                       {"temperature_fraction_above", finite(v.temperature_fraction_above)},
+                       {"temperature_max", finite(v.temperature_max)},
+                       {"temperature_structure", v.temperature_structure},
+                       {"sustained_fraction", finite(v.sustained_fraction)}};
+      // The theory's heat-mode eigenvalue at the run's own state: the mean measured T over the
+      // growth fit's window (else the production's first sample), the imposed shear rate.
+      double T_fit = ra.initial_temperature;
+      if (ra.growth.ok) {
+        const std::vector<double> T = production_temperatures(run_dir);
+        double s = 0;
+        std::size_t n = 0;
+        for (std::size_t i = ra.growth.first; i < ra.growth.last && i < T.size(); ++i) {
+          if (std::isfinite(T[i])) {
+            s += T[i];
+            ++n;
+          }
+        }
+        if (n > 0) T_fit = s / static_cast<double>(n);
+        a["growth_fit_window"] = {{"first_sample", ra.growth.first},
+                                  {"last_sample", ra.growth.last},
+                                  {"points", ra.growth.n_points}};
+      }
+      a["T_growth_window"] = finite(T_fit);
+      a["heat_mode_rate_own_state"] = finite(
+          heat_mode_rate(density, T_fit, alpha, ra.shear_rate, 2.0 * std::numbers::pi / ra.box));
+      r["analysis"] = a;
     } catch (const std::exception& e) {
-      r.cell["state"] = "error";
-      std::fprintf(stderr, "[aggregate] cannot analyse %s: %s\n", r.cell["id"].c_str(), e.what());
+      r["state"] = "error";
+      r["error"] = e.what();
+      std::fprintf(stderr, "[aggregate] cannot analyse %s: %s\n", id.c_str(), e.what());
     }
-    results.push_back(r);
+    runs.push_back(r);
+  }
+  json melts = json::array();
+  if (fs::is_regular_file(dir / "melts.csv")) {
+    const io::CsvTable mt = io::read_csv(dir / "melts.csv");
+    for (const auto& row : mt.rows) {
+      json m;
+      m["id"] = row[mt.column_index("id")];
+      m["N"] = io::parse_double(row[mt.column_index("N")]).value_or(NAN);
+      m["density"] = io::parse_double(row[mt.column_index("density")]).value_or(NAN);
+      m["replica"] = io::parse_double(row[mt.column_index("replica")]).value_or(NAN);
+      const fs::path md = dir / row[mt.column_index("dir")];
+      m["state"] = run_state(md);
+      cost_of(md, m);
+      melts.push_back(m);
+    }
   }
 
-  // sweep.csv
-  {
-    std::string o = join(kSweepColumns, ",") + "\n";
-    for (const RunResult& r : results) {
-      std::vector<std::string> f;
-      for (const auto& c : kSweepColumns) {
-        auto it = r.cell.find(c);
-        f.push_back(csv_field(it == r.cell.end() ? std::string() : it->second));
-      }
-      o += join(f, ",") + "\n";
+  // The theory's curves: N_c(alpha) and the rheology per density; N_c(density) per alpha.
+  json curves = json::array();
+  double alpha_lo = alphas.empty() ? 0.5 : std::clamp(*alphas.begin() - 0.1, 0.05, 0.9);
+  for (double density : densities) {
+    std::vector<theory::AlphaCurvePoint> curve;
+    try {
+      curve = theory::critical_curve_vs_alpha(density, 241, alpha_lo);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "[aggregate] no theory curve at density %g: %s\n", density, e.what());
     }
-    io::write_file_atomic(dir / "sweep.csv", o);
+    for (const auto& p : curve) {
+      Theory t;
+      rheology_theory(density, p.alpha, t);
+      curves.push_back({{"density", density},
+                        {"alpha", p.alpha},
+                        {"k_c", finite(p.k_c)},
+                        {"N_c", finite(p.N_c)},
+                        {"T_over_a2", finite(t.T_over_a2)},
+                        {"eta_star", finite(t.eta_star)},
+                        {"a_star", finite(t.a_star)}});
+    }
   }
-
-  // ensemble.csv: per (density, N, alpha), over the analysed runs (the seeds).
-  std::map<std::tuple<double, double, double>, std::vector<const RunResult*>> groups;
-  for (const RunResult& r : results) {
-    groups[{r.value.at("density"), r.value.at("N"), r.value.at("alpha")}].push_back(&r);
-  }
-  {
-    std::vector<std::string> cols = {"N",        "density",           "alpha",  "runs", "analysed",
-                                     "unstable", "unstable_fraction", "verdict"};
-    for (const auto& q : kEnsembleQuantities) {
-      cols.push_back(q + "_mean");
-      cols.push_back(q + "_sem");
-      if (q == "measured_growth_rate") cols.push_back(q + "_n");
-    }
-    for (const char* c : {"theory_N_c", "theory_alpha_c", "theory_T_over_a2", "theory_eta_star",
-                          "theory_a_star", "theory_growth_rate_T1"}) {
-      cols.push_back(c);
-    }
-    std::string o = join(cols, ",") + "\n";
-    for (const auto& [key, members] : groups) {
-      const auto& [density, N, alpha] = key;
-      int analysed = 0, unstable = 0;
-      for (const RunResult* r : members) {
-        if (r->analysed) {
-          ++analysed;
-          unstable += r->unstable ? 1 : 0;
-        }
-      }
-      std::vector<std::string> f = {
-          csv_number(N),
-          csv_number(density),
-          csv_number(alpha),
-          std::to_string(members.size()),
-          std::to_string(analysed),
-          std::to_string(unstable),
-          analysed ? csv_number(static_cast<double>(unstable) / analysed) : "",
-          analysed == 0          ? ""
-          : unstable == 0        ? "stable"
-          : unstable == analysed ? "unstable"
-                                 : "mixed"};
-      for (const auto& q : kEnsembleQuantities) {
-        std::vector<double> x;
-        for (const RunResult* r : members) {
-          if (!r->analysed) continue;
-          auto it = r->value.find(q);
-          if (it != r->value.end() && std::isfinite(it->second)) x.push_back(it->second);
-        }
-        double mean = NAN, sem = NAN;
-        if (!x.empty()) {
-          mean = 0;
-          for (double v : x) mean += v;
-          mean /= static_cast<double>(x.size());
-        }
-        if (x.size() >= 2) {
-          double ss = 0;
-          for (double v : x) ss += (v - mean) * (v - mean);
-          sem = std::sqrt(ss / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()));
-        }
-        f.push_back(csv_number(mean));
-        f.push_back(csv_number(sem));
-        if (q == "measured_growth_rate") f.push_back(std::to_string(x.size()));
-      }
-      const Theory t = theory_at(density, alpha, N);
-      for (double v : {t.N_c, t.alpha_c, t.T_over_a2, t.eta_star, t.a_star, t.growth_rate_T1})
-        f.push_back(csv_number(v));
-      o += join(f, ",") + "\n";
-    }
-    io::write_file_atomic(dir / "ensemble.csv", o);
-  }
-
-  // theory_curves.csv: N_c(alpha), and the Navier-Stokes T/a^2 = 1 / a(T=1)^2, eta* and a* of the
-  // energy-balance state, for every density of the sweep.
-  {
-    std::set<double> densities;
-    double alpha_lo = 1;
-    for (const RunResult& r : results) {
-      densities.insert(r.value.at("density"));
-      alpha_lo = std::min(alpha_lo, r.value.at("alpha"));
-    }
-    alpha_lo = std::clamp(alpha_lo - 0.1, 0.05, 0.9);
-    std::string o = "density,alpha,k_c,N_c,T_over_a2,eta_star,a_star\n";
-    for (double density : densities) {
-      std::vector<theory::AlphaCurvePoint> curve;
+  json density_lines = json::array();
+  for (double alpha : alphas) {
+    for (int i = 0; i <= 120; ++i) {
+      const double n = 0.01 + 0.49 * i / 120.0;
+      double N_c = NAN, k_c = NAN;
       try {
-        curve = theory::critical_curve_vs_alpha(density, 241, alpha_lo);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "[aggregate] no theory curve at density %g: %s\n", density, e.what());
+        const theory::StabilitySummary s = theory::stability_summary(n, alpha, 1000.0);
+        N_c = s.N_c;
+        k_c = s.k_c;
+      } catch (const std::exception&) {
       }
-      for (const auto& p : curve) {
-        Theory t;
-        rheology_theory(density, p.alpha, t);
-        o += join({csv_number(density), csv_number(p.alpha), csv_number(p.k_c), csv_number(p.N_c),
-                   csv_number(t.T_over_a2), csv_number(t.eta_star), csv_number(t.a_star)},
-                  ",") +
-             "\n";
-      }
+      density_lines.push_back(
+          {{"alpha", alpha}, {"density", n}, {"k_c", finite(k_c)}, {"N_c", finite(N_c)}});
     }
-    io::write_file_atomic(dir / "theory_curves.csv", o);
   }
 
-  json info;
-  info["version"] = std::string(kVersion) + " (" + kGitDescribe + ")";
-  info["runs"] = results.size();
-  info["finished"] = results.size() - unfinished.size();
-  info["unfinished"] = unfinished;
-  info["verdict_rule"] = std::string(observables::stability_rule_text());
-  info["ensemble"] =
-      "means over the analysed runs (seeds) of each (N, density, alpha); sem = sample "
-      "standard deviation / sqrt(runs), empty with fewer than two runs";
-  info["theory"] =
-      "Enskog / Navier-Stokes (docs/theory.md): N_c(alpha) = n (2 pi / k_c)^3; T/a^2 = "
-      "1 / a(T=1)^2 at the energy-balance shear rate; eta* = eta / eta0; a* = a / nu0";
-  io::write_json_atomic(dir / "aggregate.json", info);
+  json out;
+  out["version"] = std::string(kVersion) + " (" + kGitDescribe + ")";
+  out["sweep_dir"] = dir.string();
+  out["runs_total"] = runs.size();
+  out["finished"] = runs.size() - unfinished.size();
+  out["unfinished"] = unfinished;
+  out["verdict_rule"] = std::string(observables::stability_rule_text());
+  out["theory_note"] =
+      "Enskog / Navier-Stokes (docs/theory.md): N_c = n (2 pi / k_c)^3; T/a^2 = 1 / a(T=1)^2 at "
+      "the energy-balance shear rate; eta* = eta / eta0; a* = a / nu0; growth_rate_T1 = the "
+      "largest Re lambda at k = 2 pi / L at T = 1";
+  try {
+    out["plan"] = io::read_json(dir / "sweep.json");
+  } catch (const std::exception&) {
+    out["plan"] = nullptr;
+  }
+  out["runs"] = runs;
+  out["melts"] = melts;
+  out["theory_curves"] = curves;
+  out["theory_density_lines"] = density_lines;
+  io::write_json_atomic(dir / "analysis.json", out);
 
   if (!unfinished.empty()) {
-    std::fprintf(
-        stderr,
-        "[aggregate] %zu of %zu runs are not finished and are left out of ensemble.csv and "
-        "the plots: %s\n",
-        unfinished.size(), results.size(), join(unfinished).c_str());
+    std::fprintf(stderr,
+                 "[aggregate] %zu of %zu runs are not finished and are left out of the verdicts "
+                 "and the plots: %s\n",
+                 unfinished.size(), runs.size(), join(unfinished).c_str());
   }
-  const int py = run_python_module("granshear.sweep_plots", {dir.string()});
+  std::vector<std::string> args = {dir.string()};
+  if (!report_dir.empty()) args.insert(args.end(), {"--report", fs::absolute(report_dir).string()});
+  const int py = run_python_module("granshear.sweep_aggregate", args);
   if (py != 0) {
-    std::fprintf(stderr, "[aggregate] plots failed (exit %d)\n", py);
+    std::fprintf(stderr, "[aggregate] the Python aggregate failed (exit %d)\n", py);
     return 1;
   }
-  std::fprintf(stderr,
-               "[aggregate] %s: sweep.csv (%zu runs), ensemble.csv (%zu points), "
-               "stability_diagram.png, rheology.png\n",
-               dir.c_str(), results.size(), groups.size());
   return 0;
 }
 
 int dispatch(const SweepArgs& a) {
   try {
-    if (!a.aggregate.empty()) return aggregate_command(a.aggregate);
+    if (!a.aggregate.empty()) return aggregate_command(a.aggregate, a.report);
     if (a.sweep_file.empty()) {
       std::fprintf(stderr, "granshear sweep: give a SWEEP.toml, or --aggregate DIR\n");
       return kUsageExit;
@@ -1508,6 +1958,10 @@ void register_sweep_command(CLI::App& app) {
   auto* agg = cmd->add_option("--aggregate", args->aggregate,
                               "Aggregate the sweep in DIR: sweep.csv, ensemble.csv, plots");
   agg->excludes(file);
+  cmd->add_option("--report", args->report,
+                  "With --aggregate: also copy report.md, the map plots and the CSV/JSON "
+                  "tables into this directory (e.g. docs/stability)")
+      ->needs(agg);
   cmd->callback([args]() {
     const int rc = dispatch(*args);
     if (rc != 0) throw CLI::RuntimeError(rc);

@@ -82,6 +82,60 @@ alpha = [0.7]
 time = "1:xx"
 EOF
 expect_error bad_time "resources.time = '1:xx' is not a time"
+# Stability-map keys (docs/sweeps.md): [production], [melt], [[point]] arrays.
+cat >bad_prod_key.toml <<EOF
+[sweep]
+base = "$repo/examples/stability_map_base.toml"
+[grid]
+alpha = [0.7]
+[production]
+growth_time = 5
+EOF
+expect_error bad_prod_key "unknown key 'production.growth_time'; allowed keys in \[production\]: growth_times, liftup_times, min_time, max_time, samples_per_time, min_samples, max_samples (did you mean 'growth_times'?)"
+cat >bad_prod_value.toml <<EOF
+[sweep]
+base = "$repo/examples/stability_map_base.toml"
+[grid]
+alpha = [0.7]
+[production]
+max_time = -1
+EOF
+expect_error bad_prod_value "production.max_time = -1 is out of range: must be > 0"
+cat >bad_point_n.toml <<EOF
+[sweep]
+base = "$repo/examples/stability_map_base.toml"
+[[point]]
+alpha = 0.7
+N = [500, 4001]
+EOF
+expect_error bad_point_n "point\[0\].N\[1\] = 4001: system.N = 4001 is not valid for lattice 'fcc': an fcc lattice holds N = 4 M^3 grains; nearest valid values: 2916 (M = 9) and 4000 (M = 10)"
+cat >bad_density.toml <<EOF
+[sweep]
+base = "$repo/examples/stability_map_base.toml"
+[[point]]
+alpha = 0.7
+density = [0.25, 1.5]
+EOF
+expect_error bad_density "point\[0\].density\[1\] = 1.5 is out of range: must be in (0, 1.2\]"
+cat >bad_melt.toml <<EOF
+[sweep]
+base = "$repo/examples/stability_map_base.toml"
+stage = "melt"
+[melt]
+reuse = true
+[grid]
+alpha = [0.7]
+EOF
+expect_error bad_melt "\[melt\] reuse = true needs a melt"
+cat >bad_melt_key.toml <<EOF
+[sweep]
+base = "$repo/examples/stability_map_base.toml"
+[melt]
+reuse = "yes"
+[grid]
+alpha = [0.7]
+EOF
+expect_error bad_melt_key "melt.reuse must be true or false, got string 'yes'"
 
 # ------------------------------------------------------------------------------------------------
 step "dry run: the run table is written, nothing runs"

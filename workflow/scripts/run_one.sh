@@ -7,7 +7,8 @@
 #   (after SIGINT/SIGTERM, a Slurm time limit, or SIGKILL / node failure at the last periodic
 #   checkpoint);
 # - otherwise the run starts fresh (a directory left without a checkpoint is cleared first).
-# DONE is written only when status.json says "finished". Exit status: the run's (130 / 143 when it
+# DONE is written only when status.json says "finished". The CPU seconds of each attempt are
+# appended to RUNDIR/cpu_seconds. Exit status: the run's (130 / 143 when it
 # was stopped by a signal and wrote a checkpoint).
 set -euo pipefail
 if [[ $# -ne 4 ]]; then
@@ -39,6 +40,11 @@ else
   rm -rf -- "$dir"
   echo "[run_one] starting $config"
   "$exe" run "$config" --out "$dir" --quiet
+fi
+# CPU seconds (user + system) of this attempt's granshear process, appended to RUNDIR/cpu_seconds
+# (one line per attempt; the aggregate sums them into the sweep's cost).
+if [[ -d "$dir" ]]; then
+  times | tail -n 1 | awk '{ s = 0; for (i = 1; i <= 2; i++) { split($i, a, "m"); sub("s", "", a[2]); s += a[1] * 60 + a[2] } printf "%.3f\n", s }' >> "$dir/cpu_seconds"
 fi
 st=$(state)
 if [[ "$st" != finished ]]; then
