@@ -122,8 +122,10 @@ def sweep_rows(data: dict) -> list[dict]:
     for r in data["runs"]:
         a = r.get("analysis") or {}
         ev = a.get("evidence") or {}
-        row = {k: r.get(k) for k in ("id", "N", "density", "alpha", "replica", "seed", "state",
-                                     "dir", "melt", "every_time", "cpu_seconds", "collisions")}
+        row = {c: None for c in SWEEP_COLUMNS}
+        row.update({k: r.get(k) for k in ("id", "N", "density", "alpha", "replica", "seed",
+                                          "state", "dir", "melt", "every_time", "cpu_seconds",
+                                          "collisions")})
         row["planned_production_time"] = r.get("production_time")
         row["analysed"] = bool(a)
         for k in ("production_collisions", "production_time", "shear_rate", "T_mean",
@@ -290,6 +292,8 @@ def stability_map_png(ensemble, boundary, curves, out: Path) -> None:
             if 0 < f < 1 or e["analysed"] > 1:
                 ax.annotate(f"{e['unstable']}/{e['analysed']}", (e["alpha"], e["N"]),
                             textcoords="offset points", xytext=(5, 3), fontsize=6)
+        Ns = [e["N"] for e in ensemble if e["density"] == d]
+        ylo, yhi = min(Ns) / 1.6, max(Ns) * 2.5
         for b in boundary:
             if b["density"] != d:
                 continue
@@ -297,13 +301,19 @@ def stability_map_png(ensemble, boundary, curves, out: Path) -> None:
             hi = b["upper"] if math.isfinite(b["upper"]) else None
             if lo is None and hi is None:
                 continue
-            y0 = lo if lo is not None else ax.get_ylim()[0]
-            y1 = hi if hi is not None else ax.get_ylim()[1]
-            ax.plot([b["alpha"] + 0.008] * 2, [y0, y1], color="tab:green", lw=3, alpha=0.6)
+            # an open side (all stable / all unstable) is drawn to the plot's edge, arrowed
+            y0 = lo if lo is not None else ylo
+            y1 = hi if hi is not None else yhi
+            x = b["alpha"] + 0.008
+            ax.plot([x, x], [y0, y1], color="tab:green", lw=3, alpha=0.6)
+            if hi is None:
+                ax.plot(x, y1, marker="^", color="tab:green", ms=6)
+            if lo is None:
+                ax.plot(x, y0, marker="v", color="tab:green", ms=6)
             if math.isfinite(b["estimate"]):
-                ax.plot(b["alpha"] + 0.008, b["estimate"], marker="_", color="darkgreen", ms=12,
-                        mew=2)
+                ax.plot(x, b["estimate"], marker="_", color="darkgreen", ms=12, mew=2)
         ax.set_yscale("log")
+        ax.set_ylim(ylo, yhi)
         ax.set_xlabel(r"$\alpha$")
         ax.set_ylabel("N")
         ax.set_title(f"n sigma^3 = {d:g}")
@@ -348,7 +358,11 @@ def density_line_png(ensemble, boundary, lines, out: Path) -> None:
             if math.isfinite(b["lower"]) and math.isfinite(b["upper"]):
                 ax.plot([b["density"] + 0.006] * 2, [b["lower"], b["upper"]], color="tab:green",
                         lw=3, alpha=0.6)
+        Ns = [e["N"] for e in ensemble if e["alpha"] == a]
         ax.set_yscale("log")
+        ax.set_ylim(min(Ns) / 1.6, max(Ns) * 2.5)
+        dens = [e["density"] for e in ensemble if e["alpha"] == a]
+        ax.set_xlim(max(0.0, min(dens) - 0.05), max(dens) + 0.05)
         ax.set_xlabel(r"$n\sigma^3$")
         ax.set_ylabel("N")
         ax.set_title(f"alpha = {a:g}")
@@ -396,9 +410,10 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
              "the sweep directory's analysis.json; the rules are in docs/sweeps.md.\n")
     L.append("## Command and cost\n")
     sweep_file = plan.get("sweep_file", "?")
-    rel = Path(sweep_file).name
-    L.append(f"- sweep file: `examples/{rel}`")
-    L.append(f"- command: `nice -n 19 granshear sweep examples/{rel} --cores 1 --out DIR` then "
+    rel = ("examples/" + Path(sweep_file).name if "/examples/" in sweep_file
+           else sweep_file)
+    L.append(f"- sweep file: `{rel}`")
+    L.append(f"- command: `nice -n 19 granshear sweep {rel} --cores 1 --out DIR`, then "
              f"`granshear sweep --aggregate DIR --report docs/stability`")
     L.append(f"- granshear: {data.get('version', '?')}")
     L.append(f"- runs: {data['finished']} of {data['runs_total']} finished; "
@@ -406,8 +421,9 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
     L.append(f"- CPU seconds (user + system, summed over runs and melts): "
              f"**{cost['cpu_seconds']:.0f}** ({cost['cpu_seconds'] / 3600:.2f} core-hours; "
              f"melts {cost['melt_cpu_seconds']:.0f}, productions {cost['run_cpu_seconds']:.0f}); "
-             f"{cost['collisions']:.3g} collisions, "
-             f"{cost['collisions'] / max(cost['cpu_seconds'], 1e-9):.3g} collisions per CPU second")
+             f"{cost['collisions']:.3g} collisions" +
+             (f", {cost['collisions'] / cost['cpu_seconds']:.3g} collisions per CPU second"
+              if cost['cpu_seconds'] > 0 else ""))
     L.append(f"- machine: {machine()}")
     if data.get("unfinished"):
         L.append(f"- not finished (left out): {', '.join(data['unfinished'])}")
@@ -435,8 +451,8 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
                  "; ".join(f"n = {g(b['density'])}, alpha = {g(b['alpha'])}: "
                            f"{b['comparison_text']}" for b in disagree) + ".\n")
     else:
-        L.append("Every line's theory N_c lies inside (or is consistent with the open side of) "
-                 "its measured bracket.\n")
+        L.append("No line's theory N_c lies outside its measured bracket (an open bracket, "
+                 "all stable or all unstable, only bounds the boundary).\n")
     # The density line(s): alphas with more than one density.
     by_alpha = defaultdict(set)
     for e in ensemble:

@@ -117,6 +117,12 @@ def compare_with_theory(b: Bracket, N_c: float) -> tuple[str, str]:
     if b.kind == "none":
         return "no-data", "no analysed runs"
     if lo <= N_c <= hi:
+        if b.kind == "above" or not math.isfinite(b.upper):
+            return "agrees", (f"consistent: every N up to {lo:.4g} stable, and the theory's "
+                              f"N_c = {N_c:.4g} is above that (not bracketed)")
+        if b.kind == "below" or not math.isfinite(b.lower):
+            return "agrees", (f"consistent: unstable from N = {hi:.4g}, and the theory's "
+                              f"N_c = {N_c:.4g} is below that (not bracketed)")
         return "agrees", f"N_c = {N_c:.4g} lies inside the measured bracket"
     if N_c < lo:
         return ("theory-below", f"N_c = {N_c:.4g} is below the measured bracket "

@@ -29,11 +29,11 @@ set_tests_properties(cli_modes PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 600)
 
 # Stability sweeps (issue 17): melt reuse against melting again (through snakemake), and the
-# boundary bracket on synthetic verdict tables (pytest).
+# boundary bracket and the Python aggregate on synthetic verdict tables (pytest).
 add_test(NAME cli_sweep_melt
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_melt.py)
 set_tests_properties(cli_sweep_melt PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 600)
 add_test(NAME sweep_boundary_py
-         COMMAND ${Python3_EXECUTABLE} -m pytest -q ${CMAKE_SOURCE_DIR}/tests/python/test_sweep_boundary.py)
+         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
 set_tests_properties(sweep_boundary_py PROPERTIES LABELS unit)

@@ -43,8 +43,11 @@ else
 fi
 # CPU seconds (user + system) of this attempt's granshear process, appended to RUNDIR/cpu_seconds
 # (one line per attempt; the aggregate sums them into the sweep's cost).
+# (`times` itself, not in a pipeline or $(...): a subshell would report its own, empty, children.)
 if [[ -d "$dir" ]]; then
-  times | tail -n 1 | awk '{ s = 0; for (i = 1; i <= 2; i++) { split($i, a, "m"); sub("s", "", a[2]); s += a[1] * 60 + a[2] } printf "%.3f\n", s }' >> "$dir/cpu_seconds"
+  times > "$dir/.times"
+  awk 'END { s = 0; for (i = 1; i <= 2; i++) { split($i, a, "m"); sub("s", "", a[2]); s += a[1] * 60 + a[2] } printf "%.3f\n", s }' "$dir/.times" >> "$dir/cpu_seconds"
+  rm -f -- "$dir/.times"
 fi
 st=$(state)
 if [[ "$st" != finished ]]; then
