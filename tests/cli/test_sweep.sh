@@ -108,7 +108,7 @@ base = "$repo/examples/stability_map_base.toml"
 alpha = 0.7
 N = [500, 4001]
 EOF
-expect_error bad_point_n "point\[0\].N\[1\] = 4001: system.N = 4001 is not valid for lattice 'fcc': an fcc lattice holds N = 4 M^3 grains; nearest valid values: 2916 (M = 9) and 4000 (M = 10)"
+expect_error bad_point_n "point\[0\].N\[1\] = 4001: system.N = 4001 is not valid for lattice 'fcc': an fcc lattice holds N = 4 M^3 grains; nearest valid values: 4000 (M = 10) and 5324 (M = 11)"
 cat >bad_density.toml <<EOF
 [sweep]
 base = "$repo/examples/stability_map_base.toml"
