@@ -215,9 +215,13 @@ def boundary_rows(ensemble: list[dict], theory_nc) -> list[dict]:
     return out
 
 
-GROWTH_COLUMNS = ["id", "N", "density", "alpha", "growing_mode", "measured_growth_rate",
-                  "measured_growth_rate_error", "T_growth_window", "shear_rate",
-                  "heat_mode_rate_own_state", "ratio", "deviation_in_errors"]
+GROWTH_COLUMNS = ["id", "N", "density", "alpha", "growing_mode", "heat_mode_branch",
+                  "measured_growth_rate", "measured_growth_rate_error", "T_growth_window",
+                  "shear_rate", "heat_mode_rate_own_state", "ratio", "deviation_in_errors"]
+
+# The modes of the longitudinal (heat-mode) branch; a u_x (or u_y) that leaves its floor first is
+# the shear's transient lift-up, not the eigen-instability (docs/reproduction.md).
+HEAT_MODE_FIELDS = ("n", "T", "uz")
 
 
 def growth_rows(runs: list[dict]) -> list[dict]:
@@ -230,11 +234,13 @@ def growth_rows(runs: list[dict]) -> list[dict]:
         if not math.isfinite(m):
             continue
         row = {k: r.get(k) for k in GROWTH_COLUMNS if k in r}
+        row["heat_mode_branch"] = r.get("growing_mode") in HEAT_MODE_FIELDS
         row["ratio"] = m / th if th not in (0.0,) and math.isfinite(th) else math.nan
         row["deviation_in_errors"] = (m - th) / e if e > 0 and math.isfinite(th) else math.nan
         out.append(row)
-    # nearest to the boundary first: smallest theory rate (closest to zero)
-    out.sort(key=lambda r: abs(fnum(r.get("heat_mode_rate_own_state"))))
+    # heat-mode runs first, nearest to the boundary (smallest theory rate) first
+    out.sort(key=lambda r: (not r["heat_mode_branch"],
+                            abs(fnum(r.get("heat_mode_rate_own_state")))))
     return out
 
 
@@ -486,12 +492,20 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
     L.append("Measured: the growth fit of the first mode to leave its noise floor, over its "
              "linear regime (docs/modes.md). Theory: the largest real eigenvalue of the "
              "longitudinal (n, T, u_z) block at k = 2 pi / L at the run's own state (mean "
-             "measured T over the fit window, the imposed shear rate).\n")
+             "measured T over the fit window, the imposed shear rate). Like for like only "
+             "when the growing mode is n, T or u_z (the heat-mode branch); a u_x that leaves "
+             "its floor first is the shear's transient lift-up, listed but not compared.\n")
     if growth:
         L.append("| run | mode | measured rate | theory (own state) | T in window | ratio | "
                  "(measured - theory) / error |")
         L.append("| --- | --- | --- | --- | --- | --- | --- |")
         for r in growth:
+            if not r["heat_mode_branch"]:
+                L.append(f"| {r['id']} | {r.get('growing_mode') or '-'} (lift-up) | "
+                         f"{g(r['measured_growth_rate'], '.3g')} +- "
+                         f"{g(r['measured_growth_rate_error'], '.2g')} | not compared | "
+                         f"{g(r['T_growth_window'])} | - | - |")
+                continue
             L.append(f"| {r['id']} | {r.get('growing_mode') or '-'} | "
                      f"{g(r['measured_growth_rate'], '.3g')} +- "
                      f"{g(r['measured_growth_rate_error'], '.2g')} | "
