@@ -1,17 +1,21 @@
 // granshear sweep SWEEP.toml [--out DIR] [--cores N] [--profile PROFILE] [--dry-run] [--unlock]
-// granshear sweep --aggregate DIR
+// granshear sweep --aggregate DIR [--report OUT]
 //
 // Many runs over alpha, N, density and seeds (issue 7), executed by Snakemake with the shipped
 // workflow/Snakefile, locally (--cores) or on a cluster (--profile slurm). This command
-//   1. reads and validates SWEEP.toml (format: docs/cluster.md) and every run configuration it
-//      implies (the base configuration with the sweep's overrides, through io::config_from_table),
-//   2. writes DIR/runs.csv (the run table), DIR/configs/<id>.toml (effective run configurations),
-//      DIR/sweep.json (the plan) and a copy of the sweep file,
+//   1. reads and validates SWEEP.toml (format: docs/cluster.md, docs/sweeps.md) and every run
+//      configuration it implies (the base configuration with the sweep's overrides, through
+//      io::config_from_table); with [melt] reuse, one melt per (N, density, replica) whose final
+//      snapshot starts every alpha of that replica; with [production], production lengths and
+//      sampling intervals from the theory at each run's point,
+//   2. writes DIR/runs.csv (the run table), melts.csv, DIR/configs/<id>.toml (effective
+//      configurations), DIR/sweep.json (the plan) and a copy of the sweep file,
 //   3. runs `snakemake --snakefile <repo>/workflow/Snakefile --directory DIR --config
-//      granshear=<this executable>` which starts, resumes or skips each run and then calls
-//   4. `granshear sweep --aggregate DIR`: sweep.csv (one row per run), ensemble.csv (means and
-//      standard errors over seeds per parameter point), theory_curves.csv, and the plots
-//      stability_diagram.png and rheology.png (python/granshear/sweep_plots.py).
+//      granshear=<this executable>` which starts, resumes or skips each melt and run and calls
+//   4. `granshear sweep --aggregate DIR`: every finished run analysed with the reproduction's rule
+//      (analysis::analyse_run) and the theory at its point into DIR/analysis.json; the tables
+//      (sweep.csv, ensemble.csv with means and standard errors, boundary.csv, ...), report.md and
+//      the plots are written from it by python/granshear/sweep_aggregate.py.
 //
 // Run ids are N<N>_n<density>_a<alpha>_r<replica>, numbers in their shortest round-trip decimal
 // form (N500_n0.25_a0.7_r1). The seed of a run is derived from the base seed and the run's
@@ -112,27 +116,8 @@ std::string describe(const toml::node& n) {
   throw SweepError("sweep: " + message + (at ? where(*at) : ""));
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t prev = d[0];
-    d[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t cur = d[j];
-      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
-                        std::tolower(static_cast<unsigned char>(b[j - 1]));
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (same ? 0 : 1)});
-      prev = cur;
-    }
-  }
-  return d[b.size()];
-}
-
-std::string join(const std::vector<std::string>& v, const std::string& sep = ", ") {
-  std::string s;
-  for (std::size_t k = 0; k < v.size(); ++k) s += (k ? sep : "") + v[k];
-  return s;
+std::string join(const std::vector<std::string>& v) {
+  return io::join_keys(v);
 }
 
 void check_keys(const toml::table& t, const std::string& section,
@@ -140,15 +125,7 @@ void check_keys(const toml::table& t, const std::string& section,
   for (const auto& [k, v] : t) {
     const std::string key(k.str());
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-    std::string hint;
-    std::size_t best = 3;
-    for (const auto& a : allowed) {
-      const std::size_t d = edit_distance(key, a);
-      if (d < best) {
-        best = d;
-        hint = " (did you mean '" + a + "'?)";
-      }
-    }
+    const std::string hint = io::did_you_mean(key, allowed);
     fail("unknown key '" + (section.empty() ? key : section + "." + key) + "'; allowed keys in " +
              (section.empty() ? std::string("the sweep file") : "[" + section + "]") + ": " +
              join(allowed) + hint,
@@ -1167,51 +1144,65 @@ const std::vector<std::string> kRunColumns = {"id",
                                               "theory_N_c",
                                               "est_collisions"};
 
-std::string runs_csv(const Plan& plan) {
-  std::string o = join(kRunColumns, ",") + "\n";
-  for (const Run& r : plan.runs) {
-    o += join({r.id,
-               std::to_string(r.N),
-               io::format_shortest(r.density),
-               io::format_shortest(r.alpha),
-               std::to_string(r.replica),
-               std::to_string(r.seed),
-               std::to_string(r.resources.cores),
-               std::to_string(r.resources.mem_mb),
-               std::to_string(r.resources.runtime_min),
-               slurm_time(r.resources.runtime_min),
-               "configs/" + r.id + ".toml",
-               "runs/" + r.id,
-               r.melt,
-               csv_number(r.growth_rate),
-               csv_number(r.growth_time),
-               csv_number(r.liftup_time),
-               csv_number(r.production_time),
-               csv_number(r.every_time),
-               csv_number(r.N_c),
-               csv_number(std::round(r.est_collisions))},
-              ",") +
-         "\n";
+// A table of text cells through io::CsvWriter (quoted where needed), written to a temporary file
+// and renamed over `path`, so readers (the Snakefile) never see half of it.
+void write_table(const fs::path& path, const std::vector<std::string>& columns,
+                 const std::vector<std::vector<std::string>>& rows) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    io::CsvWriter w(tmp, columns);
+    std::vector<io::CsvCell> cells;
+    for (const auto& row : rows) {
+      cells.assign(row.begin(), row.end());
+      w.write_row(cells);
+    }
+    w.sync();
   }
-  return o;
+  fs::rename(tmp, path);
+}
+
+void write_runs_csv(const Plan& plan, const fs::path& path) {
+  std::vector<std::vector<std::string>> rows;
+  for (const Run& r : plan.runs) {
+    rows.push_back({r.id,
+                    std::to_string(r.N),
+                    io::format_shortest(r.density),
+                    io::format_shortest(r.alpha),
+                    std::to_string(r.replica),
+                    std::to_string(r.seed),
+                    std::to_string(r.resources.cores),
+                    std::to_string(r.resources.mem_mb),
+                    std::to_string(r.resources.runtime_min),
+                    slurm_time(r.resources.runtime_min),
+                    "configs/" + r.id + ".toml",
+                    "runs/" + r.id,
+                    r.melt,
+                    csv_number(r.growth_rate),
+                    csv_number(r.growth_time),
+                    csv_number(r.liftup_time),
+                    csv_number(r.production_time),
+                    csv_number(r.every_time),
+                    csv_number(r.N_c),
+                    csv_number(std::round(r.est_collisions))});
+  }
+  write_table(path, kRunColumns, rows);
 }
 
 const std::vector<std::string> kMeltColumns = {"id",   "N",      "density", "replica",
                                                "seed", "cores",  "mem_mb",  "runtime_min",
                                                "time", "config", "dir",     "est_collisions"};
 
-std::string melts_csv(const Plan& plan) {
-  std::string o = join(kMeltColumns, ",") + "\n";
+void write_melts_csv(const Plan& plan, const fs::path& path) {
+  std::vector<std::vector<std::string>> rows;
   for (const Melt& m : plan.melts) {
-    o += join({m.id, std::to_string(m.N), io::format_shortest(m.density), std::to_string(m.replica),
-               std::to_string(m.seed), std::to_string(m.resources.cores),
-               std::to_string(m.resources.mem_mb), std::to_string(m.resources.runtime_min),
-               slurm_time(m.resources.runtime_min), "configs/melt_" + m.id + ".toml",
-               "melts/" + m.id, csv_number(std::round(m.est_collisions))},
-              ",") +
-         "\n";
+    rows.push_back({m.id, std::to_string(m.N), io::format_shortest(m.density),
+                    std::to_string(m.replica), std::to_string(m.seed),
+                    std::to_string(m.resources.cores), std::to_string(m.resources.mem_mb),
+                    std::to_string(m.resources.runtime_min), slurm_time(m.resources.runtime_min),
+                    "configs/melt_" + m.id + ".toml", "melts/" + m.id,
+                    csv_number(std::round(m.est_collisions))});
   }
-  return o;
+  write_table(path, kMeltColumns, rows);
 }
 
 // The first line (outside [meta]) where two effective configurations differ.
@@ -1323,7 +1314,7 @@ WriteCounts write_sweep_directory(const Plan& plan, const fs::path& dir) {
   }
   if (!plan.melts.empty()) {
     fs::create_directories(dir / "melts", ec);
-    io::write_file_atomic(dir / "melts.csv", melts_csv(plan));
+    write_melts_csv(plan, dir / "melts.csv");
   } else if (fs::exists(dir / "melts.csv")) {
     fs::remove(dir / "melts.csv", ec);
   }
@@ -1345,7 +1336,7 @@ WriteCounts write_sweep_directory(const Plan& plan, const fs::path& dir) {
                                                    {"sweep_file", plan.spec.file.string()}}));
     }
   }
-  io::write_file_atomic(dir / "runs.csv", runs_csv(plan));
+  write_runs_csv(plan, dir / "runs.csv");
   const fs::path copy = dir / "sweep.toml";
   if (!(fs::exists(copy) && fs::equivalent(copy, plan.spec.file, ec))) {
     io::write_file_atomic(copy, plan.spec.text);

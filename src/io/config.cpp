@@ -925,4 +925,12 @@ void resolve_initial_state(RunConfig& c, const Snapshot& s) {
   if (!c.system.density && !c.system.box) c.system.box = s.L;
 }
 
+std::string join_keys(const std::vector<std::string>& keys) {
+  return join(keys);
+}
+
+std::string did_you_mean(std::string_view key, const std::vector<std::string>& allowed) {
+  return suggestion(key, allowed);
+}
+
 }  // namespace granshear::io

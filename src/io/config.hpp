@@ -134,4 +134,10 @@ std::string to_toml(const RunConfig& config, const std::map<std::string, std::st
 // state read from that file, and check that values given in the configuration agree with it.
 void resolve_initial_state(RunConfig& config, const Snapshot& initial);
 
+// The key-name helpers of the validation above, for other validators of TOML files (the sweep
+// file, apps/cmd_sweep.cpp): "a, b, c", and " (did you mean 'x'?)" for the allowed key closest to
+// `key` (case-insensitive edit distance < 3), else "".
+std::string join_keys(const std::vector<std::string>& keys);
+std::string did_you_mean(std::string_view key, const std::vector<std::string>& allowed);
+
 }  // namespace granshear::io
