@@ -6,6 +6,10 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libeigen3-dev libboost-math-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libhdf5-dev
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py snakemake
+  # the Python interface (python/, docs/python.md): the pybind11 module, its tests (pytest), the
+  # example notebook run headless (nbclient + the ipykernel kernel), and its installation
+  pybind11-dev python3-dev python3-pytest python3-nbclient python3-nbformat python3-ipykernel
+  python3-matplotlib-inline python3-setuptools python3-wheel python3-pip
   # fuzzing (fuzz/build_and_run.sh): clang with libFuzzer and the sanitizer runtimes, and
   # llvm-symbolizer (llvm-14) for readable sanitizer stack traces
   clang-14 libclang-rt-14-dev llvm-14

@@ -128,6 +128,17 @@ struct Simulation::Impl {
   std::size_t particle_count = 0;
   double box = 0;
 
+  // Finer control (Simulation::run_until and the methods after it): the limits of the current
+  // call, and the start of the window of observe().
+  Simulation::Limits limits;
+  static constexpr int kPausedExit = -1, kStageEndExit = -2;
+  int last_signal = 0;
+  bool status_running = false;  // status.json says "running" (not rewritten by every call)
+  Accumulators observe_start;
+  std::int32_t observe_stage = -1;
+  std::uint64_t observe_events_before = kNone;
+  std::unique_ptr<Sampler> observe_sampler;
+
   // --- set-up ---------------------------------------------------------------------------------
 
   void set_engine_options() {
@@ -293,7 +304,7 @@ struct Simulation::Impl {
     return t >= ds.stage_start_time + *sc.time;
   }
 
-  enum class Outcome { kFinished, kInterrupted };
+  enum class Outcome { kFinished, kInterrupted, kPaused };
 
   Outcome advance_stage() {
     const io::StageConfig& sc = stage_cfg();
@@ -326,6 +337,9 @@ struct Simulation::Impl {
       if (opt.stop_at_collisions && *opt.stop_at_collisions > c) {
         ctarget = std::min(ctarget, *opt.stop_at_collisions);
       }
+      if (c >= limits.collisions || (limits.has_time && t >= limits.time)) return Outcome::kPaused;
+      ctarget = std::min(ctarget, limits.collisions);
+      if (limits.has_time) ttarget = std::min(ttarget, limits.time);
       const StopReason why =
           with_engine(engine, [&](auto& e) { return e.run(ctarget, ttarget, &stop_flag()); });
       c = with_engine(engine, [](auto& e) { return e.collisions(); });
@@ -361,6 +375,9 @@ struct Simulation::Impl {
         return Outcome::kInterrupted;
       }
       if (at_time && ttarget == stage_end_time) return Outcome::kFinished;
+      if (c >= limits.collisions || (at_time && limits.has_time && ttarget == limits.time)) {
+        return Outcome::kPaused;
+      }
     }
   }
 
@@ -566,6 +583,7 @@ struct Simulation::Impl {
     if (!opt.command_line.empty()) j["command"] = opt.command_line;
     if (!message.empty()) j["message"] = message;
     io::write_json_atomic(dir / "status.json", j);
+    status_running = state == "running";
   }
 
   void write_summary() {
@@ -625,11 +643,16 @@ struct Simulation::Impl {
   int run() {
     StopSignalGuard guard;
     stop_flag() = 0;
-    write_status("running");
+    if (!status_running) write_status("running");
     try {
       while (ds.stage < static_cast<std::int32_t>(cfg.stages.size())) {
         if (!ds.stage_begun) begin_stage();
-        if (advance_stage() == Outcome::kInterrupted) {
+        const Outcome outcome = advance_stage();
+        if (outcome == Outcome::kPaused) {
+          flush_outputs();
+          return kPausedExit;
+        }
+        if (outcome == Outcome::kInterrupted) {
           checkpoint();
           write_summary();
           write_status("interrupted");
@@ -645,6 +668,10 @@ struct Simulation::Impl {
         end_stage();
         ++ds.stage;
         ds.stage_begun = 0;
+        if (limits.stage_end && ds.stage < static_cast<std::int32_t>(cfg.stages.size())) {
+          flush_outputs();
+          return kStageEndExit;
+        }
       }
       write_summary();
       if (timeseries) timeseries->sync();
@@ -674,6 +701,115 @@ struct Simulation::Impl {
       throw;
     }
   }
+
+  // --- finer control (the Python interface) ---------------------------------------------------
+
+  void ensure_begun() {
+    if (ds.stage < static_cast<std::int32_t>(cfg.stages.size()) && !ds.stage_begun) begin_stage();
+  }
+
+  bool finished() const { return ds.stage >= static_cast<std::int32_t>(cfg.stages.size()); }
+
+  // A window start taken in the engine before a rebuild, carried over to the new engine (whose
+  // sums restart at zero): the window keeps its length and contents across the rebuild.
+  static Accumulators carry_window(const Accumulators& start, const Accumulators& old_now,
+                                   const Accumulators& new_now) {
+    const Accumulators w = old_now - start;
+    Accumulators s = new_now;
+    s.collisions = new_now.collisions - w.collisions;
+    s.energy_loss = new_now.energy_loss - w.energy_loss;
+    s.virial = new_now.virial - w.virial;
+    s.kinetic = new_now.kinetic - w.kinetic;
+    s.time = new_now.time - w.time;
+    return s;
+  }
+
+  void change(std::optional<double> alpha, std::optional<double> tc,
+              std::optional<io::ShearRate> rate) {
+    ensure_begun();
+    if (finished()) {
+      throw std::logic_error("the schedule is finished (all " + std::to_string(cfg.stages.size()) +
+                             " stages run): there is no stage left to change");
+    }
+    const double new_alpha = alpha ? *alpha : ds.alpha;
+    const double new_tc = tc ? *tc : ds.tc;
+    if (!(new_alpha > 0 && new_alpha <= 1)) {
+      throw io::ConfigError(
+          "alpha", "alpha = " + std::to_string(new_alpha) + " is out of range: must be in (0, 1]");
+    }
+    if (!(new_tc >= 0 && std::isfinite(new_tc))) {
+      throw io::ConfigError("tc", "tc = " + std::to_string(new_tc) +
+                                      " is out of range: must be a finite number >= 0 (0 = off)");
+    }
+    SystemState s = with_engine(engine, [](auto& e) { return e.state(); });
+    const Accumulators old_now = with_engine(engine, [](auto& e) { return e.accumulators(); });
+    double a = ds.shear_rate;
+    if (rate) {
+      a = rate->value;
+      if (rate->energy_balance) {
+        const double density = static_cast<double>(s.size()) / (s.L * s.L * s.L);
+        a = theory::energy_balance_shear_rate(density, profile_temperature(s), new_alpha);
+      }
+      if (!std::isfinite(a)) {
+        throw io::ConfigError("shear_rate", "shear_rate = " + std::to_string(a) +
+                                                " is not allowed: must be a finite number");
+      }
+      if (a != 0 && s.shear_rate == 0 && s.strain == 0) {
+        // The cell grid of an unsheared start may be too small for sheared cell widths.
+        ShearedCellGrid probe;
+        try {
+          probe.init(s.L, true, 1.0, 1);
+        } catch (const std::invalid_argument& e) {
+          throw io::ConfigError("shear_rate", std::string("shear_rate: ") + e.what());
+        }
+      }
+    }
+    ds.events_before += engine_events();
+    set_shear_rate(s, a);
+    ds.alpha = new_alpha;
+    ds.tc = new_tc;
+    ds.shear_rate = a;
+    ds.rule_kind = new_tc > 0 ? 1 : 0;
+    if (ds.rule_kind == 1) {
+      make_engine(s, TCModel{new_alpha, new_tc});
+    } else {
+      make_engine(s, ConstantAlpha{new_alpha});
+    }
+    const Accumulators new_now = with_engine(engine, [](auto& e) { return e.accumulators(); });
+    ds.window_start = carry_window(ds.window_start, old_now, new_now);
+    if (observe_stage == ds.stage && observe_events_before != kNone) {
+      observe_start = carry_window(observe_start, old_now, new_now);
+      observe_events_before = ds.events_before;
+    }
+    collapse.reset();
+  }
+
+  Simulation::Observation observe() {
+    ensure_begun();
+    take_snapshot();
+    const Accumulators now = with_engine(engine, [](auto& e) { return e.accumulators(); });
+    if (observe_stage != ds.stage || observe_events_before != ds.events_before) {
+      observe_start = now;  // a new engine since the last call: the window starts now
+    }
+    if (!observe_sampler) {
+      observe_sampler = std::make_unique<Sampler>(particle_count, cfg.output.profile_bins,
+                                                  cfg.output.local_flow_bins, cfg.output.modes);
+    }
+    const Accumulators window = now - observe_start;
+    observe_sampler->measure(snap, window,
+                             SampleContext{ds.stage, ds.alpha, ds.events_before + engine_events()});
+    observe_start = now;
+    observe_stage = ds.stage;
+    observe_events_before = ds.events_before;
+    Simulation::Observation o;
+    o.names = observe_sampler->value_names();
+    o.values = observe_sampler->values();
+    o.profile_y = observe_sampler->profile_y();
+    o.profile_z = observe_sampler->profile_z();
+    o.modes = observe_sampler->modes();
+    o.window = window;
+    return o;
+  }
 };
 
 Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -687,6 +823,73 @@ const io::RunConfig& Simulation::config() const {
 
 int Simulation::run() {
   return impl_->run();
+}
+
+Simulation::Pause Simulation::run_until(const Limits& limits) {
+  impl_->limits = limits;
+  impl_->last_signal = 0;
+  int rc = 0;
+  try {
+    rc = impl_->run();
+  } catch (...) {
+    impl_->limits = Limits{};
+    throw;
+  }
+  impl_->limits = Limits{};
+  if (rc == Impl::kPausedExit) return Pause::kLimit;
+  if (rc == Impl::kStageEndExit) return Pause::kStageEnd;
+  if (rc != 0) {
+    impl_->last_signal = rc - 128;
+    return Pause::kInterrupted;
+  }
+  return Pause::kFinished;
+}
+
+int Simulation::interrupted_signal() const {
+  return impl_->last_signal;
+}
+
+Simulation::Status Simulation::status() {
+  Impl& m = *impl_;
+  m.ensure_begun();
+  Status st;
+  st.collisions = with_engine(m.engine, [](auto& e) { return e.collisions(); });
+  st.time = with_engine(m.engine, [](auto& e) { return e.time(); });
+  st.events = m.ds.events_before + m.engine_events();
+  st.stage = m.ds.stage;
+  st.stages = static_cast<int>(m.cfg.stages.size());
+  st.finished = m.finished();
+  if (!st.finished) st.stage_name = m.cfg.stages[m.ds.stage].name;
+  st.alpha = m.ds.alpha;
+  st.tc = m.ds.tc;
+  st.shear_rate = with_engine(m.engine, [](auto& e) { return e.shear_rate(); });
+  st.box = with_engine(m.engine, [](auto& e) { return e.box(); });
+  st.particles = with_engine(m.engine, [](auto& e) { return e.size(); });
+  return st;
+}
+
+Snapshot Simulation::snapshot() {
+  impl_->ensure_begun();
+  return with_engine(impl_->engine, [](auto& e) { return e.snapshot(); });
+}
+
+Simulation::Observation Simulation::observe() {
+  return impl_->observe();
+}
+
+void Simulation::change(std::optional<double> alpha, std::optional<double> tc,
+                        std::optional<io::ShearRate> shear_rate) {
+  impl_->change(alpha, tc, shear_rate);
+}
+
+void Simulation::write_checkpoint() {
+  impl_->ensure_begun();
+  impl_->checkpoint();
+  impl_->write_summary();
+}
+
+const std::filesystem::path& Simulation::out_dir() const {
+  return impl_->dir;
 }
 
 Simulation Simulation::create(io::RunConfig config, const RunOptions& options) {

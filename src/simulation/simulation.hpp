@@ -15,8 +15,13 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "core/snapshot.hpp"
+#include "engine/accumulators.hpp"
 #include "io/config.hpp"
+#include "observables/fourier_modes.hpp"
+#include "observables/profiles.hpp"
 
 namespace granshear::simulation {
 
@@ -57,6 +62,63 @@ class Simulation {
   int run();
 
   const io::RunConfig& config() const;
+
+  // --- Finer control, for the Python interface (python/src/core_module.cpp; docs/python.md) ---
+  // The same driver and the same outputs as run(): the schedule of the configuration (stages,
+  // samples, snapshots, frames, checkpoints) is a fixed function of the collision count or time,
+  // so a run driven in pieces writes exactly what one call of run() writes.
+
+  // Where run_until stopped.
+  enum class Pause { kFinished, kLimit, kStageEnd, kInterrupted };
+  struct Limits {
+    std::uint64_t collisions = ~0ull;  // stop once this many collisions (in all) are done
+    double time = 0;                   // stop at this absolute time (if has_time)
+    bool has_time = false;
+    bool stage_end = false;  // stop after the current stage ends (its end-of-stage outputs written)
+  };
+  // Run the schedule until a limit, the end of the schedule or SIGINT/SIGTERM (then the
+  // checkpoint is written as by run(), and kInterrupted returned; interrupted_signal() says
+  // which). Errors propagate as from run().
+  Pause run_until(const Limits& limits);
+  int interrupted_signal() const;
+
+  struct Status {
+    std::uint64_t collisions = 0, events = 0;
+    double time = 0;
+    int stage = 0;  // index of the current stage (== stages once finished)
+    int stages = 0;
+    std::string stage_name;
+    double alpha = 1, tc = 0, shear_rate = 0;
+    double box = 0;  // L (the Lees-Edwards offset is in snapshot())
+    std::size_t particles = 0;
+    bool finished = false;
+  };
+  Status status();
+  // All grains at the current time (positions in the primary cell, lab velocities), a copy.
+  Snapshot snapshot();
+
+  // Everything a sample of timeseries.csv holds, measured now. The windowed quantities (pressure
+  // tensor, Z, collision and dissipation rates) cover the time since the previous observe() or
+  // the last change of rule or stage (NaN for an empty window).
+  struct Observation {
+    std::vector<std::string> names;
+    std::vector<double> values;
+    observables::Profile profile_y, profile_z;
+    std::vector<observables::ModeSet> modes;
+    Accumulators window;  // the engine's sums over the window (time = its duration)
+  };
+  Observation observe();
+
+  // Change the collision rule or the shear rate of the current stage from now on (unset: keep).
+  // The engine is rebuilt from the current state as at a stage boundary (a run changed here
+  // continues like a two-stage configuration changed at the same point); the next stage starts
+  // with its configured values. The change is recorded in the checkpoint.
+  void change(std::optional<double> alpha, std::optional<double> tc,
+              std::optional<io::ShearRate> shear_rate);
+
+  // Write checkpoint.bin now (outputs flushed and synced first) and summary.json.
+  void write_checkpoint();
+  const std::filesystem::path& out_dir() const;
 
  private:
   struct Impl;
