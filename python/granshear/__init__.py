@@ -16,16 +16,11 @@ __all__ = ["Simulation", "RunDir", "theory", "rundir", "__version__"]
 
 
 def __getattr__(name):
+    import importlib
     if name == "Simulation":
-        from .simulation import Simulation
-        return Simulation
+        return importlib.import_module(".simulation", __name__).Simulation
     if name == "RunDir":
-        from .run_directory import RunDir
-        return RunDir
-    if name == "theory":
-        from . import theory
-        return theory
-    if name == "rundir":
-        from . import rundir
-        return rundir
+        return importlib.import_module(".run_directory", __name__).RunDir
+    if name in ("theory", "rundir"):
+        return importlib.import_module("." + name, __name__)
     raise AttributeError(f"module 'granshear' has no attribute {name!r}")

@@ -302,9 +302,11 @@ class Simulation:
         return self._core_sim().observe()
 
     def temperature(self) -> float:
-        """Granular temperature relative to the imposed profile a y: sum |V|^2 / (3 N)."""
+        """Granular temperature relative to the imposed profile a y, the T of timeseries.csv:
+        sum_i |V_i - Vbar|^2 / (3 (N - 1)) with V = v - a y x (docs/observables.md)."""
         V = self.peculiar_velocities
-        return float(np.einsum("ij,ij->", V, V) / (3 * len(V)))
+        V = V - V.mean(axis=0)
+        return float(np.einsum("ij,ij->", V, V) / (3 * (len(V) - 1)))
 
     def local_temperature(self) -> float:
         """Temperature relative to the local mean flow (T_local of timeseries.csv)."""
