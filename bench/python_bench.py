@@ -12,7 +12,6 @@ whole process: start-up, lattice and first prediction included) and time.process
 sim.run (Python, set-up excluded). Not a test: numbers only.
 """
 import argparse
-import os
 import resource
 import shutil
 import statistics
@@ -97,15 +96,17 @@ def main():
                 chunk_rates[c].append(a.collisions / t)
                 chunk_calls[c] = calls
                 shutil.rmtree(out)
-            print(f"rep {rep}: cli {rates['cli'][-1]:.4g}  python {rates['python'][-1]:.4g}  " +
+            print(f"rep {rep}: cli {rates['cli'][-1]:.4g}  "
+                  f"python {rates['python'][-1]:.4g}  " +
                   "  ".join(f"chunk {c}: {chunk_rates[c][-1]:.4g}" for c in chunks),
                   file=sys.stderr, flush=True)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     mc, mp = statistics.median(rates["cli"]), statistics.median(rates["python"])
-    print(f"N = {a.n}, n = 0.25, alpha = 0.9, energy-balance a, {a.collisions} collisions, {a.reps} "
+    print(f"N = {a.n}, n = 0.25, alpha = 0.9, energy-balance a, {a.collisions} collisions, "
+          f"{a.reps} "
           "interleaved repetitions, medians of collisions per CPU-second")
-    print(f"| way | collisions / CPU s | vs CLI |\n| --- | --- | --- |")
+    print("| way | collisions / CPU s | vs CLI |\n| --- | --- | --- |")
     print(f"| `granshear run` (whole process) | {mc:.4g} | 1 |")
     print(f"| `sim.run()` (one call) | {mp:.4g} | {mp / mc:.3f} |")
     for c in chunks:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import numbers
-import os
 import shutil
 import signal
 import tempfile
@@ -169,7 +168,8 @@ class Simulation:
         0 = off). The engine is rebuilt from the current state as at a stage boundary; the next
         stage starts with its configured values. The checkpoint records the change."""
         if alpha is not None:
-            if isinstance(alpha, bool) or not isinstance(alpha, numbers.Real) or not (0 < alpha <= 1):
+            if isinstance(alpha, bool) or not isinstance(alpha, numbers.Real) or \
+                    not (0 < alpha <= 1):
                 raise ValueError(f"alpha = {alpha!r} is out of range: must be in (0, 1]")
             alpha = float(alpha)
         eb = False
@@ -291,15 +291,17 @@ class Simulation:
 
     # --- observables -----------------------------------------------------------------------
 
-    def observe(self) -> dict:
+    def observe(self, restart_window: bool = True) -> dict:
         """Everything a sample of timeseries.csv holds, measured now: ``values`` (a dict with the
         timeseries.csv column names: T, T_local, Txx..Tyz, Pxx..Pyz, Z, collision_rate,
         dissipation_rate, px.., mode_*), ``profile_y`` and ``profile_z`` (dicts of arrays as in
         profiles.csv), ``modes`` (per m: k and (complex amplitude, noise floor) of n, T, ux, uy,
-        uz), and ``window``. The windowed quantities (P, Z, rates) average over the time since
-        the previous observe() (or the last change of stage, alpha, shear rate or tc); NaN for an
-        empty window. Measuring never changes the trajectory."""
-        return self._core_sim().observe()
+        uz), and ``window``. The windowed quantities (P, Z, rates) average over the window: the
+        time since the previous observe() or pressure_tensors() (or the last change of stage,
+        alpha, shear rate or tc); NaN for an empty window. ``restart_window=False`` leaves the
+        window running (the other observables below never restart it). Measuring never changes
+        the trajectory."""
+        return self._core_sim().observe(restart_window)
 
     def temperature(self) -> float:
         """Granular temperature relative to the imposed profile a y, the T of timeseries.csv:
@@ -310,7 +312,7 @@ class Simulation:
 
     def local_temperature(self) -> float:
         """Temperature relative to the local mean flow (T_local of timeseries.csv)."""
-        return self.observe()["values"]["T_local"]
+        return self.observe(False)["values"]["T_local"]
 
     def kinetic_pressure_tensor(self) -> np.ndarray:
         """Instantaneous kinetic pressure tensor sum_i V_i V_i^T / L^3, (3, 3)."""
@@ -318,7 +320,7 @@ class Simulation:
         return V.T @ V / self.box ** 3
 
     def pressure_tensors(self) -> dict:
-        """The pressure tensor over the window since the previous observation (see observe):
+        """The pressure tensor averaged over the window (see observe), which then starts again:
         {"kinetic", "collisional", "total"} (3, 3) arrays, "duration" of the window. NaN for an
         empty window."""
         w = self.observe()["window"]
@@ -335,7 +337,7 @@ class Simulation:
         """Fourier modes along z at the configured output.modes: {m: {"k": k, "n": A, "T": A,
         "ux": A, "uy": A, "uz": A}} with A the complex amplitude (docs/modes.md)."""
         out = {}
-        for md in self.observe()["modes"]:
+        for md in self.observe(False)["modes"]:
             out[md["m"]] = {"k": md["k"], **{f: md[f][0] for f in ("n", "T", "ux", "uy", "uz")}}
         return out
 
@@ -344,7 +346,7 @@ class Simulation:
         uz, T (arrays of output.profile_bins bins, as in profiles.csv)."""
         if axis not in ("y", "z"):
             raise ValueError(f"axis = {axis!r} is not allowed: must be 'y' or 'z'")
-        return self.observe()["profile_" + axis]
+        return self.observe(False)["profile_" + axis]
 
     # --- checkpoints -----------------------------------------------------------------------
 

@@ -230,50 +230,52 @@ PYBIND11_MODULE(_core, m) {
              return d;
            })
       .def("snapshot", [](Core& c) { return snapshot_dict(c.get().snapshot()); })
-      .def("observe",
-           [](Core& c) {
-             const sim::Simulation::Observation o = c.get().observe();
-             py::dict values;
-             for (std::size_t k = 0; k < o.names.size(); ++k)
-               values[py::str(o.names[k])] = o.values[k];
-             py::list modes;
-             for (const auto& set : o.modes) {
-               py::dict md;
-               md["m"] = set.m;
-               md["k"] = set.k;
-               md["Tbar"] = set.Tbar;
-               for (int f = 0; f < gs::observables::kNumModeFields; ++f) {
-                 const auto& a = set.field[f];
-                 md[gs::observables::mode_field_name(static_cast<gs::observables::ModeField>(f))] =
-                     py::make_tuple(a.value, a.floor);
-               }
-               modes.append(md);
-             }
-             py::dict d;
-             d["values"] = values;
-             d["profile_y"] = profile_dict(o.profile_y);
-             d["profile_z"] = profile_dict(o.profile_z);
-             d["modes"] = modes;
-             auto sym = [](const gs::Sym3& t) {
-               py::array_t<double> a({py::ssize_t{3}, py::ssize_t{3}});
-               auto m = a.mutable_unchecked<2>();
-               m(0, 0) = t.xx;
-               m(1, 1) = t.yy;
-               m(2, 2) = t.zz;
-               m(0, 1) = m(1, 0) = t.xy;
-               m(0, 2) = m(2, 0) = t.xz;
-               m(1, 2) = m(2, 1) = t.yz;
-               return a;
-             };
-             py::dict w;
-             w["duration"] = o.window.time;
-             w["collisions"] = o.window.collisions;
-             w["energy_loss"] = o.window.energy_loss;
-             w["kinetic"] = sym(o.window.kinetic);
-             w["virial"] = sym(o.window.virial);
-             d["window"] = w;
-             return d;
-           })
+      .def(
+          "observe",
+          [](Core& c, bool restart_window) {
+            const sim::Simulation::Observation o = c.get().observe(restart_window);
+            py::dict values;
+            for (std::size_t k = 0; k < o.names.size(); ++k)
+              values[py::str(o.names[k])] = o.values[k];
+            py::list modes;
+            for (const auto& set : o.modes) {
+              py::dict md;
+              md["m"] = set.m;
+              md["k"] = set.k;
+              md["Tbar"] = set.Tbar;
+              for (int f = 0; f < gs::observables::kNumModeFields; ++f) {
+                const auto& a = set.field[f];
+                md[gs::observables::mode_field_name(static_cast<gs::observables::ModeField>(f))] =
+                    py::make_tuple(a.value, a.floor);
+              }
+              modes.append(md);
+            }
+            py::dict d;
+            d["values"] = values;
+            d["profile_y"] = profile_dict(o.profile_y);
+            d["profile_z"] = profile_dict(o.profile_z);
+            d["modes"] = modes;
+            auto sym = [](const gs::Sym3& t) {
+              py::array_t<double> a({py::ssize_t{3}, py::ssize_t{3}});
+              auto m = a.mutable_unchecked<2>();
+              m(0, 0) = t.xx;
+              m(1, 1) = t.yy;
+              m(2, 2) = t.zz;
+              m(0, 1) = m(1, 0) = t.xy;
+              m(0, 2) = m(2, 0) = t.xz;
+              m(1, 2) = m(2, 1) = t.yz;
+              return a;
+            };
+            py::dict w;
+            w["duration"] = o.window.time;
+            w["collisions"] = o.window.collisions;
+            w["energy_loss"] = o.window.energy_loss;
+            w["kinetic"] = sym(o.window.kinetic);
+            w["virial"] = sym(o.window.virial);
+            d["window"] = w;
+            return d;
+          },
+          py::arg("restart_window") = true)
       .def(
           "change",
           [](Core& c, std::optional<double> alpha, std::optional<double> tc,

@@ -784,7 +784,7 @@ struct Simulation::Impl {
     collapse.reset();
   }
 
-  Simulation::Observation observe() {
+  Simulation::Observation observe(bool restart_window) {
     ensure_begun();
     take_snapshot();
     const Accumulators now = with_engine(engine, [](auto& e) { return e.accumulators(); });
@@ -798,7 +798,7 @@ struct Simulation::Impl {
     const Accumulators window = now - observe_start;
     observe_sampler->measure(snap, window,
                              SampleContext{ds.stage, ds.alpha, ds.events_before + engine_events()});
-    observe_start = now;
+    if (restart_window) observe_start = now;
     observe_stage = ds.stage;
     observe_events_before = ds.events_before;
     Simulation::Observation o;
@@ -873,8 +873,8 @@ Snapshot Simulation::snapshot() {
   return with_engine(impl_->engine, [](auto& e) { return e.snapshot(); });
 }
 
-Simulation::Observation Simulation::observe() {
-  return impl_->observe();
+Simulation::Observation Simulation::observe(bool restart_window) {
+  return impl_->observe(restart_window);
 }
 
 void Simulation::change(std::optional<double> alpha, std::optional<double> tc,

@@ -98,8 +98,9 @@ class Simulation {
   Snapshot snapshot();
 
   // Everything a sample of timeseries.csv holds, measured now. The windowed quantities (pressure
-  // tensor, Z, collision and dissipation rates) cover the time since the previous observe() or
-  // the last change of rule or stage (NaN for an empty window).
+  // tensor, Z, collision and dissipation rates) cover the time since the window's start: the
+  // previous observe(true) or the last change of rule or stage (NaN for an empty window).
+  // restart_window: the window starts again now.
   struct Observation {
     std::vector<std::string> names;
     std::vector<double> values;
@@ -107,7 +108,7 @@ class Simulation {
     std::vector<observables::ModeSet> modes;
     Accumulators window;  // the engine's sums over the window (time = its duration)
   };
-  Observation observe();
+  Observation observe(bool restart_window = true);
 
   // Change the collision rule or the shear rate of the current stage from now on (unset: keep).
   // The engine is rebuilt from the current state as at a stage boundary (a run changed here

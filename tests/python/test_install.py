@@ -40,8 +40,8 @@ def test_pip_install_no_build_isolation(tmp_path):
     work = tmp_path / "src"
     # pip builds in a copy (setuptools writes build/ and *.egg-info next to pyproject.toml)
     import shutil
-    shutil.copytree(BUILD / "python", work, ignore=shutil.ignore_patterns("CMakeFiles", "*.cmake",
-                                                                           "Makefile"))
+    skip = shutil.ignore_patterns("CMakeFiles", "*.cmake", "Makefile")
+    shutil.copytree(BUILD / "python", work, ignore=skip)
     r = subprocess.run([sys.executable, "-m", "pip", "install", "--no-build-isolation",
                         "--no-deps", "--no-index", "--target", str(target), str(work)],
                        capture_output=True, text=True)
