@@ -257,3 +257,25 @@ def test_rundir_reads_every_output(small_cli_run):
     step, t, T = rd.observable("T")
     assert np.array_equal(T, ts["T"])
     assert rd.profile(50000, "z")["T"].shape == (8,)
+
+
+def test_gil_released_while_running(small_toml):
+    """Another Python thread runs while the engine does."""
+    sim = granshear.Simulation.from_toml(small_toml)
+    sim.collisions  # set-up done
+    ticks, done = [], threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(1)
+            done.wait(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    t0 = len(ticks)
+    sim.run()  # 50000 collisions: tens of milliseconds at least
+    during = len(ticks) - t0
+    done.set()
+    t.join()
+    sim.close()
+    assert during >= 3  # with the GIL held the other thread could not have ticked
