@@ -133,7 +133,8 @@ class Simulation:
         time (whichever comes first), or, with neither, to the end of the schedule. Stages are
         crossed as ``granshear run`` crosses them (each begins with its configured alpha and
         shear rate). Returns ``"limit"`` (the amount is done) or ``"finished"`` (the schedule
-        ended first). The GIL is released while the engine runs.
+        ended first, or exactly there). A stage that ends exactly at the limit is ended (its
+        end-of-stage outputs written) before run returns. The GIL is released while the engine runs.
 
         Ctrl-C (SIGINT) stops at an event boundary: the checkpoint is written and
         KeyboardInterrupt raised; the state is consistent and ``run`` continues it exactly."""

@@ -375,9 +375,8 @@ struct Simulation::Impl {
         return Outcome::kInterrupted;
       }
       if (at_time && ttarget == stage_end_time) return Outcome::kFinished;
-      if (c >= limits.collisions || (at_time && limits.has_time && ttarget == limits.time)) {
-        return Outcome::kPaused;
-      }
+      // A collision limit is checked at the top (after the stage's end): the stage ends first.
+      if (at_time && limits.has_time && ttarget == limits.time) return Outcome::kPaused;
     }
   }
 

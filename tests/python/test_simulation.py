@@ -279,3 +279,14 @@ def test_gil_released_while_running(small_toml):
     t.join()
     sim.close()
     assert during >= 3  # with the GIL held the other thread could not have ticked
+
+
+def test_limit_at_a_stage_end_ends_the_stage(small_toml):
+    sim = granshear.Simulation.from_toml(small_toml)
+    assert sim.run(collisions=20000) == "limit"
+    assert sim.stage == 1  # melt ended (its end-of-stage outputs written), shear begun
+    assert sim.run(collisions=30000) == "finished" and sim.finished
+    assert sim.run(collisions=10) == "finished" and sim.collisions == 50000
+    with pytest.raises(RuntimeError, match="no stage left"):
+        sim.set(alpha=0.5)
+    sim.close()
