@@ -124,7 +124,8 @@ def plot_branches(data, out: Path):
         ax.set_xlabel("theory " + what + r" / ($\sqrt{T_0/m}/\sigma$)")
         ax.set_ylabel("measured, same units")
         ax.legend(fontsize=7)
-    ax1.set_title("decay rates (theory: run state; balance state where a projection used it)", fontsize=9)
+    ax1.set_title("decay rates (theory: run state; balance state where a projection used it)",
+                  fontsize=9)
     ax2.set_title("frequencies (pair fit: |Im lambda|)")
     fig.tight_layout()
     fig.savefig(out / "branches.png", dpi=90)
@@ -324,7 +325,8 @@ def modes_report_lines(runs):
         gain = _f(fd.get("max_gain")) if fd.get("gain_bounded") else "unbounded"
         L.append(
             f"| {name} | {fd['field']} (m = {fd['m']}, k = {_f(fd.get('k'), '.4g')}) | "
-            f"{_f(fd.get('departure_time'), '.4g')} ({_f(fd.get('departure_collisions'), '.3g')}) | "
+            f"{_f(fd.get('departure_time'), '.4g')} "
+            f"({_f(fd.get('departure_collisions'), '.3g')}) | "
             f"{_rate(fd)} | {fd.get('theory_branch', '?')}: {_lam(fd.get('theory_eigenvalue'))} | "
             f"{_f(fd.get('lift_up_gain'))} ({_f(fd.get('lift_up_time'))}) | {gain} | {k1s} | "
             f"{'; '.join(nxt) or '–'} |")

@@ -273,7 +273,8 @@ def ux_extrema(fit, L):
 def density_profile_for(s, prof, sample_dt=None):
     """(centres, n/nbar, source) for snapshot s: from profiles.csv if a sample lies within
     sample_dt collisions of it, else binned from the snapshot."""
-    p = rundir.profile_at(prof, s.collisions, "z", tolerance=sample_dt) if prof is not None else None
+    p = (rundir.profile_at(prof, s.collisions, "z", tolerance=sample_dt)
+         if prof is not None else None)
     if p is not None and len(p["density"]) > 1:
         dens = p["density"]
         nbar = np.nanmean(dens)

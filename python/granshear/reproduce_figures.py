@@ -775,7 +775,8 @@ def comparison_paragraph(rj, runs):
         if mode in ("ux", "uy"):
             transient.append(f"{r.name}: {mode} rises at {fmt(m, '.3g')} per unit time")
         elif p is not None and p != 0:
-            rates.append(f"{r.name}: measured {fmt(m, '.3g')} vs predicted {fmt(p, '.3g')} per unit "
+            rates.append(f"{r.name}: measured {fmt(m, '.3g')} "
+                         f"vs predicted {fmt(p, '.3g')} per unit "
                          f"time (ratio {m / p:.2f}, mode {mode})")
     if rates:
         parts.append("Growth rates of the first mode to leave its floor, against the heat-mode "
@@ -864,10 +865,12 @@ def write_report(root, rj, runs, ref, ref_note, choice, picked_records, lines, f
             fmt(predicted_verdict(e))]) + " |")
     L.append("")
     L.append("Rates are per unit time, of ln(amplitude). The measured rate is that of the growing "
-             "mode, fitted from its departure to 25 % of the largest amplitude of the whole run (the "
+             "mode, fitted from its departure to 25 % of the largest amplitude of the whole run "
+             "(the "
              "section \"Which mode departs from noise first\" fits to 25 % of the first growth "
              "episode's maximum instead, so its rates differ where the mode keeps growing after "
-             "that episode); the predicted rate is the theory's heat-mode (instability) eigenvalue at "
+             "that episode); the predicted rate is the theory's heat-mode (instability) "
+             "eigenvalue at "
              "k = 2π/L, scaled to the run's mean temperature. The two are like for like only when "
              "the growing mode is n, T or u_z: a u_x that grows first is the shear's transient "
              "lift-up (see \"Which mode departs from noise first\"). The last column is the "
@@ -879,7 +882,8 @@ def write_report(root, rj, runs, ref, ref_note, choice, picked_records, lines, f
         for s in skipped:
             L.append(f"- **{s['name']}**: {s['reason']}")
         L.append("")
-    details = [(r.name, r.entry.get("verdict_detail")) for r in runs if r.entry.get("verdict_detail")]
+    details = [(r.name, r.entry.get("verdict_detail")) for r in runs
+               if r.entry.get("verdict_detail")]
     if details:
         L.append("Verdict details:")
         L.append("")
@@ -989,7 +993,8 @@ def write_report(root, rj, runs, ref, ref_note, choice, picked_records, lines, f
             ph = (f"{p['phase']:.2f} ({p['target_phase']:.2f})" if p.get("phase") is not None
                   else "–")
             fit = p["fit"]
-            L.append(f"| ({p['label']}) | `{p['file']}` | {fmt(p['collisions_since_production'], 'count')} "
+            L.append(f"| ({p['label']}) | `{p['file']}` | "
+                     f"{fmt(p['collisions_since_production'], 'count')} "
                      f"| {ph} | {fmt(p.get('T_at_snapshot'))} | {fmt(fit['A_over_vth0'])} | "
                      f"{fmt(fit['A_over_sqrtT'])} | {fmt(fit['phi'], '.2f')} | "
                      f"{fmt(p.get('density_excess_at_ux_extrema'), '+.3f')} |")

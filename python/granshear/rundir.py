@@ -321,7 +321,8 @@ def read_xyz(path) -> Snapshot:
     try:
         N = int(first.strip())
     except ValueError as e:
-        raise RunDirError(f"{path}:1: expected the number of particles, got {first.strip()!r}") from e
+        raise RunDirError(
+            f"{path}:1: expected the number of particles, got {first.strip()!r}") from e
     info = parse_xyz_comment(comment)
     props = info.get("Properties", "species:S:1:pos:R:3:velo:R:3:radius:R:1")
     pc = _properties_columns(props)

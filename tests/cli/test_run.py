@@ -18,7 +18,6 @@ import math
 import os
 import signal
 import subprocess
-import sys
 import tempfile
 import time
 import unittest
@@ -123,7 +122,8 @@ class BadInput(Base):
 
     def test_bad_override(self):
         cfg = self.config(BASE.format(melt=1000, prod=1000))
-        r = run(["run", str(cfg), "--out", str(self.dir / "o"), "--set", "stage.production.alpha=2"])
+        r = run(["run", str(cfg), "--out", str(self.dir / "o"),
+                 "--set", "stage.production.alpha=2"])
         self.assertEqual(r.returncode, 2)
         self.assertIn("alpha", r.stderr)
         self.assertIn("(0, 1]", r.stderr)
@@ -285,7 +285,7 @@ class Outputs(Base):
         self.assertIn("Lattice=", lines[1])
         self.assertIn("Collisions=600000", lines[1])
         self.assertIn("ShearRate=", lines[1])
-        data = np.array([[float(x) for x in l.split()[1:]] for l in lines[2:]])
+        data = np.array([[float(x) for x in line.split()[1:]] for line in lines[2:]])
         self.assertEqual(data.shape, (500, 7))
         np.testing.assert_array_equal(data[:, 6], 0.5)
         # Positions and velocities equal the last H5MD frame exactly (17 significant digits).

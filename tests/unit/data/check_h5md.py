@@ -120,9 +120,12 @@ def main():
         for k, fr in enumerate(frames):
             expect(p["position/step"][k] == fr["step"], "frame %d step" % k)
             expect(p["position/time"][k] == fr["time"], "frame %d time" % k)
-            expect(np.array_equal(p["position/value"][k], np.array(fr["r"])), "frame %d positions" % k)
-            expect(np.array_equal(p["velocity/value"][k], np.array(fr["v"])), "frame %d velocities" % k)
-            expect(np.array_equal(p["image/value"][k], np.array(fr["image"])), "frame %d images" % k)
+            expect(np.array_equal(p["position/value"][k], np.array(fr["r"])),
+                   "frame %d positions" % k)
+            expect(np.array_equal(p["velocity/value"][k], np.array(fr["v"])),
+                   "frame %d velocities" % k)
+            expect(np.array_equal(p["image/value"][k], np.array(fr["image"])),
+                   "frame %d images" % k)
             L, off = fr["L"], fr["offset"]
             want = np.array([[L, 0, 0], [off, L, 0], [0, 0, L]], dtype=np.float64)
             expect(np.array_equal(edges[k], want), "frame %d box edges %s" % (k, edges[k]))
