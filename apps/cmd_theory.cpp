@@ -379,7 +379,8 @@ void run_theory(const TheoryOptions& o) {
   j["box_modes"] = th::box_modes_json(dr.box_modes);
   j["first_unstable"] = std::isfinite(dr.first.L_c) ? th::to_json(dr.first) : nullptr;
   // Above the freezing density the fluid theory does not apply: say so (stderr, and in the JSON).
-  const std::string freezing = in.dimension == 3 ? granshear::freezing_warning(in.density) : std::string();
+  const std::string freezing =
+      in.dimension == 3 ? granshear::freezing_warning(in.density) : std::string();
   if (!freezing.empty()) std::cerr << "granshear theory: warning: " << freezing << '\n';
   j["warnings"] = freezing.empty() ? nlohmann::ordered_json::array()
                                    : nlohmann::ordered_json::array({freezing});

@@ -97,15 +97,16 @@ void run(System sys, double scale, std::int64_t n_override) {
       "\"events_per_collision\": {\"total\": %.3f, \"collision\": %.3f, \"stale\": %.3f, "
       "\"cell_crossing\": %.3f, \"rebuild\": %.5f}, \"stale_fraction\": %.4f, "
       "\"pair_tests_per_collision\": %.2f, \"second_best_used_per_collision\": %.3f, "
-      "\"bytes_per_particle\": %.1f, \"temperature\": %.4f, \"target_collisions_per_cpu_second\": %.3g, "
+      "\"bytes_per_particle\": %.1f, \"temperature\": %.4f, \"target_collisions_per_cpu_second\": "
+      "%.3g, "
       "\"state_hash\": \"%016llx\"}\n",
       name.c_str(), static_cast<long long>(sys.n), sys.density, M_PI * sys.density / 6, sys.alpha,
       sys.shear_rate, coll, cpu, coll / cpu, 1e9 * cpu / coll, events / coll,
       (st.collisions - st0.collisions) / coll, (st.stale - st0.stale) / coll,
       (st.crossings - st0.crossings) / coll, (st.rebuilds - st0.rebuilds) / coll,
       (st.stale - st0.stale) / events, (st.pair_tests - st0.pair_tests) / coll,
-      (st.promoted - st0.promoted) / coll, e.bytes_per_particle(), profile_temperature(out), sys.target,
-      static_cast<unsigned long long>(state_hash(out)));
+      (st.promoted - st0.promoted) / coll, e.bytes_per_particle(), profile_temperature(out),
+      sys.target, static_cast<unsigned long long>(state_hash(out)));
   std::fflush(stdout);
 }
 
@@ -132,7 +133,8 @@ int main(int argc, char** argv) {
     } else if (!std::strcmp(argv[k], "--list")) {
       list = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--quick] [--scale S] [--only NAME] [--n N] [--list]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--quick] [--scale S] [--only NAME] [--n N] [--list]\n",
+                   argv[0]);
       return 2;
     }
   }

@@ -73,9 +73,9 @@ int main(int argc, char** argv) {
     b.put("only", std::uint64_t{42});
     io::write_file_atomic(out / "checkpoint" / "one_value.bin", b.bytes());
   }
-  io::write_file_atomic(out / "xyz" / "sheared.xyz",
-                        io::format_xyz(small_state(6, 7.56, 0.8, 1.25),
-                                       {{"Stage", "production"}, {"Alpha", "0.7"}}));
+  io::write_file_atomic(
+      out / "xyz" / "sheared.xyz",
+      io::format_xyz(small_state(6, 7.56, 0.8, 1.25), {{"Stage", "production"}, {"Alpha", "0.7"}}));
   io::write_file_atomic(out / "xyz" / "still.xyz", io::format_xyz(small_state(3, 5.0, 0, 0)));
   io::write_file_atomic(out / "xyz" / "ase.xyz",
                         "2\nLattice=\"4 0 0 0 4 0 0 0 4\" Properties=species:S:1:pos:R:3:"

@@ -53,10 +53,10 @@ using namespace granshear;
 
 namespace {
 
-constexpr double kOverlapTolerance = 1e-10;   // positions O(L) ~ 40 resolve contact to ~1e-13
-constexpr double kMomentumTolerance = 1e-6;   // |sum V| / sqrt(N T); one bad collision ~ N^-1/2
-constexpr double kEnergyTolerance = 1e-9;     // |dE - (work - loss)| / max(|work|, loss)
-constexpr std::uint32_t kSoakFormat = 2;  // 2: the run driver's engine-image layout
+constexpr double kOverlapTolerance = 1e-10;  // positions O(L) ~ 40 resolve contact to ~1e-13
+constexpr double kMomentumTolerance = 1e-6;  // |sum V| / sqrt(N T); one bad collision ~ N^-1/2
+constexpr double kEnergyTolerance = 1e-9;    // |dE - (work - loss)| / max(|work|, loss)
+constexpr std::uint32_t kSoakFormat = 2;     // 2: the run driver's engine-image layout
 
 using Engine = EventEngine<ConstantAlpha>;
 
@@ -81,7 +81,7 @@ struct Figures {
   Accumulators start_acc;
   std::uint64_t segments = 0, overlap_checks = 0, pair_checks = 0, restarts = 0, resumes = 0;
   double min_gap = std::numeric_limits<double>::infinity();
-  double max_momentum = 0;         // max |sum V| / sqrt(N T)
+  double max_momentum = 0;  // max |sum V| / sqrt(N T)
   double max_energy_error_segment = 0, max_energy_error_total = 0;
   double T_min = std::numeric_limits<double>::infinity(), T_max = 0, T_sum = 0;
   double wall_seconds = 0, cpu_seconds = 0;
@@ -190,18 +190,29 @@ Options parse(int argc, char** argv) {
       }
       return argv[++k];
     };
-    if (a == "--out") o.out = next();
-    else if (a == "--collisions") o.collisions = number(next(), "--collisions");
-    else if (a == "--segment") o.segment = number(next(), "--segment");
-    else if (a == "--melt") o.melt = number(next(), "--melt");
-    else if (a == "--N") o.N = static_cast<std::int64_t>(number(next(), "--N"));
-    else if (a == "--density") o.density = number(next(), "--density");
-    else if (a == "--alpha") o.alpha = number(next(), "--alpha");
-    else if (a == "--seed") o.seed = static_cast<std::uint64_t>(number(next(), "--seed"));
-    else if (a == "--restart-every") o.restart_every = static_cast<int>(number(next(), "--restart-every"));
-    else if (a == "--resume") o.resume = true;
+    if (a == "--out")
+      o.out = next();
+    else if (a == "--collisions")
+      o.collisions = number(next(), "--collisions");
+    else if (a == "--segment")
+      o.segment = number(next(), "--segment");
+    else if (a == "--melt")
+      o.melt = number(next(), "--melt");
+    else if (a == "--N")
+      o.N = static_cast<std::int64_t>(number(next(), "--N"));
+    else if (a == "--density")
+      o.density = number(next(), "--density");
+    else if (a == "--alpha")
+      o.alpha = number(next(), "--alpha");
+    else if (a == "--seed")
+      o.seed = static_cast<std::uint64_t>(number(next(), "--seed"));
+    else if (a == "--restart-every")
+      o.restart_every = static_cast<int>(number(next(), "--restart-every"));
+    else if (a == "--resume")
+      o.resume = true;
     else {
-      std::fprintf(stderr, "granshear_soak: unknown argument '%s' (see tools/soak.cpp)\n", a.c_str());
+      std::fprintf(stderr, "granshear_soak: unknown argument '%s' (see tools/soak.cpp)\n",
+                   a.c_str());
       std::exit(2);
     }
   }
@@ -247,9 +258,10 @@ int main(int argc, char** argv) {
     f.start_time = e->time();
     f.start_energy = energy(s0);
     f.start_acc = e->accumulators();
-    std::printf("soak: N = %lld, n = %g, alpha = %g, melt %.3g collisions, T = %.6g, shear rate "
-                "a = %.6g (energy balance)\n",
-                static_cast<long long>(o.N), o.density, o.alpha, o.melt, T, f.shear_rate);
+    std::printf(
+        "soak: N = %lld, n = %g, alpha = %g, melt %.3g collisions, T = %.6g, shear rate "
+        "a = %.6g (energy balance)\n",
+        static_cast<long long>(o.N), o.density, o.alpha, o.melt, T, f.shear_rate);
     save(state_file, *e, f);
   }
   std::printf("%8s %14s %12s %10s %11s %10s %10s %10s %9s\n", "segment", "collisions", "time", "T",
@@ -301,12 +313,18 @@ int main(int argc, char** argv) {
     f.T_max = std::max(f.T_max, T);
     f.T_sum += T;
     if (failure.empty()) {
-      if (!(dmin - 1.0 > -kOverlapTolerance)) failure = "overlap: smallest gap " + std::to_string(dmin - 1.0);
-      else if (!(p < kMomentumTolerance)) failure = "momentum not conserved: |P|/sqrt(NT) = " + std::to_string(p);
-      else if (!(err_seg < kEnergyTolerance)) failure = "energy bookkeeping off (segment): " + std::to_string(err_seg);
-      else if (!(err_tot < kEnergyTolerance)) failure = "energy bookkeeping off (cumulative): " + std::to_string(err_tot);
-      else if (!(e->time() > ta)) failure = "the clock did not advance";
-      else if (!(T > 0) || !std::isfinite(T)) failure = "temperature not finite and positive";
+      if (!(dmin - 1.0 > -kOverlapTolerance))
+        failure = "overlap: smallest gap " + std::to_string(dmin - 1.0);
+      else if (!(p < kMomentumTolerance))
+        failure = "momentum not conserved: |P|/sqrt(NT) = " + std::to_string(p);
+      else if (!(err_seg < kEnergyTolerance))
+        failure = "energy bookkeeping off (segment): " + std::to_string(err_seg);
+      else if (!(err_tot < kEnergyTolerance))
+        failure = "energy bookkeeping off (cumulative): " + std::to_string(err_tot);
+      else if (!(e->time() > ta))
+        failure = "the clock did not advance";
+      else if (!(T > 0) || !std::isfinite(T))
+        failure = "temperature not finite and positive";
     }
     std::printf("%8llu %14llu %12.6g %10.6g %11.3e %10.2e %10.2e %10.2e %9.3g\n",
                 static_cast<unsigned long long>(f.segments),
@@ -319,7 +337,8 @@ int main(int argc, char** argv) {
       ++f.restarts;
     }
     f.wall_seconds =
-        wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        wall_before +
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     f.cpu_seconds = cpu_before + (cpu_now() - cpu0);
     save(state_file, *e, f);
     io::write_json_atomic(o.out / "soak.json", report(o, f, *e, failure.empty(), failure));

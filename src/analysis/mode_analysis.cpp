@@ -91,7 +91,8 @@ Grid uniform_grid(const ModeSeries& s, const std::vector<std::size_t>& mj) {
     const double x = s.time[i + 1] - s.time[i];
     if (x > 0) d.push_back(x);
   }
-  if (d.size() < 8) throw std::invalid_argument("mode analysis: fewer than 8 distinct sample times");
+  if (d.size() < 8)
+    throw std::invalid_argument("mode analysis: fewer than 8 distinct sample times");
   std::vector<double> ds = d;
   std::nth_element(ds.begin(), ds.begin() + static_cast<std::ptrdiff_t>(ds.size() / 2), ds.end());
   const double dt = ds[ds.size() / 2];
@@ -218,8 +219,7 @@ WindowChoice choose_window(const Grid& g, std::size_t N, const ModeAnalysisOptio
   w.T_relative_std = b.relative_stddev;
   const double thr = std::max(0.05, 5.0 * std::sqrt(2.0 / (3.0 * static_cast<double>(N))));
   const std::size_t half = Tw.size() / 2;
-  const ob::BlockingResult b1 =
-      ob::block_average(std::span<const double>(Tw.data(), half));
+  const ob::BlockingResult b1 = ob::block_average(std::span<const double>(Tw.data(), half));
   const ob::BlockingResult b2 =
       ob::block_average(std::span<const double>(Tw.data() + half, Tw.size() - half));
   const double se = std::hypot(b1.std_error, b2.std_error);
@@ -244,9 +244,9 @@ WindowChoice choose_window(const Grid& g, std::size_t N, const ModeAnalysisOptio
 
 struct BlockSums {
   std::size_t n_blocks = 0, n_lags = 0, n_pairs = 0;
-  std::vector<cd> S;       // [(p * n_blocks + j) * n_lags + l]
-  std::vector<double> c;   // [j * n_lags + l]
-  std::vector<cd> total;   // [p * n_lags + l]
+  std::vector<cd> S;      // [(p * n_blocks + j) * n_lags + l]
+  std::vector<double> c;  // [j * n_lags + l]
+  std::vector<cd> total;  // [p * n_lags + l]
   std::vector<double> total_c;
   // l: position in the lag list given to block_sums.
   cd full(std::size_t p, std::size_t l) const { return total[p * n_lags + l] / total_c[l]; }
@@ -391,8 +391,8 @@ GeneratorEstimate measure_generator(const std::vector<cd>& A, std::size_t rows,
   for (int i = 0; i < d; ++i) {
     for (int j = 0; j < d; ++j) pairs.emplace_back(i, j);
   }
-  const BlockSums bs = block_sums(x, static_cast<std::size_t>(d), w.first, w.last, {l0, l0 + l},
-                                  nb, pairs);
+  const BlockSums bs =
+      block_sums(x, static_cast<std::size_t>(d), w.first, w.last, {l0, l0 + l}, nb, pairs);
   // One estimate from the correlation matrices at the two lags.
   auto estimate = [&](auto&& corr, Eigen::MatrixXcd& K, std::vector<cd>& ev) {
     Eigen::MatrixXcd C0(d, d), C1(d, d);
@@ -419,7 +419,8 @@ GeneratorEstimate measure_generator(const std::vector<cd>& A, std::size_t rows,
       double bd = std::numeric_limits<double>::infinity();
       do {
         double dist = 0;
-        for (std::size_t i = 0; i < perm.size(); ++i) dist += std::abs(e[perm[i]] - theory[i].second);
+        for (std::size_t i = 0; i < perm.size(); ++i)
+          dist += std::abs(e[perm[i]] - theory[i].second);
         if (dist < bd) bd = dist, best = perm;
       } while (std::next_permutation(perm.begin(), perm.end()));
       ev.clear();
@@ -834,8 +835,9 @@ ModeAnalysis analyse_modes(const ModeSeries& s, const ModeAnalysisOptions& opt) 
           if (!resolved(lam)) {
             return std::string("not resolved by the sampling (decay time < 2 dt or period < 4 dt)");
           }
-          return "too few lags between t0 = " + fmt(lag_lo * dt) + " and the end of the fit range " +
-                 fmt(hi * dt) + " (at least " + std::to_string(kMinFitPoints) +
+          return "too few lags between t0 = " + fmt(lag_lo * dt) +
+                 " and the end of the fit range " + fmt(hi * dt) + " (at least " +
+                 std::to_string(kMinFitPoints) +
                  " needed): the branch decays within the kinetic time or the window caps the lags";
         };
         // Shear: exponential fits of C_uy,uy, and of C_ux,ux when a = 0 (under shear C_ux,ux is
@@ -858,9 +860,9 @@ ModeAnalysis analyse_modes(const ModeSeries& s, const ModeAnalysisOptions& opt) 
             const std::vector<cd> x = components(A, rows, {f});
             ob::CorrelationOptions o = co;
             o.max_lag = hi;
-            fill_fit(bf, ob::fit_decay_jackknife(x, 1, dt, 0, 0,
-                                                 ob::DecayModel::complex_exponential, o, nb,
-                                                 lag_lo),
+            fill_fit(bf,
+                     ob::fit_decay_jackknife(x, 1, dt, 0, 0, ob::DecayModel::complex_exponential, o,
+                                             nb, lag_lo),
                      dt, lag_lo, hi);
           } else {
             bf.note = why_not(bf.eigenvalue, hi);
@@ -877,8 +879,7 @@ ModeAnalysis analyse_modes(const ModeSeries& s, const ModeAnalysisOptions& opt) 
           bf.theory_omega = std::abs(bf.eigenvalue.imag());
           bf.resolved = resolved(bf.eigenvalue);
           const double tau = bf.eigenvalue.real() < 0 ? -1.0 / bf.eigenvalue.real() : 0;
-          const double period =
-              bf.theory_omega > 0 ? 2 * std::numbers::pi / bf.theory_omega : 0;
+          const double period = bf.theory_omega > 0 ? 2 * std::numbers::pi / bf.theory_omega : 0;
           const std::size_t hi = lag_hi_for(std::max(tau, 0.5 * period), kPairDecayTimes);
           bf.method = "C_uz,uz(t) = e^{-gamma t}(B+ e^{i omega t} + B- e^{-i omega t}), lags " +
                       fmt(lag_lo * dt) + " to " + fmt(hi * dt);
@@ -889,8 +890,9 @@ ModeAnalysis analyse_modes(const ModeSeries& s, const ModeAnalysisOptions& opt) 
             const std::vector<cd> x = components(A, rows, {F_UZ});
             ob::CorrelationOptions o = co;
             o.max_lag = hi;
-            fill_fit(bf, ob::fit_decay_jackknife(x, 1, dt, 0, 0, ob::DecayModel::conjugate_pair,
-                                                 o, nb, lag_lo),
+            fill_fit(bf,
+                     ob::fit_decay_jackknife(x, 1, dt, 0, 0, ob::DecayModel::conjugate_pair, o, nb,
+                                             lag_lo),
                      dt, lag_lo, hi);
           } else {
             if (!bf.note.empty()) bf.note += "; ";
@@ -918,13 +920,14 @@ ModeAnalysis analyse_modes(const ModeSeries& s, const ModeAnalysisOptions& opt) 
             bf.resolved = resolved(lam);
             const double tau = lam.real() < 0 ? -1.0 / lam.real() : 1e300;
             const std::size_t hi = lag_hi_for(tau, kExpDecayTimes);
-            bf.method = std::string("projection p = l . (A_n, A_T, A_uz) on the left "
-                                    "eigenvector of the ") +
+            bf.method = std::string(
+                            "projection p = l . (A_n, A_T, A_uz) on the left "
+                            "eigenvector of the ") +
                         (use_balance ? "ENERGY-BALANCE state (the run state's heat mode grows; "
                                        "theory gamma, omega are the balance state's)"
                                      : "run state") +
-                        "; <p(t) p(0)*> = B exp((-gamma + i omega) t), lags " +
-                        fmt(lag_lo * dt) + " to " + fmt(hi * dt);
+                        "; <p(t) p(0)*> = B exp((-gamma + i omega) t), lags " + fmt(lag_lo * dt) +
+                        " to " + fmt(hi * dt);
             if (!pj.valid) {
               bf.note = "eigenvectors nearly parallel (exceptional point; condition " +
                         fmt(pj.condition, "%.3g") + "): no projection";
@@ -936,15 +939,16 @@ ModeAnalysis analyse_modes(const ModeSeries& s, const ModeAnalysisOptions& opt) 
               for (std::size_t i = 0; i < rows; ++i) {
                 cd v = 0;
                 for (int c = 0; c < 3; ++c) {
-                  v += pj.left(c) * A[i * NF + static_cast<std::size_t>(th::kLongitudinalFields[c])];
+                  v +=
+                      pj.left(c) * A[i * NF + static_cast<std::size_t>(th::kLongitudinalFields[c])];
                 }
                 x[i] = v;
               }
               ob::CorrelationOptions o = co;
               o.max_lag = hi;
-              fill_fit(bf, ob::fit_decay_jackknife(x, 1, dt, 0, 0,
-                                                   ob::DecayModel::complex_exponential, o, nb,
-                                                   lag_lo),
+              fill_fit(bf,
+                       ob::fit_decay_jackknife(x, 1, dt, 0, 0, ob::DecayModel::complex_exponential,
+                                               o, nb, lag_lo),
                        dt, lag_lo, hi);
             } else {
               bf.note = why_not(lam, hi);
@@ -971,30 +975,30 @@ ModeAnalysis analyse_modes(const ModeSeries& s, const ModeAnalysisOptions& opt) 
         {
           const th::Matrix5c Ms = th::simulation_operator(*op, k);
           const double tau_s = 1.0 / (ts.nu * k * k);
-          const std::size_t ls = std::max<std::size_t>(
-              2, static_cast<std::size_t>(std::lround(0.5 * tau_s / dt)));
-          mr.shear_generator = measure_generator(
-              A, rows, w, nb, dt, {F_UX, F_UY}, lag_lo, ls, Ms,
-              {{"shear (slower)", (*sp)[th::Branch::shear_x].eigenvalue},
-               {"shear (faster)", (*sp)[th::Branch::shear_y].eigenvalue}},
-              true);
+          const std::size_t ls =
+              std::max<std::size_t>(2, static_cast<std::size_t>(std::lround(0.5 * tau_s / dt)));
+          mr.shear_generator =
+              measure_generator(A, rows, w, nb, dt, {F_UX, F_UY}, lag_lo, ls, Ms,
+                                {{"shear (slower)", (*sp)[th::Branch::shear_x].eigenvalue},
+                                 {"shear (faster)", (*sp)[th::Branch::shear_y].eigenvalue}},
+                                true);
           mr.shear_generator.block = "shear";
           double fastest = 0;
           for (th::Branch b : {th::Branch::heat, th::Branch::sound_plus, th::Branch::sound_minus}) {
             fastest = std::max(fastest, std::abs((*sp)[b].eigenvalue));
           }
-          const std::size_t ll = std::max<std::size_t>(
-              2, static_cast<std::size_t>(std::lround(0.5 / fastest / dt)));
-          mr.longitudinal_generator = measure_generator(
-              A, rows, w, nb, dt, {F_N, F_T, F_UZ}, lag_lo, ll, Ms,
-              {{"heat", std::conj((*sp)[th::Branch::heat].eigenvalue)},
-               {"sound+", std::conj((*sp)[th::Branch::sound_plus].eigenvalue)},
-               {"sound-", std::conj((*sp)[th::Branch::sound_minus].eigenvalue)}},
-              false);
+          const std::size_t ll =
+              std::max<std::size_t>(2, static_cast<std::size_t>(std::lround(0.5 / fastest / dt)));
+          mr.longitudinal_generator =
+              measure_generator(A, rows, w, nb, dt, {F_N, F_T, F_UZ}, lag_lo, ll, Ms,
+                                {{"heat", std::conj((*sp)[th::Branch::heat].eigenvalue)},
+                                 {"sound+", std::conj((*sp)[th::Branch::sound_plus].eigenvalue)},
+                                 {"sound-", std::conj((*sp)[th::Branch::sound_minus].eigenvalue)}},
+                                false);
           mr.longitudinal_generator.block = "longitudinal";
-          mr.lift_up = lift_up_response(A, rows, w, nb, dt, L, lag_lo,
-                                        static_cast<std::size_t>(std::ceil(tau_s / dt)),
-                                        s.shear_rate);
+          mr.lift_up =
+              lift_up_response(A, rows, w, nb, dt, L, lag_lo,
+                               static_cast<std::size_t>(std::ceil(tau_s / dt)), s.shear_rate);
         }
       }
     } else if (!opt.correlations) {
@@ -1046,11 +1050,10 @@ ModeAnalysis analyse_modes(const ModeSeries& s, const ModeAnalysisOptions& opt) 
       }
       // Theory at the state of the growth: the mean T of the fitted window, else around the
       // departure, else (never departs) the stationary window's.
-      gc.T_fit = gc.fit.ok ? mean_of(s.T, gc.fit.first, gc.fit.last)
-                 : gc.departure
-                     ? mean_of(s.T, *gc.departure >= 2 ? *gc.departure - 2 : 0,
-                               std::min(n, *gc.departure + 3))
-                     : T_th;
+      gc.T_fit = gc.fit.ok      ? mean_of(s.T, gc.fit.first, gc.fit.last)
+                 : gc.departure ? mean_of(s.T, *gc.departure >= 2 ? *gc.departure - 2 : 0,
+                                          std::min(n, *gc.departure + 3))
+                                : T_th;
       if (gc.fit.ok) {
         gc.fit_t_first = s.time[gc.fit.first];
         gc.fit_t_last = s.time[gc.fit.last - 1];
@@ -1105,10 +1108,9 @@ ModeAnalysis analyse_modes(const ModeSeries& s, const ModeAnalysisOptions& opt) 
     for (std::size_t f = 0; f < out.modes[q].growth.size(); ++f) {
       const GrowthComparison& gc = out.modes[q].growth[f];
       if (!gc.departure) continue;
-      if (!out.first_departure ||
-          gc.departure_time <
-              out.modes[out.first_departure->first].growth[out.first_departure->second]
-                  .departure_time) {
+      if (!out.first_departure || gc.departure_time < out.modes[out.first_departure->first]
+                                                          .growth[out.first_departure->second]
+                                                          .departure_time) {
         out.first_departure = std::make_pair(q, f);
       }
     }
@@ -1274,20 +1276,21 @@ json window_json(const WindowChoice& w) {
 }
 
 json theory_json(const TheoryState& t) {
-  return json{{"ok", t.ok},
-              {"error", t.error},
-              {"state",
-               "LinearizedHydrodynamics(n, T = window mean, alpha, a = the run's shear rate); "
-               "eigenvalue_balance: the energy-balance state at the same T (a = shear_rate_balance)"},
-              {"T", num(t.T)},
-              {"shear_rate", num(t.shear_rate)},
-              {"shear_rate_balance", num(t.shear_rate_balance)},
-              {"T_balance", num(t.T_balance)},
-              {"heating_imbalance", num(t.heating_imbalance)},
-              {"heating_imbalance_relative", num(t.heating_imbalance_relative)},
-              {"nu", num(t.nu)},
-              {"collision_frequency", num(t.collision_frequency)},
-              {"lag_first", num(t.lag_first)}};
+  return json{
+      {"ok", t.ok},
+      {"error", t.error},
+      {"state",
+       "LinearizedHydrodynamics(n, T = window mean, alpha, a = the run's shear rate); "
+       "eigenvalue_balance: the energy-balance state at the same T (a = shear_rate_balance)"},
+      {"T", num(t.T)},
+      {"shear_rate", num(t.shear_rate)},
+      {"shear_rate_balance", num(t.shear_rate_balance)},
+      {"T_balance", num(t.T_balance)},
+      {"heating_imbalance", num(t.heating_imbalance)},
+      {"heating_imbalance_relative", num(t.heating_imbalance_relative)},
+      {"nu", num(t.nu)},
+      {"collision_frequency", num(t.collision_frequency)},
+      {"lag_first", num(t.lag_first)}};
 }
 
 json first_departure_json(const ModeAnalysis& a) {
@@ -1333,8 +1336,10 @@ json to_json(const ModeAnalysis& a) {
     m["correlations"] = mr.correlations;
     m["correlation_note"] = mr.correlation_note;
     json sp = json::array(), spb = json::array();
-    for (const auto& [name, lam] : mr.spectrum) sp.push_back({{"branch", name}, {"re", num(lam.real())}, {"im", num(lam.imag())}});
-    for (const auto& [name, lam] : mr.spectrum_balance) spb.push_back({{"branch", name}, {"re", num(lam.real())}, {"im", num(lam.imag())}});
+    for (const auto& [name, lam] : mr.spectrum)
+      sp.push_back({{"branch", name}, {"re", num(lam.real())}, {"im", num(lam.imag())}});
+    for (const auto& [name, lam] : mr.spectrum_balance)
+      spb.push_back({{"branch", name}, {"re", num(lam.real())}, {"im", num(lam.imag())}});
     m["spectrum"] = sp;
     m["spectrum_balance"] = spb;
     m["transient"] = {{"lift_up_gain", num(mr.lift_up_gain)},
@@ -1379,8 +1384,8 @@ json to_json(const ModeAnalysis& a) {
           json p0r = json::array(), p0i = json::array();
           for (std::size_t l = 0; l < mr.C.n_lags; ++l) {
             const std::size_t i = mr.C.index(l, x, y);
-            const bool anchored = mr.C.time(l) >= a.theory.lag_first - 1e-9 * a.dt &&
-                                  mr.predicted_t0[i] != cd(0, 0);
+            const bool anchored =
+                mr.C.time(l) >= a.theory.lag_first - 1e-9 * a.dt && mr.predicted_t0[i] != cd(0, 0);
             p0r.push_back(anchored ? num(mr.predicted_t0[i].real()) : json(nullptr));
             p0i.push_back(anchored ? num(mr.predicted_t0[i].imag()) : json(nullptr));
             re.push_back(mr.C.value[i].real());
@@ -1555,14 +1560,13 @@ std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string
   o << "- how: " << w.how << "\n";
   o << "- T = " << pm(w.T_mean, w.T_error) << " (blocking error), relative std "
     << fmt(w.T_relative_std, "%.3g") << "\n";
-  o << "- stationary: **" << (w.stationary ? "yes" : "NO") << "** — " << w.stationarity
-    << "\n\n";
+  o << "- stationary: **" << (w.stationary ? "yes" : "NO") << "** — " << w.stationarity << "\n\n";
   o << "## Theory state\n\n";
   if (!t.ok) {
     o << "Theory not available: " << t.error << "\n\n";
   } else {
-    o << "Evaluated at the run's density and alpha, the window's mean temperature T = "
-      << fmt(t.T) << " and the run's imposed shear rate a = " << fmt(t.shear_rate, "%.6g")
+    o << "Evaluated at the run's density and alpha, the window's mean temperature T = " << fmt(t.T)
+      << " and the run's imposed shear rate a = " << fmt(t.shear_rate, "%.6g")
       << " (LinearizedHydrodynamics(n, T, alpha, a)). nu = eta/n = " << fmt(t.nu)
       << ", Enskog collision frequency " << fmt(t.collision_frequency)
       << " per particle; fits skip lags below 3 mean free times, " << fmt(t.lag_first) << ".\n\n";
@@ -1572,8 +1576,8 @@ std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string
         << fmt(t.shear_rate_balance, "%.6g") << " (run: " << fmt(t.shear_rate, "%.6g")
         << "); for the run's a the theory's steady temperature is T = " << fmt(t.T_balance)
         << " (run: " << fmt(t.T) << ", ratio " << fmt(t.T / t.T_balance, "%.3f")
-        << "). heating_imbalance = 2 eta a^2/(3n) - zeta0 T = " << fmt(t.heating_imbalance)
-        << " = " << fmt(t.heating_imbalance_relative, "%.3f")
+        << "). heating_imbalance = 2 eta a^2/(3n) - zeta0 T = " << fmt(t.heating_imbalance) << " = "
+        << fmt(t.heating_imbalance_relative, "%.3f")
         << " zeta0 T. Eigenvalues are also listed at the energy-balance state at the same T "
            "(\"balance\").\n\n";
     } else {
@@ -1598,8 +1602,8 @@ std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string
         o << (i ? "; " : "") << mr.spectrum[i].first << " " << fmt(l.real()) << " "
           << (l.imag() < 0 ? "- " : "+ ") << fmt(std::abs(l.imag())) << "i";
       }
-      o << ". Transient gain: u_y -> u_x " << fmt(mr.lift_up_gain, "%.3g") << " at t = "
-        << fmt(mr.lift_up_time, "%.3g") << "; largest of any perturbation "
+      o << ". Transient gain: u_y -> u_x " << fmt(mr.lift_up_gain, "%.3g")
+        << " at t = " << fmt(mr.lift_up_time, "%.3g") << "; largest of any perturbation "
         << (mr.gain_bounded ? fmt(mr.max_gain, "%.3g") + " at t = " + fmt(mr.time_of_max, "%.3g")
                             : std::string("unbounded (a mode grows)"))
         << ".\n\n";
@@ -1610,19 +1614,17 @@ std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string
            "balance-state lambda | lags | note |\n";
       o << "| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- |\n";
       for (const BranchFit& b : mr.branches) {
-        const std::string ratio =
-            b.ok && b.theory_gamma != 0
-                ? fmt(b.gamma / b.theory_gamma, "%.3f") + " ± " +
-                      fmt(b.gamma_error / std::abs(b.theory_gamma), "%.2g")
-                : "–";
+        const std::string ratio = b.ok && b.theory_gamma != 0
+                                      ? fmt(b.gamma / b.theory_gamma, "%.3f") + " ± " +
+                                            fmt(b.gamma_error / std::abs(b.theory_gamma), "%.2g")
+                                      : "–";
         const std::string& note = b.note;
         const cd lb = b.eigenvalue_balance;
         o << "| " << b.branch << " | " << (b.ok ? pm(b.gamma, b.gamma_error) : "–") << " | "
           << fmt(b.theory_gamma) << " | " << ratio << " | "
           << (b.ok ? pm(b.omega, b.omega_error) : "–") << " | " << fmt(b.theory_omega) << " | "
-          << fmt(lb.real()) << (lb.imag() < 0 ? " - " : " + ") << fmt(std::abs(lb.imag()))
-          << "i | " << fmt(b.lag_first, "%.3g") << "–" << fmt(b.lag_last, "%.3g") << " | "
-          << note << " |\n";
+          << fmt(lb.real()) << (lb.imag() < 0 ? " - " : " + ") << fmt(std::abs(lb.imag())) << "i | "
+          << fmt(b.lag_first, "%.3g") << "–" << fmt(b.lag_last, "%.3g") << " | " << note << " |\n";
       }
       o << "\n";
     }
@@ -1649,8 +1651,9 @@ std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string
       }
       o << "\nEigenvalues of K: ";
       for (std::size_t i = 0; i < g.eigenvalues.size(); ++i) {
-        o << (i ? "; " : "") << g.eigen_label[i] << " " << pm(g.eigenvalues[i].real(), g.eig_err_re[i])
-          << " + i (" << pm(g.eigenvalues[i].imag(), g.eig_err_im[i]) << ") [theory "
+        o << (i ? "; " : "") << g.eigen_label[i] << " "
+          << pm(g.eigenvalues[i].real(), g.eig_err_re[i]) << " + i ("
+          << pm(g.eigenvalues[i].imag(), g.eig_err_im[i]) << ") [theory "
           << fmt(g.eigenvalues_theory[i].real()) << " + i (" << fmt(g.eigenvalues_theory[i].imag())
           << ")]";
       }
@@ -1659,8 +1662,8 @@ std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string
     if (mr.lift_up.ok) {
       o << "Lift-up response R(t) = [C_xy(t) - C_xy(0) C_yy(t)/C_yy(0)] / C_yy(t) (theory -a t): "
            "slope over t = "
-        << fmt(mr.lift_up.fit_first, "%.3g") << " to " << fmt(mr.lift_up.fit_last, "%.3g")
-        << ": " << pm(mr.lift_up.slope, mr.lift_up.slope_error) << " (theory "
+        << fmt(mr.lift_up.fit_first, "%.3g") << " to " << fmt(mr.lift_up.fit_last, "%.3g") << ": "
+        << pm(mr.lift_up.slope, mr.lift_up.slope_error) << " (theory "
         << fmt(mr.lift_up.slope_theory) << ")\n\n";
     }
     if (mr.correlations) {
@@ -1692,8 +1695,8 @@ std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string
          "lambda | balance Re lambda | lift-up gain (at t) | after plateau |\n";
     o << "| --- | ---: | ---: | ---: | --- | --- | ---: | ---: | ---: | ---: |\n";
     for (const GrowthComparison& g : mr.growth) {
-      o << "| " << g.field << " | " << (g.departure ? fmt(g.departure_time, "%.5g") : "–")
-        << " | " << (g.departure ? fmt(g.departure_collisions, "%.4g") : "–") << " | "
+      o << "| " << g.field << " | " << (g.departure ? fmt(g.departure_time, "%.5g") : "–") << " | "
+        << (g.departure ? fmt(g.departure_collisions, "%.4g") : "–") << " | "
         << (g.fit.ok ? pm(g.fit.rate, g.fit.rate_error, "%.3g") : "–") << " | "
         << (g.fit.ok ? "ok" : g.fit.reason) << " | " << g.theory_branch << " | "
         << fmt(g.theory_eigenvalue.real(), "%.3g") << " | "
@@ -1701,10 +1704,11 @@ std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string
         << (g.field == "ux" ? fmt(g.lift_up_gain, "%.3g") + " (" + fmt(g.lift_up_time, "%.3g") + ")"
                             : "–")
         << " | "
-        << (!g.fit.split ? std::string("–")
-            : "plateau at t = " + fmt(g.plateau_time, "%.4g") + ", then " +
-                  (g.fit.after_ok ? pm(g.fit.after_rate, g.fit.after_rate_error, "%.3g")
-                                  : std::string("not fitted")))
+        << (!g.fit.split
+                ? std::string("–")
+                : "plateau at t = " + fmt(g.plateau_time, "%.4g") + ", then " +
+                      (g.fit.after_ok ? pm(g.fit.after_rate, g.fit.after_rate_error, "%.3g")
+                                      : std::string("not fitted")))
         << " |\n";
     }
     o << "\n";
@@ -1713,17 +1717,19 @@ std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string
   if (a.first_departure) {
     const ModeResult& mr = a.modes[a.first_departure->first];
     const GrowthComparison& g = mr.growth[a.first_departure->second];
-    o << "**" << g.field << " at m = " << g.m << "** (k = " << fmt(mr.k, "%.4g") << ") leaves its floor first, at t = "
-      << fmt(g.departure_time, "%.5g") << " (" << fmt(g.departure_collisions, "%.4g")
-      << " collisions); measured rate "
-      << (g.fit.ok ? pm(g.fit.rate, g.fit.rate_error, "%.3g") : "– (" + std::string(g.fit.reason) + ")")
-      << "; theory: " << g.theory_branch << " eigenvalue Re lambda = "
-      << fmt(g.theory_eigenvalue.real(), "%.3g");
+    o << "**" << g.field << " at m = " << g.m << "** (k = " << fmt(mr.k, "%.4g")
+      << ") leaves its floor first, at t = " << fmt(g.departure_time, "%.5g") << " ("
+      << fmt(g.departure_collisions, "%.4g") << " collisions); measured rate "
+      << (g.fit.ok ? pm(g.fit.rate, g.fit.rate_error, "%.3g")
+                   : "– (" + std::string(g.fit.reason) + ")")
+      << "; theory: " << g.theory_branch
+      << " eigenvalue Re lambda = " << fmt(g.theory_eigenvalue.real(), "%.3g");
     for (const auto& [name, lam] : mr.spectrum) {
-      if (name == "heat" && g.theory_branch != "heat") o << ", heat branch " << fmt(lam.real(), "%.3g");
+      if (name == "heat" && g.theory_branch != "heat")
+        o << ", heat branch " << fmt(lam.real(), "%.3g");
     }
-    o << ", transient u_y -> u_x gain " << fmt(g.lift_up_gain, "%.3g") << " at t = "
-      << fmt(g.lift_up_time, "%.3g") << ", largest gain "
+    o << ", transient u_y -> u_x gain " << fmt(g.lift_up_gain, "%.3g")
+      << " at t = " << fmt(g.lift_up_time, "%.3g") << ", largest gain "
       << (g.gain_bounded ? fmt(g.max_gain, "%.3g") : std::string("unbounded")) << ".\n\n";
   } else {
     o << "No mode leaves its noise floor (3 floors for 5 consecutive samples).\n\n";

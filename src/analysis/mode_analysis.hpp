@@ -88,11 +88,11 @@ struct ModeSeries {
 ModeSeries read_mode_series(const std::filesystem::path& run_dir, int stage = -1);
 
 struct ModeAnalysisOptions {
-  std::vector<int> m;                       // empty: every mode of the series
-  std::optional<double> window_start;       // absolute times; default: chosen (see above)
+  std::vector<int> m;                  // empty: every mode of the series
+  std::optional<double> window_start;  // absolute times; default: chosen (see above)
   std::optional<double> window_end;
   std::size_t jackknife_blocks = 20;
-  bool correlations = true;                 // false: growth only (cheap)
+  bool correlations = true;  // false: growth only (cheap)
 };
 
 struct WindowChoice {
@@ -110,15 +110,15 @@ struct WindowChoice {
 struct TheoryState {
   bool ok = false;
   std::string error;
-  double T = 0;                       // temperature the theory is evaluated at (window mean)
-  double shear_rate = 0;              // the run's (imposed) a
-  double shear_rate_balance = 0;      // Navier-Stokes energy-balance a at T (theory steady state)
-  double T_balance = 0;               // theory's steady T for the run's a (NaN at alpha = 1)
-  double heating_imbalance = 0;       // 2 eta a^2 / (3 n) - zeta0 T at (n, T, alpha, a)
+  double T = 0;                   // temperature the theory is evaluated at (window mean)
+  double shear_rate = 0;          // the run's (imposed) a
+  double shear_rate_balance = 0;  // Navier-Stokes energy-balance a at T (theory steady state)
+  double T_balance = 0;           // theory's steady T for the run's a (NaN at alpha = 1)
+  double heating_imbalance = 0;   // 2 eta a^2 / (3 n) - zeta0 T at (n, T, alpha, a)
   double heating_imbalance_relative = 0;  // / (zeta0 T); NaN at alpha = 1
-  double nu = 0;                      // eta / n at T
-  double collision_frequency = 0;     // Enskog, per particle: 4 sqrt(pi) n chi sqrt(T)
-  double lag_first = 0;               // 3 / collision_frequency
+  double nu = 0;                          // eta / n at T
+  double collision_frequency = 0;         // Enskog, per particle: 4 sqrt(pi) n chi sqrt(T)
+  double lag_first = 0;                   // 3 / collision_frequency
 };
 
 // Measured against theory for one branch. Rates and frequencies in the SIMULATION convention:
@@ -141,8 +141,8 @@ struct BranchFit {
 // K = log(C(t0 + t) C(t0)^-1) / t on a block of fields (simulation convention: dA/dt = K A).
 struct GeneratorEstimate {
   bool ok = false;
-  std::string block;         // "shear" (ux, uy) or "longitudinal" (n, T, uz)
-  std::vector<int> fields;   // indices into (n, T, ux, uy, uz)
+  std::string block;        // "shear" (ux, uy) or "longitudinal" (n, T, uz)
+  std::vector<int> fields;  // indices into (n, T, ux, uy, uz)
   double t0 = 0, t = 0;
   std::vector<std::complex<double>> K, K_theory;  // row-major d x d; theory: M_sim block
   std::vector<double> K_err_re, K_err_im;         // jackknife
@@ -175,7 +175,7 @@ struct GrowthComparison {
   double episode_end_time = 0;  // end of the first growth episode (the series the fit sees)
   double T_fit = 0;  // theory T: mean over the fitted window, else around the departure, else
                      // the stationary window's
-  std::string theory_branch;        // the branch carrying the field
+  std::string theory_branch;                       // the branch carrying the field
   std::complex<double> theory_eigenvalue;          // largest Re of that branch block, run state
   std::complex<double> theory_eigenvalue_balance;  // same at the energy-balance state
   double lift_up_gain = 0, lift_up_time = 0;       // u_y -> u_x at k_m (thermal units)
@@ -196,12 +196,12 @@ struct ModeResult {
   double k = 0;
   bool correlations = false;
   std::string correlation_note;
-  observables::TimeCorrelation C;                   // 5 x 5 over the window
-  std::vector<std::complex<double>> predicted;      // G(t) C(0), layout of C.value
-  std::vector<double> predicted_error;              // |.| propagated from C(0)
+  observables::TimeCorrelation C;                       // 5 x 5 over the window
+  std::vector<std::complex<double>> predicted;          // G(t) C(0), layout of C.value
+  std::vector<double> predicted_error;                  // |.| propagated from C(0)
   std::vector<std::complex<double>> predicted_balance;  // G(t) C(0) at the energy-balance state
-  std::vector<ElementAgreement> agreement;          // 25 elements, run state
-  std::vector<ElementAgreement> agreement_balance;  // 25 elements, energy-balance state
+  std::vector<ElementAgreement> agreement;              // 25 elements, run state
+  std::vector<ElementAgreement> agreement_balance;      // 25 elements, energy-balance state
   // Theory at k_m (run state; and energy-balance state at the same T).
   std::vector<std::pair<std::string, std::complex<double>>> spectrum, spectrum_balance;
   double lift_up_gain = 0, lift_up_time = 0, max_gain = 0, time_of_max = 0;

@@ -15,9 +15,10 @@ struct Snapshot {
   double offset = 0;      // Lees-Edwards offset delta in [0, L)
   double time = 0;        // absolute simulation time
   std::uint64_t collisions = 0;
-  std::vector<Vec3> r;                       // positions
-  std::vector<Vec3> v;                       // lab-frame velocities
-  std::vector<std::array<std::int32_t, 3>> image;  // periodic image counters (unwrapped = r + image L, ignoring offsets)
+  std::vector<Vec3> r;  // positions
+  std::vector<Vec3> v;  // lab-frame velocities
+  std::vector<std::array<std::int32_t, 3>>
+      image;  // periodic image counters (unwrapped = r + image L, ignoring offsets)
 
   std::size_t size() const { return r.size(); }
   double density() const { return static_cast<double>(r.size()) / (L * L * L); }

@@ -15,9 +15,24 @@ struct Vec3 {
   constexpr double& operator[](int a) { return a == 0 ? x : (a == 1 ? y : z); }
   constexpr double operator[](int a) const { return a == 0 ? x : (a == 1 ? y : z); }
 
-  constexpr Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  constexpr Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-  constexpr Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr Vec3& operator+=(const Vec3& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  constexpr Vec3& operator-=(const Vec3& o) {
+    x -= o.x;
+    y -= o.y;
+    z -= o.z;
+    return *this;
+  }
+  constexpr Vec3& operator*=(double s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
   friend constexpr Vec3 operator+(Vec3 a, const Vec3& b) { return a += b; }
   friend constexpr Vec3 operator-(Vec3 a, const Vec3& b) { return a -= b; }
   friend constexpr Vec3 operator-(const Vec3& a) { return {-a.x, -a.y, -a.z}; }
@@ -33,23 +48,44 @@ inline double round_nearest(double x) {
   return (x + k) - k;
 }
 
-constexpr double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-constexpr double norm2(const Vec3& a) { return dot(a, a); }
-inline double norm(const Vec3& a) { return std::sqrt(norm2(a)); }
+constexpr double dot(const Vec3& a, const Vec3& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+constexpr double norm2(const Vec3& a) {
+  return dot(a, a);
+}
+inline double norm(const Vec3& a) {
+  return std::sqrt(norm2(a));
+}
 
 // Symmetric 3x3 tensor stored as xx, yy, zz, xy, xz, yz (accumulators for stress tensors).
 struct Sym3 {
   double xx = 0, yy = 0, zz = 0, xy = 0, xz = 0, yz = 0;
   constexpr Sym3& operator+=(const Sym3& o) {
-    xx += o.xx; yy += o.yy; zz += o.zz; xy += o.xy; xz += o.xz; yz += o.yz;
+    xx += o.xx;
+    yy += o.yy;
+    zz += o.zz;
+    xy += o.xy;
+    xz += o.xz;
+    yz += o.yz;
     return *this;
   }
   constexpr Sym3& operator-=(const Sym3& o) {
-    xx -= o.xx; yy -= o.yy; zz -= o.zz; xy -= o.xy; xz -= o.xz; yz -= o.yz;
+    xx -= o.xx;
+    yy -= o.yy;
+    zz -= o.zz;
+    xy -= o.xy;
+    xz -= o.xz;
+    yz -= o.yz;
     return *this;
   }
   constexpr Sym3& operator*=(double s) {
-    xx *= s; yy *= s; zz *= s; xy *= s; xz *= s; yz *= s;
+    xx *= s;
+    yy *= s;
+    zz *= s;
+    xy *= s;
+    xz *= s;
+    yz *= s;
     return *this;
   }
   friend constexpr Sym3 operator-(Sym3 a, const Sym3& b) { return a -= b; }
@@ -58,8 +94,12 @@ struct Sym3 {
   constexpr double trace() const { return xx + yy + zz; }
   // Symmetrised outer product (a b^T + b a^T) / 2.
   static constexpr Sym3 outer(const Vec3& a, const Vec3& b) {
-    return {a.x * b.x, a.y * b.y, a.z * b.z, 0.5 * (a.x * b.y + a.y * b.x),
-            0.5 * (a.x * b.z + a.z * b.x), 0.5 * (a.y * b.z + a.z * b.y)};
+    return {a.x * b.x,
+            a.y * b.y,
+            a.z * b.z,
+            0.5 * (a.x * b.y + a.y * b.x),
+            0.5 * (a.x * b.z + a.z * b.x),
+            0.5 * (a.y * b.z + a.z * b.y)};
   }
 };
 

@@ -26,13 +26,13 @@ inline Accumulators operator-(const Accumulators& later, const Accumulators& ear
 }
 
 struct EngineStats {
-  std::uint64_t events = 0;       // everything popped from the queue
-  std::uint64_t collisions = 0;   // valid collision events
-  std::uint64_t stale = 0;        // collision predictions invalidated by a partner's collision
-  std::uint64_t crossings = 0;    // cell crossings
-  std::uint64_t rebuilds = 0;     // strain wraps / time rebasing (full re-binning and prediction)
-  std::uint64_t pair_tests = 0;   // calls of the contact-time kernel
-  std::uint64_t promoted = 0;     // stale events answered by the second-best candidate
+  std::uint64_t events = 0;      // everything popped from the queue
+  std::uint64_t collisions = 0;  // valid collision events
+  std::uint64_t stale = 0;       // collision predictions invalidated by a partner's collision
+  std::uint64_t crossings = 0;   // cell crossings
+  std::uint64_t rebuilds = 0;    // strain wraps / time rebasing (full re-binning and prediction)
+  std::uint64_t pair_tests = 0;  // calls of the contact-time kernel
+  std::uint64_t promoted = 0;    // stale events answered by the second-best candidate
 };
 
 }  // namespace granshear

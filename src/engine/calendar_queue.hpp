@@ -178,7 +178,8 @@ class CalendarCore {
     }
     // New year: everything left is in the overflow list.
     double tmin = kInf;
-    for (Id id = overflow_; id != kNone; id = nd[id].qnext) tmin = nd[id].key < tmin ? nd[id].key : tmin;
+    for (Id id = overflow_; id != kNone; id = nd[id].qnext)
+      tmin = nd[id].key < tmin ? nd[id].key : tmin;
     if (!(tmin < kInf)) return false;
     const double year = width_ * n_buckets_;
     const double next_base = base_ + year;

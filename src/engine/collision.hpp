@@ -10,10 +10,10 @@
 namespace granshear {
 
 struct CollisionOutcome {
-  Vec3 impulse;      // momentum given to i (j receives the opposite)
-  Vec3 contact;      // r_i - r_j at contact (minimum image), |contact| = sigma
-  double loss;       // kinetic energy lost, (1/4)(1 - alpha^2)(q.v_ij)^2
-  double alpha;      // restitution used
+  Vec3 impulse;  // momentum given to i (j receives the opposite)
+  Vec3 contact;  // r_i - r_j at contact (minimum image), |contact| = sigma
+  double loss;   // kinetic energy lost, (1/4)(1 - alpha^2)(q.v_ij)^2
+  double alpha;  // restitution used
 };
 
 // Both particles must already be at time `at`. Updates their velocities.

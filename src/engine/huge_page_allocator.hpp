@@ -28,7 +28,8 @@ struct HugePageAllocator {
   T* allocate(std::size_t n) {
     const std::size_t bytes = n * sizeof(T);
     if (bytes < kMinBytes) {
-      return static_cast<T*>(::operator new(bytes, std::align_val_t{alignof(T) > 64 ? alignof(T) : 64}));
+      return static_cast<T*>(
+          ::operator new (bytes, std::align_val_t{alignof(T) > 64 ? alignof(T) : 64}));
     }
     const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
     void* p = std::aligned_alloc(kHuge, rounded);
@@ -41,13 +42,15 @@ struct HugePageAllocator {
   void deallocate(T* p, std::size_t n) noexcept {
     const std::size_t bytes = n * sizeof(T);
     if (bytes < kMinBytes) {
-      ::operator delete(p, std::align_val_t{alignof(T) > 64 ? alignof(T) : 64});
+      ::operator delete (p, std::align_val_t{alignof(T) > 64 ? alignof(T) : 64});
     } else {
       std::free(p);
     }
   }
   template <class U>
-  bool operator==(const HugePageAllocator<U>&) const noexcept { return true; }
+  bool operator==(const HugePageAllocator<U>&) const noexcept {
+    return true;
+  }
 };
 
 template <class T>

@@ -47,7 +47,8 @@ SystemState fcc_lattice(std::int64_t n, double density) {
 void maxwell_velocities(SystemState& s, double temperature, std::uint64_t seed) {
   const std::size_t n = s.size();
   if (n < 2) throw std::invalid_argument("maxwell_velocities: need at least 2 particles");
-  if (!(temperature > 0)) throw std::invalid_argument("maxwell_velocities: temperature must be > 0");
+  if (!(temperature > 0))
+    throw std::invalid_argument("maxwell_velocities: temperature must be > 0");
   Rng rng(seed);
   std::vector<Vec3> V(n);
   Vec3 mean;

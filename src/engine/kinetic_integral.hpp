@@ -11,7 +11,7 @@ namespace granshear {
 inline Sym3 kinetic_integral(const Particle& p, double dt, double shear_rate) {
   const double vx0 = p.v.x - shear_rate * p.r.y;
   const double vy = p.v.y, vz = p.v.z;
-  const double s = shear_rate * vy;              // dV_x/dt = -s
+  const double s = shear_rate * vy;                // dV_x/dt = -s
   const double ix = vx0 * dt - 0.5 * s * dt * dt;  // integral of V_x
   const double ixx = vx0 * vx0 * dt - s * vx0 * dt * dt + s * s * dt * dt * dt / 3.0;
   return {ixx, vy * vy * dt, vz * vz * dt, vy * ix, vz * ix, vy * vz * dt};

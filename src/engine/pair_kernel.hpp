@@ -59,7 +59,8 @@ struct PairKernel {
 #endif
   }
 
-  // Minimum image of (dx, dy, dz), (dvx) at reference time ref (minimum_image() in lees_edwards.hpp).
+  // Minimum image of (dx, dy, dz), (dvx) at reference time ref (minimum_image() in
+  // lees_edwards.hpp).
   void image(double& dx, double& dy, double& dz, double& dvx, double ref) const {
     if constexpr (Sheared) {
       const double gamma = gamma0 + shear_rate * ref;
@@ -123,12 +124,14 @@ struct PairKernel {
   void image2(__m128d& dx, __m128d& dy, __m128d& dz, __m128d& dvx, __m128d ref) const {
     const __m128d vL = _mm_set1_pd(L), vinv = _mm_set1_pd(inv_L);
     if constexpr (Sheared) {
-      const __m128d gamma = _mm_add_pd(_mm_set1_pd(gamma0), _mm_mul_pd(_mm_set1_pd(shear_rate), ref));
+      const __m128d gamma =
+          _mm_add_pd(_mm_set1_pd(gamma0), _mm_mul_pd(_mm_set1_pd(shear_rate), ref));
       const __m128d ny = round2(_mm_mul_pd(dy, vinv));
       dy = _mm_sub_pd(dy, _mm_mul_pd(ny, vL));
       dx = _mm_sub_pd(dx, _mm_mul_pd(_mm_mul_pd(ny, gamma), vL));
       dvx = _mm_sub_pd(dvx, _mm_mul_pd(ny, _mm_set1_pd(image_velocity)));
-      dx = _mm_sub_pd(dx, _mm_mul_pd(vL, round2(_mm_mul_pd(_mm_sub_pd(dx, _mm_mul_pd(gamma, dy)), vinv))));
+      dx = _mm_sub_pd(
+          dx, _mm_mul_pd(vL, round2(_mm_mul_pd(_mm_sub_pd(dx, _mm_mul_pd(gamma, dy)), vinv))));
     } else {
       dy = _mm_sub_pd(dy, _mm_mul_pd(round2(_mm_mul_pd(dy, vinv)), vL));
       dx = _mm_sub_pd(dx, _mm_mul_pd(vL, round2(_mm_mul_pd(dx, vinv))));
@@ -138,11 +141,13 @@ struct PairKernel {
   __m128d contact2(__m128d dx, __m128d dy, __m128d dz, __m128d dvx, __m128d dvy, __m128d dvz,
                    __m128d ref) const {
     const __m128d zero = _mm_setzero_pd();
-    const __m128d b = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dvx), _mm_mul_pd(dy, dvy)), _mm_mul_pd(dz, dvz));
+    const __m128d b =
+        _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dvx), _mm_mul_pd(dy, dvy)), _mm_mul_pd(dz, dvz));
     const __m128d gap = _mm_sub_pd(
         _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz)),
         _mm_set1_pd(sigma2));
-    const __m128d v2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dvx, dvx), _mm_mul_pd(dvy, dvy)), _mm_mul_pd(dvz, dvz));
+    const __m128d v2 =
+        _mm_add_pd(_mm_add_pd(_mm_mul_pd(dvx, dvx), _mm_mul_pd(dvy, dvy)), _mm_mul_pd(dvz, dvz));
     const __m128d disc = _mm_sub_pd(_mm_mul_pd(b, b), _mm_mul_pd(v2, gap));
     const __m128d sq = _mm_sqrt_pd(_mm_max_pd(disc, zero));
     const __m128d nb = _mm_xor_pd(b, _mm_set1_pd(-0.0));
@@ -170,7 +175,8 @@ struct PairKernel {
                   cz = _mm_set1_pd(c.r.z + c.v.z * dt);
     __m128d dx = _mm_sub_pd(P.rx, cx), dy = _mm_sub_pd(P.ry, cy), dz = _mm_sub_pd(P.rz, cz);
     __m128d dvx = _mm_sub_pd(P.vx, _mm_set1_pd(c.v.x));
-    const __m128d dvy = _mm_sub_pd(P.vy, _mm_set1_pd(c.v.y)), dvz = _mm_sub_pd(P.vz, _mm_set1_pd(c.v.z));
+    const __m128d dvy = _mm_sub_pd(P.vy, _mm_set1_pd(c.v.y)),
+                  dvz = _mm_sub_pd(P.vz, _mm_set1_pd(c.v.z));
     image2(dx, dy, dz, dvx, P.ref);
     return contact2(dx, dy, dz, dvx, dvy, dvz, P.ref);
   }

@@ -8,11 +8,11 @@
 namespace granshear {
 
 struct alignas(64) Particle {
-  Vec3 r;                  // position at local time t (may lie just outside the cell until advanced)
-  Vec3 v;                  // lab-frame velocity
-  double t = 0;            // local time of r
-  std::uint32_t count = 0; // collisions so far (wraps harmlessly; only compared for equality)
-  std::int32_t cell = -1;  // cell-grid index (fast engine only)
+  Vec3 r;        // position at local time t (may lie just outside the cell until advanced)
+  Vec3 v;        // lab-frame velocity
+  double t = 0;  // local time of r
+  std::uint32_t count = 0;  // collisions so far (wraps harmlessly; only compared for equality)
+  std::int32_t cell = -1;   // cell-grid index (fast engine only)
 
   Vec3 position_at(double time) const { return r + v * (time - t); }
 };

@@ -12,10 +12,12 @@
 namespace granshear {
 
 // The strain only matters mod 1 (the offset only mod L); engines keep it in [-1/2, 1/2].
-inline double reduced_strain(double g) { return g - std::nearbyint(g); }
+inline double reduced_strain(double g) {
+  return g - std::nearbyint(g);
+}
 
 struct RebuildSchedule {
-  double wrap_time = kNever;                 // local time at which |strain| reaches 1/2
+  double wrap_time = kNever;                   // local time at which |strain| reaches 1/2
   std::uint64_t rebase_at_collisions = ~0ull;  // collision count of the next plain rebase
 
   static std::uint64_t default_interval(std::size_t n) { return 100ull * n; }

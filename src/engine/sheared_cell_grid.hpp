@@ -38,8 +38,9 @@ class ShearedCellGrid {
     inv_L_ = 1.0 / L;
     sheared_ = sheared;
     const double slack = 1.0 + 1e-9;  // contact distance plus round-off
-    const double min_w[3] = {sigma * slack * (sheared ? std::sqrt(1 + kMaxStrain * kMaxStrain) : 1.0),
-                             sigma * slack, sigma * slack};
+    const double min_w[3] = {
+        sigma * slack * (sheared ? std::sqrt(1 + kMaxStrain * kMaxStrain) : 1.0), sigma * slack,
+        sigma * slack};
     for (int a = 0; a < 3; ++a) {
       const double cells = std::floor(L / min_w[a]);
       if (cells < 4) {
@@ -118,7 +119,8 @@ class ShearedCellGrid {
       const Exit e = interval_exit(s0, bx, -shear_rate * v.y, lo, lo + w_[0]);
       best = {e.dt, e.side > 0 ? 1 : 0};
       int up;
-      const __m128d dt = linear_dt2(_mm_set_pd(r.z, r.y), _mm_set_pd(v.z, v.y), 1, ic[1], ic[2], up);
+      const __m128d dt =
+          linear_dt2(_mm_set_pd(r.z, r.y), _mm_set_pd(v.z, v.y), 1, ic[1], ic[2], up);
       keep_earlier(best, _mm_cvtsd_f64(dt), 2 + (up & 1));
       keep_earlier(best, _mm_cvtsd_f64(_mm_unpackhi_pd(dt, dt)), 4 + (up >> 1));
     } else {
@@ -136,7 +138,8 @@ class ShearedCellGrid {
 
   // exit_of() one axis at a time (the definition; kept for the tests).
   template <bool Curved>
-  CellExit exit_reference(Id c, const Vec3& r, const Vec3& v, double gamma, double shear_rate) const {
+  CellExit exit_reference(Id c, const Vec3& r, const Vec3& v, double gamma,
+                          double shear_rate) const {
     const auto ic = coords(c);
     CellExit best{kNever, 0};
     const double sx = r.x - gamma * r.y;
@@ -174,8 +177,12 @@ class ShearedCellGrid {
   void clear() {
     std::fill(head_.begin(), head_.end(), kNone);
   }
-  Id head(Id c) const { return head_[slot(c)]; }
-  Id next(Id id) const { return next_of(id); }
+  Id head(Id c) const {
+    return head_[slot(c)];
+  }
+  Id next(Id id) const {
+    return next_of(id);
+  }
 
   // A block of cells: nx consecutive x coordinates from x0 (unwrapped, >= -n), and lists of
   // wrapped y and z coordinates.
@@ -248,7 +255,8 @@ class ShearedCellGrid {
   // slots come from tables indexed by the axis. Returns -1 if there are more than cap.
   Id gather_entering(Id c, int face, Id* out, Id cap) const {
     if (cap < 3 * 9) return -1;
-    return dense_ ? gather_entering_of<3>(c, face, out, cap) : gather_entering_of<1>(c, face, out, cap);
+    return dense_ ? gather_entering_of<3>(c, face, out, cap)
+                  : gather_entering_of<1>(c, face, out, cap);
   }
 
   // The union of the blocks around two cells that are equal or adjacent along every axis;
@@ -289,20 +297,34 @@ class ShearedCellGrid {
   template <int M>
   Id gather_shape(int shape, const Block& b, Id* out, Id cap) const {
     switch (shape) {
-      case 2 * 16 + 2 * 4 + 2: return gather_of<M, 3, 3, 3>(b, out, cap);
-      case 2 * 16 + 2 * 4 + 3: return gather_of<M, 3, 3, 4>(b, out, cap);
-      case 2 * 16 + 3 * 4 + 2: return gather_of<M, 3, 4, 3>(b, out, cap);
-      case 2 * 16 + 3 * 4 + 3: return gather_of<M, 3, 4, 4>(b, out, cap);
-      case 3 * 16 + 2 * 4 + 2: return gather_of<M, 4, 3, 3>(b, out, cap);
-      case 3 * 16 + 2 * 4 + 3: return gather_of<M, 4, 3, 4>(b, out, cap);
-      case 3 * 16 + 3 * 4 + 2: return gather_of<M, 4, 4, 3>(b, out, cap);
-      case 3 * 16 + 3 * 4 + 3: return gather_of<M, 4, 4, 4>(b, out, cap);
-      case 0 * 16 + 2 * 4 + 2: return gather_of<M, 1, 3, 3>(b, out, cap);
-      case 2 * 16 + 0 * 4 + 2: return gather_of<M, 3, 1, 3>(b, out, cap);
-      case 2 * 16 + 2 * 4 + 0: return gather_of<M, 3, 3, 1>(b, out, cap);
-      case 2 * 16 + 0 * 4 + 0: return gather_of<M, 3, 1, 1>(b, out, cap);
-      case 0: return gather_of<M, 1, 1, 1>(b, out, cap);
-      default: return gather_checked(b, out, cap);
+      case 2 * 16 + 2 * 4 + 2:
+        return gather_of<M, 3, 3, 3>(b, out, cap);
+      case 2 * 16 + 2 * 4 + 3:
+        return gather_of<M, 3, 3, 4>(b, out, cap);
+      case 2 * 16 + 3 * 4 + 2:
+        return gather_of<M, 3, 4, 3>(b, out, cap);
+      case 2 * 16 + 3 * 4 + 3:
+        return gather_of<M, 3, 4, 4>(b, out, cap);
+      case 3 * 16 + 2 * 4 + 2:
+        return gather_of<M, 4, 3, 3>(b, out, cap);
+      case 3 * 16 + 2 * 4 + 3:
+        return gather_of<M, 4, 3, 4>(b, out, cap);
+      case 3 * 16 + 3 * 4 + 2:
+        return gather_of<M, 4, 4, 3>(b, out, cap);
+      case 3 * 16 + 3 * 4 + 3:
+        return gather_of<M, 4, 4, 4>(b, out, cap);
+      case 0 * 16 + 2 * 4 + 2:
+        return gather_of<M, 1, 3, 3>(b, out, cap);
+      case 2 * 16 + 0 * 4 + 2:
+        return gather_of<M, 3, 1, 3>(b, out, cap);
+      case 2 * 16 + 2 * 4 + 0:
+        return gather_of<M, 3, 3, 1>(b, out, cap);
+      case 2 * 16 + 0 * 4 + 0:
+        return gather_of<M, 3, 1, 1>(b, out, cap);
+      case 0:
+        return gather_of<M, 1, 1, 1>(b, out, cap);
+      default:
+        return gather_checked(b, out, cap);
     }
   }
 
@@ -319,7 +341,8 @@ class ShearedCellGrid {
     for (int iz = 0; iz < NZ; ++iz) {
 #pragma GCC unroll 4
       for (int iy = 0; iy < NY; ++iy) {
-        const Id* heads = head_.data() + (static_cast<std::ptrdiff_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
+        const Id* heads =
+            head_.data() + (static_cast<std::ptrdiff_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
 #pragma GCC unroll 4
         for (int ix = 0; ix < NX; ++ix) {
           Id j = heads[xs[ix]];
@@ -402,7 +425,8 @@ class ShearedCellGrid {
     const int lo = a == 0 ? 1 : 0, hi = a == 2 ? 1 : 2;
     const std::ptrdiff_t base = off[a][(face & 1) ? 2 : 0];
     std::ptrdiff_t k = 0;
-    const std::ptrdiff_t lim = static_cast<std::ptrdiff_t>(cap) - 9 * M;  // as in gather_forward_of()
+    const std::ptrdiff_t lim =
+        static_cast<std::ptrdiff_t>(cap) - 9 * M;  // as in gather_forward_of()
 #pragma GCC unroll 3
     for (int i = 0; i < 3; ++i) {
 #pragma GCC unroll 3
@@ -431,7 +455,8 @@ class ShearedCellGrid {
     const int x = wrap(b.x0 + 1, n_[0]);
     for (int iz = 0; iz < b.nz; ++iz) {
       for (int iy = 0; iy < b.ny; ++iy) {
-        __builtin_prefetch(head_.data() + (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0] + x);
+        __builtin_prefetch(head_.data() +
+                           (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0] + x);
       }
     }
   }
@@ -450,7 +475,8 @@ class ShearedCellGrid {
   void for_each_in(const Block& b, F&& f) const {
     for (int iz = 0; iz < b.nz; ++iz) {
       for (int iy = 0; iy < b.ny; ++iy) {
-        const Id* heads = head_.data() + (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
+        const Id* heads =
+            head_.data() + (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
         for (int ix = 0; ix < b.nx; ++ix) {
           for (Id j = heads[wrap(b.x0 + ix, n_[0])]; j != kNone; j = next_of(j)) f(j);
         }
@@ -458,7 +484,9 @@ class ShearedCellGrid {
     }
   }
 
-  static int wrap(int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); }
+  static int wrap(int i, int n) {
+    return i < 0 ? i + n : (i >= n ? i - n : i);
+  }
 
  private:
   // interval_exit() along an axis without curvature, in closed form (the same values): the face
@@ -472,8 +500,8 @@ class ShearedCellGrid {
     // Branch-free (the direction of motion is a coin toss for the branch predictor).
     const __m128d vb = _mm_set_sd(b), zero = _mm_setzero_pd();
     const __m128d m_up = _mm_cmpgt_sd(vb, zero);
-    const __m128d num = _mm_or_pd(_mm_and_pd(m_up, _mm_set_sd(hi - s0)),
-                                  _mm_andnot_pd(m_up, _mm_set_sd(lo - s0)));
+    const __m128d num =
+        _mm_or_pd(_mm_and_pd(m_up, _mm_set_sd(hi - s0)), _mm_andnot_pd(m_up, _mm_set_sd(lo - s0)));
     const __m128d q = _mm_max_sd(_mm_div_sd(num, vb), zero);  // q > 0 ? q : +0
     const __m128d m_still = _mm_cmpeq_sd(vb, zero);
     const double dt = _mm_cvtsd_f64(
@@ -486,7 +514,8 @@ class ShearedCellGrid {
     const int earlier = -static_cast<int>(dt < best.dt);
     best.face ^= (best.face ^ (2 * a + static_cast<int>(up))) & earlier;
 #if GRANSHEAR_SSE2
-    best.dt = _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(dt), _mm_set_sd(best.dt)));  // dt < best ? dt : best
+    best.dt =
+        _mm_cvtsd_f64(_mm_min_sd(_mm_set_sd(dt), _mm_set_sd(best.dt)));  // dt < best ? dt : best
 #else
     best.dt = dt < best.dt ? dt : best.dt;
 #endif
@@ -497,16 +526,19 @@ class ShearedCellGrid {
   // i1; up gets the "moving up" bits. Lane by lane the same operations as linear_exit().
   __m128d linear_dt2(__m128d s, __m128d b, int a, int i0, int i1, int& up) const {
     const __m128d w = _mm_set_pd(w_[a + 1], w_[a]);
-    const __m128d lo = _mm_add_pd(_mm_set_pd(lo_[a + 1], lo_[a]),
-                                  _mm_mul_pd(_mm_set_pd(static_cast<double>(i1), static_cast<double>(i0)), w));
+    const __m128d lo =
+        _mm_add_pd(_mm_set_pd(lo_[a + 1], lo_[a]),
+                   _mm_mul_pd(_mm_set_pd(static_cast<double>(i1), static_cast<double>(i0)), w));
     const __m128d k = _mm_set1_pd(0x1.8p52);  // round_nearest()
     const __m128d centre = _mm_add_pd(lo, _mm_mul_pd(_mm_set1_pd(0.5), w));
-    const __m128d nr = _mm_sub_pd(_mm_add_pd(_mm_mul_pd(_mm_sub_pd(s, centre), _mm_set1_pd(inv_L_)), k), k);
+    const __m128d nr =
+        _mm_sub_pd(_mm_add_pd(_mm_mul_pd(_mm_sub_pd(s, centre), _mm_set1_pd(inv_L_)), k), k);
     const __m128d s0 = _mm_sub_pd(s, _mm_mul_pd(_mm_set1_pd(L_), nr));
     const __m128d hi = _mm_add_pd(lo, w);
     const __m128d zero = _mm_setzero_pd();
     const __m128d m_up = _mm_cmpgt_pd(b, zero);
-    const __m128d num = _mm_or_pd(_mm_and_pd(m_up, _mm_sub_pd(hi, s0)), _mm_andnot_pd(m_up, _mm_sub_pd(lo, s0)));
+    const __m128d num =
+        _mm_or_pd(_mm_and_pd(m_up, _mm_sub_pd(hi, s0)), _mm_andnot_pd(m_up, _mm_sub_pd(lo, s0)));
     const __m128d q = _mm_max_pd(_mm_div_pd(num, b), zero);
     const __m128d m_still = _mm_cmpeq_pd(b, zero);
     up = _mm_movemask_pd(m_up);
@@ -522,14 +554,19 @@ class ShearedCellGrid {
 
   // link_[id + 1] is the member after id; link_[0] (the link of kNone) is kNone, so chains can
   // be followed without a test.
-  Id& next_ref(Id id) { return link_[static_cast<std::size_t>(id + 1)]; }
-  Id next_of(Id id) const { return link_[static_cast<std::size_t>(id + 1)]; }
+  Id& next_ref(Id id) {
+    return link_[static_cast<std::size_t>(id + 1)];
+  }
+  Id next_of(Id id) const {
+    return link_[static_cast<std::size_t>(id + 1)];
+  }
 
   Id gather_checked(const Block& b, Id* out, Id cap) const {
     Id k = 0;
     for (int iz = 0; iz < b.nz; ++iz) {
       for (int iy = 0; iy < b.ny; ++iy) {
-        const Id* heads = head_.data() + (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
+        const Id* heads =
+            head_.data() + (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
         for (int ix = 0; ix < b.nx; ++ix) {
           for (Id j = heads[wrap(b.x0 + ix, n_[0])]; j >= 0; j = next_of(j)) {
             if (k == cap) return -1;

@@ -10,13 +10,13 @@
 namespace granshear {
 
 struct SystemState {
-  double L = 0;            // cubic box side
-  double shear_rate = 0;   // a (velocities carry the profile a y x_hat)
-  double strain = 0;       // gamma: Lees-Edwards offset delta = gamma L (any value; mod 1 matters)
-  double time = 0;         // absolute simulation time
+  double L = 0;           // cubic box side
+  double shear_rate = 0;  // a (velocities carry the profile a y x_hat)
+  double strain = 0;      // gamma: Lees-Edwards offset delta = gamma L (any value; mod 1 matters)
+  double time = 0;        // absolute simulation time
   std::uint64_t collisions = 0;
-  std::vector<Vec3> r;     // positions in [-L/2, L/2)^3
-  std::vector<Vec3> v;     // lab-frame velocities
+  std::vector<Vec3> r;                             // positions in [-L/2, L/2)^3
+  std::vector<Vec3> v;                             // lab-frame velocities
   std::vector<std::array<std::int32_t, 3>> image;  // boundary crossings per axis
   std::vector<double> last_collision;  // absolute time of each sphere's last collision (-inf: none)
 

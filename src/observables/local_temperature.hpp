@@ -1,6 +1,6 @@
 #pragma once
-// Temperature relative to the local, binned mean flow (docs/model.md section 2: once structure forms the
-// mean flow is no longer a y).
+// Temperature relative to the local, binned mean flow (docs/model.md section 2: once structure
+// forms the mean flow is no longer a y).
 //
 // The cell is cut into B x B bins in (y, z) (B = local_flow_bins; bins span the whole cell in x,
 // the flow direction, in which the flow is homogeneous). In bin b with n_b particles and mean

@@ -17,8 +17,7 @@ double floor_at(std::span<const double> floor, std::size_t i) {
 // The plateau criterion of the header: (p, resume) or nothing. y is the centred 5-sample moving
 // average of ln amp (over the samples with amp > 0, within [0, n)).
 std::optional<std::pair<std::size_t, std::size_t>> find_plateau(std::span<const double> amp,
-                                                                std::size_t first,
-                                                                std::size_t last,
+                                                                std::size_t first, std::size_t last,
                                                                 const GrowthCriteria& c) {
   const std::size_t n = amp.size();
   std::vector<double> y(n, 0.0);

@@ -4,9 +4,9 @@
 //
 // With V_i = v_i - a y_i x_hat (peculiar velocity) and Vbar = (1/N) sum_i V_i:
 //   T_ab = sum_i (V_i - Vbar)_a (V_i - Vbar)_b / (N - 1),   T = trace(T_ab) / 3,
-// i.e. (3/2)(N - 1) T = sum_i |V_i - Vbar|^2 / 2 (docs/model.md section 2: N - 1 degrees of freedom per
-// direction because the total peculiar momentum is fixed). The engine conserves sum_i V_i (it is
-// zero from the start), so subtracting Vbar changes nothing there; it makes the N - 1 count
+// i.e. (3/2)(N - 1) T = sum_i |V_i - Vbar|^2 / 2 (docs/model.md section 2: N - 1 degrees of freedom
+// per direction because the total peculiar momentum is fixed). The engine conserves sum_i V_i (it
+// is zero from the start), so subtracting Vbar changes nothing there; it makes the N - 1 count
 // exact (unbiased for any Maxwellian, whatever its mean) for states that are not zeroed.
 #include <cstddef>
 

@@ -43,8 +43,8 @@ std::string g(double x) {
 bool simple_name(const std::string& s) {
   if (s.empty()) return false;
   return std::all_of(s.begin(), s.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-           c == '_' || c == '-';
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-';
   });
 }
 
@@ -138,19 +138,18 @@ std::optional<CollapseReport> CollapseDetector::check(std::uint64_t collisions, 
 
 std::string collapse_message(const CollapseReport& r, const std::string& stage_name,
                              int stage_index, double current_tc, const std::string& where) {
-  std::string m = "inelastic collapse in stage '" + stage_name + "' at t = " + g(r.time) +
-                  " (collision " + std::to_string(r.collisions) + "): the last " +
-                  std::to_string(r.window_collisions) + " collisions advanced the time by " +
-                  g(r.window_time) + " (a fraction " + g(r.window_time / r.expected_time) +
-                  " of the " + g(r.expected_time) + " they take in a homogeneous gas at T = " +
-                  g(r.temperature) + "), and " + std::to_string(r.grain_count) +
-                  (r.grain_count == 1 ? " grain carries " : " grains carry ") +
-                  std::to_string(static_cast<int>(std::lround(100 * r.share))) +
-                  "% of them: ";
+  std::string m =
+      "inelastic collapse in stage '" + stage_name + "' at t = " + g(r.time) + " (collision " +
+      std::to_string(r.collisions) + "): the last " + std::to_string(r.window_collisions) +
+      " collisions advanced the time by " + g(r.window_time) + " (a fraction " +
+      g(r.window_time / r.expected_time) + " of the " + g(r.expected_time) +
+      " they take in a homogeneous gas at T = " + g(r.temperature) + "), and " +
+      std::to_string(r.grain_count) + (r.grain_count == 1 ? " grain carries " : " grains carry ") +
+      std::to_string(static_cast<int>(std::lround(100 * r.share))) + "% of them: ";
   for (std::size_t j = 0; j < r.grains.size(); ++j) {
     if (j) m += ", ";
-    m += "grain " + std::to_string(r.grains[j].id) + " (" +
-         std::to_string(r.grains[j].collisions) + " collisions)";
+    m += "grain " + std::to_string(r.grains[j].id) + " (" + std::to_string(r.grains[j].collisions) +
+         " collisions)";
   }
   if (r.grain_count > r.grains.size()) m += ", ...";
   m += ". These grains collide ever faster without the clock advancing; the run cannot go on. ";
@@ -166,7 +165,8 @@ std::string collapse_message(const CollapseReport& r, const std::string& stage_n
          one_digit(tc) + " (" + why + ")";
   } else {
     m += "Use the TC model (collisions elastic for grains that collided less than tc ago): add "
-         "`tc = " + one_digit(tc) + "` to stage '" + stage_name + "' (" + why + ")";
+         "`tc = " +
+         one_digit(tc) + "` to stage '" + stage_name + "' (" + why + ")";
   }
   const std::string key = simple_name(stage_name) ? stage_name : std::to_string(stage_index);
   m += " and start a new run, e.g. `granshear run CONFIG --out NEWDIR --set stage." + key +

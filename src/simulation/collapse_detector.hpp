@@ -17,8 +17,9 @@
 //      (from the engine's per-grain collision counters before and after) are at most
 //      max(kCollapseMinGrains, kCollapseGrainFraction * N).
 // Both must hold. Clustering alone (dense regions colliding 10-100 times faster than the mean)
-// fails 1; a homogeneous gas fails 2 (90% of its collisions are spread over ~70% of the grains). The detector only observes: it never changes the trajectory, and it keeps no
-// state that a checkpoint would need (a resumed run starts a new window).
+// fails 1; a homogeneous gas fails 2 (90% of its collisions are spread over ~70% of the grains).
+// The detector only observes: it never changes the trajectory, and it keeps no state that a
+// checkpoint would need (a resumed run starts a new window).
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -64,8 +65,8 @@ inline constexpr std::size_t kCollapseGrainsListed = 8;
 double enskog_collision_frequency(double density, double temperature);
 
 struct CollapseGrain {
-  std::size_t id = 0;             // grain index (row in snapshots and trajectory frames)
-  std::uint64_t collisions = 0;   // its collisions in the window
+  std::size_t id = 0;            // grain index (row in snapshots and trajectory frames)
+  std::uint64_t collisions = 0;  // its collisions in the window
 };
 
 struct CollapseReport {

@@ -882,8 +882,8 @@ struct Simulation::Impl {
       rule =
           ds.rule_kind == 1 ? AnyRule(TCModel{ds.alpha, ds.tc}) : AnyRule(ConstantAlpha{ds.alpha});
     } else {
-      throw SetupError("checkpoint " + lc.path.string() +
-                       ": no 'rule' section and rule_kind " + std::to_string(ds.rule_kind) +
+      throw SetupError("checkpoint " + lc.path.string() + ": no 'rule' section and rule_kind " +
+                       std::to_string(ds.rule_kind) +
                        " (only 0, constant alpha, and 1, TC model, were written without one)");
     }
     make_engine(img, rule);

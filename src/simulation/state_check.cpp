@@ -64,7 +64,8 @@ void for_near_pairs(const SystemState& s, F&& visit) {
         for (int dz = -1; dz <= 1; ++dz) {
           for (std::int32_t j : cells[index(x, wrap(yy), wrap(cz + dz))]) {
             if (static_cast<std::size_t>(j) > i) {
-              visit(i, static_cast<std::size_t>(j), distance(s, le, i, static_cast<std::size_t>(j)));
+              visit(i, static_cast<std::size_t>(j),
+                    distance(s, le, i, static_cast<std::size_t>(j)));
             }
           }
         }

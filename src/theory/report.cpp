@@ -146,8 +146,8 @@ void write_directions_csv(const std::filesystem::path& file,
   std::ofstream out = open_csv(file);
   out << "theta,k_c,k_c_crossing,L_c\n";
   for (const DirectionPoint& p : directions) {
-    out << csv_number(p.theta) << ',' << csv_number(p.k_c) << ',' << csv_number(p.k_c_crossing) << ','
-        << csv_number(p.L_c) << '\n';
+    out << csv_number(p.theta) << ',' << csv_number(p.k_c) << ',' << csv_number(p.k_c_crossing)
+        << ',' << csv_number(p.L_c) << '\n';
   }
   check_written(out, file);
 }

@@ -21,7 +21,8 @@ TEST(Conservation, ElasticEnergyDriftAndMomentum) {
 }
 
 TEST(Conservation, ShearedMomentum) {
-  // Under shear P_y and P_z are conserved, and so is sum V_x = sum (v_x - a y) (its rate is -a P_y).
+  // Under shear P_y and P_z are conserved, and so is sum V_x = sum (v_x - a y) (its rate is -a
+  // P_y).
   const SystemState s0 = testing::melted_fluid(500, 0.25, 1.0, 32, 2);
   EventEngine<ConstantAlpha> e(s0, ConstantAlpha{0.7});
   e.run(s0.collisions + 500000);

@@ -18,10 +18,18 @@ void run_and_check(double density, double shear_rate, double alpha, std::uint64_
   EXPECT_EQ(e.collisions(), 1000000u);
 }
 
-TEST(NoOverlap, DiluteElastic) { run_and_check(0.25, 0.0, 1.0, 21); }
-TEST(NoOverlap, DenseElastic) { run_and_check(0.85, 0.0, 1.0, 22); }
-TEST(NoOverlap, ShearedInelastic) { run_and_check(0.25, 1.0, 0.7, 23); }
-TEST(NoOverlap, ShearedDenseInelastic) { run_and_check(0.85, 1.0, 0.8, 24); }
+TEST(NoOverlap, DiluteElastic) {
+  run_and_check(0.25, 0.0, 1.0, 21);
+}
+TEST(NoOverlap, DenseElastic) {
+  run_and_check(0.85, 0.0, 1.0, 22);
+}
+TEST(NoOverlap, ShearedInelastic) {
+  run_and_check(0.25, 1.0, 0.7, 23);
+}
+TEST(NoOverlap, ShearedDenseInelastic) {
+  run_and_check(0.85, 1.0, 0.8, 24);
+}
 
 }  // namespace
 }  // namespace granshear

@@ -82,17 +82,17 @@ TEST(ModesEquilibrium, ShearDecayAndSoundFrequencyMatchEnskog) {
       if (b.branch == "shear_x" || b.branch == "shear_y") {
         ASSERT_TRUE(b.ok) << b.branch << ": " << b.note;
         shear.emplace_back(b.gamma, b.gamma_error);
-        std::printf("direction %zu %s: gamma = %.5f +- %.5f (nu k^2 = %.5f)\n", d,
-                    b.branch.c_str(), b.gamma, b.gamma_error, nuk2);
+        std::printf("direction %zu %s: gamma = %.5f +- %.5f (nu k^2 = %.5f)\n", d, b.branch.c_str(),
+                    b.gamma, b.gamma_error, nuk2);
       }
       if (b.branch == "sound") {
         ASSERT_TRUE(b.ok) << b.note;
         sound.emplace_back(b.omega, b.omega_error);
         im_lambda = b.theory_omega;
-        std::printf("direction %zu sound: omega = %.5f +- %.5f, gamma = %.5f +- %.5f (c k = "
-                    "%.5f, Navier-Stokes Im lambda = %.5f, Re lambda = %.5f)\n",
-                    d, b.omega, b.omega_error, b.gamma, b.gamma_error, ck, b.theory_omega,
-                    -b.theory_gamma);
+        std::printf(
+            "direction %zu sound: omega = %.5f +- %.5f, gamma = %.5f +- %.5f (c k = "
+            "%.5f, Navier-Stokes Im lambda = %.5f, Re lambda = %.5f)\n",
+            d, b.omega, b.omega_error, b.gamma, b.gamma_error, ck, b.theory_omega, -b.theory_gamma);
       }
     }
     const analysis::GeneratorEstimate& g = mr.longitudinal_generator;
@@ -101,12 +101,14 @@ TEST(ModesEquilibrium, ShearDecayAndSoundFrequencyMatchEnskog) {
     mass.emplace_back(g.K[2].imag(), g.K_err_im[2]);
   }
   const Combined cs = combine(shear), cw = combine(sound), cm = combine(mass);
-  std::printf("shear: gamma = %.5f +- %.5f over %d estimates; nu k^2 = %.5f (Enskog nu = %.5f); "
-              "ratio %.4f +- %.4f\n",
-              cs.mean, cs.error, cs.n, nuk2, nuk2 / (k * k), cs.mean / nuk2, cs.error / nuk2);
-  std::printf("sound: omega = %.5f +- %.5f over %d; c k = %.5f (c = %.5f); ratio %.4f +- %.4f; "
-              "Navier-Stokes Im lambda(k) / c k = %.4f\n",
-              cw.mean, cw.error, cw.n, ck, ck / k, cw.mean / ck, cw.error / ck, im_lambda / ck);
+  std::printf(
+      "shear: gamma = %.5f +- %.5f over %d estimates; nu k^2 = %.5f (Enskog nu = %.5f); "
+      "ratio %.4f +- %.4f\n",
+      cs.mean, cs.error, cs.n, nuk2, nuk2 / (k * k), cs.mean / nuk2, cs.error / nuk2);
+  std::printf(
+      "sound: omega = %.5f +- %.5f over %d; c k = %.5f (c = %.5f); ratio %.4f +- %.4f; "
+      "Navier-Stokes Im lambda(k) / c k = %.4f\n",
+      cw.mean, cw.error, cw.n, ck, ck / k, cw.mean / ck, cw.error / ck, im_lambda / ck);
   std::printf("mass conservation: K_n,uz = %.5f i +- %.5f (theory i k = %.5f i)\n", cm.mean,
               cm.error, k);
   EXPECT_NEAR(cs.mean / nuk2, 1.0, 0.10);

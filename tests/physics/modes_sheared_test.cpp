@@ -58,25 +58,28 @@ TEST(ModesSheared, LiftUpCouplingHasTheSignAndTimeDependenceOfTheTheory) {
   const analysis::ModeResult& mr = r.modes[0];
   ASSERT_TRUE(mr.correlations) << mr.correlation_note;
   const double nuk2 = r.theory.nu * mr.k * mr.k;
-  std::printf("T = %.4f (theory steady T for this a: %.4f), a = %.5f, k = %.5f, nu k^2 = %.5f, "
-              "a / (nu k^2) = %.2f\n",
-              r.theory.T, r.theory.T_balance, a, mr.k, nuk2, a / nuk2);
+  std::printf(
+      "T = %.4f (theory steady T for this a: %.4f), a = %.5f, k = %.5f, nu k^2 = %.5f, "
+      "a / (nu k^2) = %.2f\n",
+      r.theory.T, r.theory.T_balance, a, mr.k, nuk2, a / nuk2);
 
   const analysis::GeneratorEstimate& g = mr.shear_generator;
   ASSERT_TRUE(g.ok) << g.note;
   // Row-major (ux, uy): K[0] = K_xx, K[1] = K_xy, K[2] = K_yx, K[3] = K_yy.
-  std::printf("generator (t0 = %.3g, t = %.3g): K_xx = %.5f +- %.5f, K_xy = %.5f +- %.5f, "
-              "K_yx = %.5f +- %.5f, K_yy = %.5f +- %.5f; theory -nu k^2 = %.5f, -a = %.5f\n",
-              g.t0, g.t, g.K[0].real(), g.K_err_re[0], g.K[1].real(), g.K_err_re[1],
-              g.K[2].real(), g.K_err_re[2], g.K[3].real(), g.K_err_re[3], -nuk2, -a);
+  std::printf(
+      "generator (t0 = %.3g, t = %.3g): K_xx = %.5f +- %.5f, K_xy = %.5f +- %.5f, "
+      "K_yx = %.5f +- %.5f, K_yy = %.5f +- %.5f; theory -nu k^2 = %.5f, -a = %.5f\n",
+      g.t0, g.t, g.K[0].real(), g.K_err_re[0], g.K[1].real(), g.K_err_re[1], g.K[2].real(),
+      g.K_err_re[2], g.K[3].real(), g.K_err_re[3], -nuk2, -a);
   EXPECT_NEAR(g.K[1].real() / -a, 1.0, 0.10);
 
   const analysis::LiftUpResponse& lu = mr.lift_up;
   ASSERT_TRUE(lu.ok) << lu.note;
-  std::printf("lift-up response: slope %.5f +- %.5f over t = %.3g .. %.3g (theory %.5f), ratio "
-              "%.3f\n",
-              lu.slope, lu.slope_error, lu.fit_first, lu.fit_last, lu.slope_theory,
-              lu.slope / lu.slope_theory);
+  std::printf(
+      "lift-up response: slope %.5f +- %.5f over t = %.3g .. %.3g (theory %.5f), ratio "
+      "%.3f\n",
+      lu.slope, lu.slope_error, lu.fit_first, lu.fit_last, lu.slope_theory,
+      lu.slope / lu.slope_theory);
   int checked = 0;
   for (std::size_t l = 0; l < lu.t.size(); ++l) {
     if (lu.t[l] < lu.fit_first - 1e-9 || lu.t[l] > lu.fit_last + 1e-9) continue;

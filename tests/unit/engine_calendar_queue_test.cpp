@@ -41,8 +41,9 @@ void random_workout(double width, int buckets, std::uint64_t seed) {
     key[top] = -1;
     // Reschedule the popped id, sometimes now (a tie), sometimes far ahead, sometimes never.
     const double u = rng.uniform();
-    const double t = u < 0.05 ? now : (u < 0.1 ? now + 1e3 * rng.uniform()
-                                               : (u < 0.11 ? INFINITY : now + rng.uniform()));
+    const double t = u < 0.05 ? now
+                              : (u < 0.1 ? now + 1e3 * rng.uniform()
+                                         : (u < 0.11 ? INFINITY : now + rng.uniform()));
     set(top, t);
     // Move some other id (an invalidated prediction), occasionally into the current bucket.
     const int other = static_cast<int>(rng.uniform() * n);

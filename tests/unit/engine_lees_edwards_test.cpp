@@ -1,6 +1,6 @@
-// Lees-Edwards conventions pinned down (docs/model.md section 2): crossing y = +L/2 gives x -> x - delta
-// and v_x -> v_x - a L (the reverse through -L/2), and a collision across the boundary happens at
-// the hand-computed time with the hand-computed velocities.
+// Lees-Edwards conventions pinned down (docs/model.md section 2): crossing y = +L/2 gives x -> x -
+// delta and v_x -> v_x - a L (the reverse through -L/2), and a collision across the boundary
+// happens at the hand-computed time with the hand-computed velocities.
 #include <gtest/gtest.h>
 
 #include "core/lees_edwards.hpp"

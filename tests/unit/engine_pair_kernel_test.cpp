@@ -14,7 +14,9 @@
 namespace granshear {
 namespace {
 
-std::uint64_t bits(double x) { return std::bit_cast<std::uint64_t>(x); }
+std::uint64_t bits(double x) {
+  return std::bit_cast<std::uint64_t>(x);
+}
 
 // Random pairs near contact (most interesting), some overlapping, some far, some across the
 // periodic and Lees-Edwards boundaries, at different local times.

@@ -117,7 +117,8 @@ TEST(ObservablesModeGrowth, SteadyAmplifiedLevelIsNotGrowth) {
 // recovers the early rate within 10 % (a 10-time-unit window, 2 e-folds, noise 5 %: its error
 // is ~1 %), the plateau is found between t = 7.5 and 12 (the kink is at 10; the criterion stops
 // once the level is within its tolerance, a quarter of the rise, of the plateau: up to
-// 0.25 * 2 / 0.2 = 2.5 time units early; later by the 5-sample smoothing), and the later growth is fitted separately, its rate 0.05 within 10 %.
+// 0.25 * 2 / 0.2 = 2.5 time units early; later by the 5-sample smoothing), and the later growth is
+// fitted separately, its rate 0.05 within 10 %.
 TEST(ObservablesModeGrowth, PlateauSplitsTheGrowthWindow) {
   std::mt19937_64 rng(83);
   std::normal_distribution<double> G(0, 1);
@@ -126,7 +127,7 @@ TEST(ObservablesModeGrowth, PlateauSplitsTheGrowthWindow) {
   for (int i = 0; i < 1000; ++i) {
     const double ti = i * dt;
     const double plateau = 3.5 * std::exp(0.2 * 10.0);
-    double sig = ti < 10 ? 3.5 * std::exp(0.2 * ti)
+    double sig = ti < 10   ? 3.5 * std::exp(0.2 * ti)
                  : ti < 50 ? plateau
                            : plateau * std::exp(0.05 * (std::min(ti, 190.0) - 50.0));
     sig *= 1 + 0.05 * G(rng);

@@ -114,9 +114,9 @@ TEST(CollapseDetector, CollapseIsReportedWithItsGrains) {
   EXPECT_NEAR(r->suggested_tc, kSuggestedTcFraction * tau, 0.5 * kSuggestedTcFraction * tau);
 
   const std::string m = collapse_message(*r, "cooling", 1, 0.0, "Saved.");
-  for (const char* part : {"inelastic collapse", "stage 'cooling'", "grain 42", "grain 7",
-                           "grain 99", "TC model", "tc = 2e-4", "--set stage.cooling.tc=2e-4",
-                           "Saved."}) {
+  for (const char* part :
+       {"inelastic collapse", "stage 'cooling'", "grain 42", "grain 7", "grain 99", "TC model",
+        "tc = 2e-4", "--set stage.cooling.tc=2e-4", "Saved."}) {
     EXPECT_NE(m.find(part), std::string::npos) << part << "\n" << m;
   }
   // A stage that already used the TC model is told to raise tc; odd names go by index.

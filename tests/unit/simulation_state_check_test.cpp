@@ -69,7 +69,7 @@ TEST(StateCheck, PlantedOverlapsAreFound) {
   b.strain = 0.3;
   const double L = b.L;
   LeesEdwards leb{L, 0.5, 0.3};
-  Vec3 above{0.0, 0.5 * L + 0.2, 1.0}, v;  // 0.4 above grain 0, outside the cell
+  Vec3 above{0.0, 0.5 * L + 0.2, 1.0}, v;       // 0.4 above grain 0, outside the cell
   wrap_into_cell(above, v, leb, 0.3, nullptr);  // re-enters at the bottom, shifted in x
   b.r = {{0.0, 0.5 * L - 0.2, 1.0}, above, {3.0, 0.0, 1.0}};
   b.v.assign(3, Vec3{});
