@@ -1,5 +1,5 @@
 // granshear reproduce [--quick] [--out DIR] [--jobs N]: the study's experiments, figures and a
-// report comparing them with the linear theory (SPEC.md section 3, issue 5).
+// report comparing them with the linear theory (docs/model.md section 3, issue 5).
 //
 // Pipeline: one elastic melt per system size (FCC at n = 0.25, 5e7 collisions), then the four
 // productions from the melted states at the energy-balance shear rate, independent runs in
@@ -268,7 +268,7 @@ void write_text(const fs::path& path, const std::string& text) {
 
 std::string melt_config(int n, const Plan& p) {
   std::ostringstream s;
-  s << "# Elastic melt of the FCC start (SPEC.md section 3, step 2), written by granshear "
+  s << "# Elastic melt of the FCC start (docs/model.md section 3, step 2), written by granshear "
        "reproduce\n"
     << "[system]\nN = " << n << "\ndensity = " << kDensity
     << "\nlattice = \"fcc\"\nseed = " << kSeed
@@ -293,7 +293,8 @@ std::string production_config(int n, double alpha, const fs::path& init, const P
   char every[32];
   std::snprintf(every, sizeof every, "%.17g", small ? p.every_time_small : p.every_time);
   std::ostringstream s;
-  s << "# Production at the energy-balance shear rate (SPEC.md section 3, step 3), written by "
+  s << "# Production at the energy-balance shear rate (docs/model.md section 3, step 3), written "
+       "by "
        "granshear reproduce\n"
     << "[system]\ninit_file = \"" << init.string() << "\"\nseed = " << kSeed
     << "\n\n[[stage]]\nname = \"production\"\nalpha = " << alpha

@@ -1,7 +1,7 @@
 #pragma once
 // The event-driven engine: inelastic hard spheres in a Lees-Edwards cell.
 //
-// Design (see ../shared/ENGINE.md and BENCHMARKS.md):
+// Design (BENCHMARKS.md describes it with measurements):
 // - Delayed states: every sphere keeps its own local time; only spheres in an event are advanced.
 // - One event per sphere in an O(1) calendar queue: the earlier of its best collision candidate
 //   (partner + the partner's collision counter, invalidated lazily) and its cell exit. Each

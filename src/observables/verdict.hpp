@@ -1,5 +1,6 @@
 #pragma once
-// The stability verdict, one rule applied identically to every run (issue 5; SPEC.md section 3).
+// The stability verdict, one rule applied identically to every run (issue 5; docs/model.md section
+// 3).
 //
 // Input: series over the production window, sampled at equal intervals, all dimensionless:
 //   T            the study's temperature (relative to a y)

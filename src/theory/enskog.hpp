@@ -29,7 +29,8 @@ constexpr double density_from_packing_fraction(double phi, int dimension = kDime
 // Throws std::invalid_argument unless dimension is 2 or 3.
 void check_dimension(int dimension);
 
-// The dimensionless (starred) quantities of THEORY.md; they depend on phi and alpha only.
+// The dimensionless (starred) quantities of docs/theory.md section 1; they depend on phi and alpha
+// only.
 struct ReducedCoefficients {
   double phi;
   double chi;        // contact value (Carnahan-Starling, d = 3; Henderson, d = 2)

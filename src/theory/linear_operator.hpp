@@ -1,6 +1,6 @@
 #pragma once
-// The linearised Navier-Stokes hydrodynamics of the uniform shear state (SPEC.md section 5) for
-// perturbations of (n, T, u_x, u_y, u_z) proportional to exp(i k z + lambda t), k along the
+// The linearised Navier-Stokes hydrodynamics of the uniform shear state (docs/theory.md section 3)
+// for perturbations of (n, T, u_x, u_y, u_z) proportional to exp(i k z + lambda t), k along the
 // vorticity direction z. With d/dt x = M(k) x:
 //
 //   lambda dn  = -i k n du_z

@@ -2,7 +2,8 @@
 // The uniform shear state u0 = a y x_hat at uniform n and T, with the Navier-Stokes energy balance
 //   eta(n, T) a^2 = (d/2) n zeta0(n, T) T
 // (viscous heating = collisional cooling; zeta0 is the cooling rate). Hard spheres have no energy
-// scale, so a is proportional to sqrt(T); the balance fixes a at a chosen T (SPEC.md section 3).
+// scale, so a is proportional to sqrt(T); the balance fixes a at a chosen T (docs/model.md section
+// 3).
 #include "theory/enskog.hpp"
 
 namespace granshear::theory {

@@ -1,4 +1,4 @@
-// Enskog coefficients (THEORY.md): elastic and dilute limits, analytic derivatives.
+// Enskog coefficients (docs/theory.md section 1): elastic and dilute limits, analytic derivatives.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -107,8 +107,9 @@ TEST(TheoryEnskog, ContactValueDerivative) {
 
 // Analytic (forward-mode) n- and T-derivatives of every coefficient against centred finite
 // differences. Step h = 1e-4 x: truncation error ~ h^2 f'''/6 ~ 1e-9 relative and rounding
-// ~ eps f / h ~ 1e-12 relative, both far inside the 1e-6 relative tolerance THEORY.md asks for.
-// Coefficients that do not depend on a variable (c*, chi and zeta_U on T) must give exactly zero.
+// ~ eps f / h ~ 1e-12 relative, both far inside the 1e-6 relative tolerance the derivatives are
+// held to (docs/theory.md section 1). Coefficients that do not depend on a variable (c*, chi and
+// zeta_U on T) must give exactly zero.
 TEST(TheoryEnskog, DerivativesMatchCentredDifferences) {
   using Getter = std::function<double(const th::Coefficients&)>;
   const std::vector<std::pair<std::string, Getter>> fields = {
@@ -155,7 +156,7 @@ TEST(TheoryEnskog, DerivativesMatchCentredDifferences) {
   }
 }
 
-// The cooling rate's density derivative is what THEORY.md uses to fix g1 in mu*:
+// The cooling rate's density derivative is what fixes g1 in mu*:
 // n d zeta0/dn = zeta0 (1 + phi d ln chi/d phi). Exact identity; tolerance 1e-13 relative.
 TEST(TheoryEnskog, CoolingRateDensityDerivativeIdentity) {
   for (double n : kDensities) {
@@ -190,7 +191,8 @@ TEST(TheoryEnskog, RejectsInvalidStates) {
 }
 
 // The study's state, n = 0.25, T = 1, alpha = 0.7 (the numbers docs/theory.md quotes; they were
-// cross-checked against an independent Python transcription of THEORY.md). 1e-7 relative.
+// cross-checked against an independent Python transcription of docs/theory.md section 1). 1e-7
+// relative.
 TEST(TheoryEnskog, StudyStateValues) {
   const th::Coefficients c = th::enskog_coefficients(0.25, 1.0, 0.7);
   EXPECT_NEAR(c.chi, 1.4236161, 1e-7);

@@ -1,7 +1,7 @@
 // An independent check of the linear operator M(k): the nonlinear balance equations with the
-// constitutive relations of SPEC.md section 5, written out here for fields that depend on z only,
-// evaluated on a periodic grid around a single Fourier mode and differentiated numerically in the
-// perturbation amplitude. This verifies every sign, factor and coefficient derivative in M
+// constitutive relations of docs/theory.md section 3, written out here for fields that depend on z
+// only, evaluated on a periodic grid around a single Fourier mode and differentiated numerically in
+// the perturbation amplitude. This verifies every sign, factor and coefficient derivative in M
 // without using the hand linearisation.
 #include <gtest/gtest.h>
 

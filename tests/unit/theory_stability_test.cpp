@@ -98,8 +98,8 @@ TEST(TheoryStability, CriticalSizeAndAlpha) {
   EXPECT_LT(th::critical_alpha(n, 500), th::critical_alpha(n, 13500));
 }
 
-// The study's table (SPEC.md section 3), at n = 0.25: N = 500, alpha = 0.7 stable; N = 13500 at
-// alpha = 0.7 and 0.6 unstable; alpha = 0.9 stable. The linear theory must agree.
+// The study's table (docs/model.md section 3), at n = 0.25: N = 500, alpha = 0.7 stable; N = 13500
+// at alpha = 0.7 and 0.6 unstable; alpha = 0.9 stable. The linear theory must agree.
 TEST(TheoryStability, StudyVerdicts) {
   EXPECT_FALSE(th::stability_summary(0.25, 0.7, 500).unstable);
   EXPECT_TRUE(th::stability_summary(0.25, 0.7, 13500).unstable);

@@ -1,4 +1,4 @@
-// The energy-balance shear rate of uniform shear flow (SPEC.md section 3).
+// The energy-balance shear rate of uniform shear flow (docs/model.md section 3).
 #include <gtest/gtest.h>
 
 #include <cmath>
