@@ -47,5 +47,7 @@ add_test(NAME cli_sweep_melt
 set_tests_properties(cli_sweep_melt PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 600)
 add_test(NAME sweep_boundary_py
-         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
+         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                 ${CMAKE_SOURCE_DIR}/tests/python/test_sweep_boundary.py
+                 ${CMAKE_SOURCE_DIR}/tests/python/test_sweep_aggregate.py)
 set_tests_properties(sweep_boundary_py PROPERTIES LABELS unit)

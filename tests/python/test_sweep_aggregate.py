@@ -8,7 +8,7 @@ import math
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
+sys.path.append(str(Path(__file__).resolve().parents[2] / "python"))  # after PYTHONPATH
 
 from granshear.sweep_aggregate import aggregate  # noqa: E402
 

@@ -6,7 +6,7 @@ import math
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
+sys.path.append(str(Path(__file__).resolve().parents[2] / "python"))  # after PYTHONPATH
 
 from granshear.sweep_boundary import (PointVerdict, boundary_bracket,  # noqa: E402
                                       compare_with_theory)
