@@ -319,7 +319,7 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("density"), py::arg("alpha"), py::arg("temperature"));
   m.def("energy_balance_shear_rate", &th::energy_balance_shear_rate, py::arg("density"),
-        py::arg("temperature"), py::arg("alpha"));
+        py::arg("temperature"), py::arg("alpha"), py::arg("dimension") = 3);
   m.def(
       "spectrum",
       [](double n, double alpha, double T, double k, std::optional<double> a) {
@@ -344,9 +344,9 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("density"), py::arg("alpha"), py::arg("temperature"));
   m.def("critical_particle_number", &th::critical_particle_number, py::arg("density"),
-        py::arg("k_c"));
+        py::arg("k_c"), py::arg("dimension") = 3);
   m.def("critical_alpha", &th::critical_alpha, py::arg("density"), py::arg("particles"),
-        py::arg("alpha_min") = 0.005);
+        py::arg("alpha_min") = 0.005, py::arg("dimension") = 3, py::arg("theta") = 0.0);
   m.def("max_density",
         [] { return th::density_from_packing_fraction(th::kRandomClosePackingFraction); });
 }
