@@ -361,32 +361,23 @@ void run_theory(const TheoryOptions& o) {
   const th::LinearizedHydrodynamics op =
       th::LinearizedHydrodynamics::steady(in.density, in.temperature, in.alpha, in.dimension);
   const th::Coefficients c = op.coefficients().value;
-  const DirectionalResults dr = directional_results(op, s.box_length);
-  nlohmann::ordered_json j;
-  std::optional<th::Spectrum> sp;
-  std::optional<th::TransientGain> tg;
-  std::vector<th::Complex> eig;
-  if (in.dimension == 3) {
-    sp = th::spectrum(op, s.k_box);
-    tg = th::transient_gain(op, s.k_box);
-    j = th::theory_json(s, c, *sp, *tg);
-  } else {
-    eig = th::directional_eigenvalues(op, s.k_box, 0.5 * std::numbers::pi);
-    j = th::theory_json_2d(s, c, eig);
+  const nlohmann::ordered_json j = th::theory_command_json(s, op);
+  for (const auto& w : j["warnings"]) {
+    std::cerr << "granshear theory: warning: " << w.get<std::string>() << '\n';
   }
-  j["dimension"] = in.dimension;
-  j["directions"] = th::directions_json(dr.directions);
-  j["box_modes"] = th::box_modes_json(dr.box_modes);
-  j["first_unstable"] = std::isfinite(dr.first.L_c) ? th::to_json(dr.first) : nullptr;
-  // Above the freezing density the fluid theory does not apply: say so (stderr, and in the JSON).
-  const std::string freezing =
-      in.dimension == 3 ? granshear::freezing_warning(in.density) : std::string();
-  if (!freezing.empty()) std::cerr << "granshear theory: warning: " << freezing << '\n';
-  j["warnings"] = freezing.empty() ? nlohmann::ordered_json::array()
-                                   : nlohmann::ordered_json::array({freezing});
   if (o.json) {
     std::cout << j.dump(2) << '\n';
   } else {
+    const DirectionalResults dr = directional_results(op, s.box_length);
+    std::optional<th::Spectrum> sp;
+    std::optional<th::TransientGain> tg;
+    std::vector<th::Complex> eig;
+    if (in.dimension == 3) {
+      sp = th::spectrum(op, s.k_box);
+      tg = th::transient_gain(op, s.k_box);
+    } else {
+      eig = th::directional_eigenvalues(op, s.k_box, 0.5 * std::numbers::pi);
+    }
     print_human(in, s, c, op, sp ? &*sp : nullptr, tg ? &*tg : nullptr, eig, dr);
   }
   if (!o.out.empty()) write_outputs(in, s, j, op, o.out, o.json);

@@ -40,10 +40,11 @@ def _check(density, alpha, temperature=1.0):
                          "must be in (0, 1]")
     if not n > 0.0:
         raise ValueError(f"density = {density!r} is out of range: the density must be > 0 (and "
-                         f"<= {n_max:.5g}, random close packing)")
+                         f"<= {n_max:.5g}, just below random close packing)")
     if n > n_max:
         raise ValueError(f"density = {density!r} is beyond random close packing: allowed "
-                         f"0 < n <= {n_max:.5g} (packing fraction pi n / 6 <= 0.64)")
+                         f"0 < n <= {n_max:.5g} (packing fraction pi n / 6 <= "
+                         f"{math.pi * n_max / 6:.4g})")
     if not T > 0.0:
         raise ValueError(f"temperature = {temperature!r} is out of range: T must be > 0")
     return n, a, T

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "core/hard_sphere_phases.hpp"
 #include "io/config.hpp"
 #include "io/error.hpp"
 #include "simulation/simulation.hpp"
@@ -303,14 +304,14 @@ PYBIND11_MODULE(_core, m) {
   namespace th = granshear::theory;
   m.def(
       "theory_json",
-      [](double n, double alpha, double particles, double T) {
-        const th::StabilitySummary s = th::stability_summary(n, alpha, particles, T);
-        const th::LinearizedHydrodynamics op(n, T, alpha);
-        const th::Spectrum sp = th::spectrum(op, s.k_box);
-        const th::TransientGain tg = th::transient_gain(op, s.k_box);
-        return json_loads(th::theory_json(s, op.coefficients().value, sp, tg).dump());
+      [](double n, double alpha, double particles, double T, int dimension) {
+        const th::StabilitySummary s = th::stability_summary(n, alpha, particles, T, dimension);
+        const th::LinearizedHydrodynamics op =
+            th::LinearizedHydrodynamics::steady(n, T, alpha, dimension);
+        return json_loads(th::theory_command_json(s, op).dump());
       },
-      py::arg("density"), py::arg("alpha"), py::arg("particles"), py::arg("temperature"));
+      py::arg("density"), py::arg("alpha"), py::arg("particles"), py::arg("temperature"),
+      py::arg("dimension") = 3);
   m.def(
       "coefficients",
       [](double n, double alpha, double T) {
@@ -347,6 +348,6 @@ PYBIND11_MODULE(_core, m) {
         py::arg("k_c"), py::arg("dimension") = 3);
   m.def("critical_alpha", &th::critical_alpha, py::arg("density"), py::arg("particles"),
         py::arg("alpha_min") = 0.005, py::arg("dimension") = 3, py::arg("theta") = 0.0);
-  m.def("max_density",
-        [] { return th::density_from_packing_fraction(th::kRandomClosePackingFraction); });
+  // The density range every command accepts (core/hard_sphere_phases.hpp).
+  m.def("max_density", [] { return granshear::kMaxDensity; });
 }

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/hard_sphere_phases.hpp"
 #include "io/number_format.hpp"
 
 namespace granshear::theory {
@@ -139,6 +140,28 @@ nlohmann::ordered_json box_modes_json(const std::vector<BoxMode>& modes) {
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (const BoxMode& b : modes) list.push_back(to_json(b));
   return list;
+}
+
+nlohmann::ordered_json theory_command_json(const StabilitySummary& s,
+                                           const LinearizedHydrodynamics& op) {
+  const Coefficients c = op.coefficients().value;
+  nlohmann::ordered_json j;
+  if (s.dimension == 3) {
+    j = theory_json(s, c, spectrum(op, s.k_box), transient_gain(op, s.k_box));
+  } else {
+    j = theory_json_2d(s, c, directional_eigenvalues(op, s.k_box, 0.5 * std::numbers::pi));
+  }
+  const std::vector<BoxMode> modes = box_modes(op, s.box_length, 3);
+  const BoxMode first = first_unstable_box_mode(modes);
+  j["dimension"] = s.dimension;
+  j["directions"] = directions_json(critical_wavevector_vs_direction(op, 7));
+  j["box_modes"] = box_modes_json(modes);
+  j["first_unstable"] = std::isfinite(first.L_c) ? to_json(first) : nullptr;
+  // Above the freezing density the fluid theory does not apply (core/hard_sphere_phases.hpp).
+  const std::string freezing = s.dimension == 3 ? freezing_warning(s.density) : std::string();
+  j["warnings"] = freezing.empty() ? nlohmann::ordered_json::array()
+                                   : nlohmann::ordered_json::array({freezing});
+  return j;
 }
 
 void write_directions_csv(const std::filesystem::path& file,

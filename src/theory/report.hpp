@@ -40,6 +40,13 @@ nlohmann::ordered_json directions_json(const std::vector<DirectionPoint>& direct
 nlohmann::ordered_json box_modes_json(const std::vector<BoxMode>& modes);
 nlohmann::ordered_json to_json(const BoxMode& mode);
 
+// The whole object `granshear theory --json` prints (and granshear.theory.summary returns): the
+// d = 3 or d = 2 object above at the box wavevector, then `dimension`, `directions` (7 directions),
+// `box_modes` (m, l up to 3), `first_unstable` (null if none) and `warnings` (the freezing warning
+// above the hard-sphere freezing density, d = 3; empty otherwise).
+nlohmann::ordered_json theory_command_json(const StabilitySummary& summary,
+                                           const LinearizedHydrodynamics& op);
+
 // theta, k_c, k_c_crossing, L_c.
 void write_directions_csv(const std::filesystem::path& file,
                           const std::vector<DirectionPoint>& directions);

@@ -41,7 +41,7 @@ def test_functions_agree_with_the_summary():
     (dict(density=0.25, alpha=1.3), ["--density", "0.25", "--alpha", "1.3"],
      "is out of range: the coefficient of restitution must be in (0, 1]"),
     (dict(density=1.5, alpha=0.7), ["--density", "1.5", "--alpha", "0.7"],
-     "is beyond random close packing: allowed 0 < n <= 1.2223"),
+     "is beyond random close packing: allowed 0 < n <= 1.2 ("),
     (dict(density=0.25, alpha=0.7, particles=10.5),
      ["--density", "0.25", "--alpha", "0.7", "--particles", "10.5"],
      "is not allowed: the particle number N must be a positive integer"),
