@@ -436,6 +436,9 @@ int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe, double progr
     running.erase(it);
     const double took =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - j.started).count();
+    // The last progress line goes to the log whatever the run's length (the periodic ones need
+    // it to outlast --progress-every).
+    append_to_log(j, "[reproduce] progress: " + job_progress(j, false));
     append_to_log(j, "[reproduce] exit status " + std::to_string(e.code));
     if (e.code == 0) {
       j.state = Job::kDone;

@@ -195,7 +195,8 @@ class ReproduceQuick(unittest.TestCase):
                 stage = "melt" if name.startswith("melt") else "production"
                 # the child's own stage line (granshear run, not --quiet)
                 self.assertRegex(log, r"\[%s\] done: \S+ collisions, T = " % stage)
-                # at least one progress line of the parent (every second; a run takes longer)
+                # at least one progress line of the parent (periodic ones, and the last one
+                # written when the run ends, however short it was)
                 self.assertIn("[reproduce] progress: " + name, log)
 
     def test_progress_lines_on_stderr(self):
@@ -269,7 +270,9 @@ class ReproduceOnATerminal(unittest.TestCase):
                         r"(melt_N\d+|N\d+_alpha[\d.]+) starting", seg)
                     self.assertIsNotNone(m, repr(first))
                     seen.add(m.group(1))
-            self.assertIn("melt_N13500", seen, text[-3000:])
+            # some run was shown (which ones depends on the machine's speed: a quick melt can end
+            # within one refresh of the line)
+            self.assertTrue(seen, text[-3000:])
             # every ordinary line starts on a clean line: what a terminal shows of it (the text
             # after the last carriage return and erase) is the line alone, never progress text
             for line in re.split(r"\r?\n", text):
