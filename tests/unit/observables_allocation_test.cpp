@@ -20,6 +20,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
+// Replacing the global operators with malloc/free is the standard way to count allocations; GCC 12
+// (with the sanitizers' inlining) still reports the free() inside operator delete as a mismatch.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void* operator new(std::size_t n) {
   ++g_allocations;
   if (void* p = std::malloc(n ? n : 1)) return p;
