@@ -749,8 +749,9 @@ AnyRule stage_rule(const StageConfig& st) {
             r.*p.member = it->second;
           }
         }
-        for (const auto& [k, v] : st.rule_parameters) {
-          (void)v;
+        for (const auto& entry : st.rule_parameters) {
+          // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+          const auto& k = entry.first;
           const auto ps = std::decay_t<decltype(r)>::parameters();
           if (std::none_of(ps.begin(), ps.end(), [&](const auto& p) { return p.key == k; })) {
             throw std::invalid_argument("stage '" + st.name + "': rule '" + name +
