@@ -34,6 +34,7 @@
 #include "io/json.hpp"
 #include "observables/verdict.hpp"
 #include "python_runner.hpp"
+#include "simulation/progress.hpp"
 #include "theory/stability.hpp"
 
 namespace granshear::apps {
@@ -180,20 +181,6 @@ bool read_last_sample(const fs::path& dir, double& collisions, double& temperatu
   return true;
 }
 
-std::string format_seconds(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  char buf[32];
-  const long t = static_cast<long>(s + 0.5);
-  if (t >= 3600) {
-    std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
-  } else if (t >= 60) {
-    std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%lds", t);
-  }
-  return buf;
-}
-
 // Update j's progress from its timeseries; returns the compact text ("" if nothing yet).
 std::string job_progress(Job& j, bool compact) {
   double c = 0, T = NAN;
@@ -222,12 +209,12 @@ std::string job_progress(Job& j, bool compact) {
   if (std::isfinite(rate)) std::snprintf(rate_text, sizeof rate_text, "%.3g", rate);
   if (compact) {
     std::snprintf(buf, sizeof buf, "%s %.0f%% %s/s ETA %s T=%.3g", j.name.c_str(), 100 * frac,
-                  rate_text, format_seconds(eta).c_str(), j.temperature);
+                  rate_text, simulation::format_duration(eta).c_str(), j.temperature);
   } else {
     std::snprintf(buf, sizeof buf,
                   "%-18s %5.1f%%  %.4g of %.4g collisions  %s coll/s  ETA %s  T = %.4g",
                   j.name.c_str(), 100 * frac, j.collisions, static_cast<double>(j.total), rate_text,
-                  format_seconds(eta).c_str(), j.temperature);
+                  simulation::format_duration(eta).c_str(), j.temperature);
   }
   return buf;
 }
