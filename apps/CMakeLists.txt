@@ -5,7 +5,11 @@ add_executable(granshear main.cpp child_process.cpp python_runner.cpp ${GRANSHEA
 target_include_directories(granshear PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(granshear PRIVATE granshear_analysis granshear_simulation granshear_io granshear_observables granshear_theory
                       granshear_engine CLI11::CLI11)
-# Where the Python plotting package lives (used by commands that make figures).
+# Where the Python package's sources live (GRANSHEAR_PYTHON_DIR: scripts and the workflow are
+# found from it) and the PYTHONPATH of the Python modules granshear runs: the build tree's package
+# first, which also holds the compiled granshear._core the sweep aggregate's theory needs
+# (python/CMakeLists.txt), then the sources (a build without the Python module).
 target_compile_definitions(granshear PRIVATE
   GRANSHEAR_PYTHON_DIR="${CMAKE_SOURCE_DIR}/python"
+  GRANSHEAR_PYTHON_PATH="${CMAKE_BINARY_DIR}/python:${CMAKE_SOURCE_DIR}/python"
   GRANSHEAR_PYTHON_EXECUTABLE="${Python3_EXECUTABLE}")

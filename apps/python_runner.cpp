@@ -14,6 +14,9 @@
 #ifndef GRANSHEAR_PYTHON_DIR
 #define GRANSHEAR_PYTHON_DIR "python"
 #endif
+#ifndef GRANSHEAR_PYTHON_PATH
+#define GRANSHEAR_PYTHON_PATH GRANSHEAR_PYTHON_DIR
+#endif
 #ifndef GRANSHEAR_PYTHON_EXECUTABLE
 #define GRANSHEAR_PYTHON_EXECUTABLE "/usr/bin/python3"
 #endif
@@ -90,7 +93,7 @@ int run_python_module(const std::string& python, const std::string& python_dir,
 }
 
 int run_python_module(const std::string& module, const std::vector<std::string>& args) {
-  return run_python_module(GRANSHEAR_PYTHON_EXECUTABLE, GRANSHEAR_PYTHON_DIR, module, args);
+  return run_python_module(GRANSHEAR_PYTHON_EXECUTABLE, GRANSHEAR_PYTHON_PATH, module, args);
 }
 
 }  // namespace granshear::apps

@@ -2,10 +2,10 @@
 // Running the Python side of granshear (the plotting package in python/granshear) from a
 // subcommand: `python -m <module> args...` with PYTHONPATH pointing at the package.
 //
-// The interpreter is GRANSHEAR_PYTHON_EXECUTABLE and the package directory GRANSHEAR_PYTHON_DIR
+// The interpreter is GRANSHEAR_PYTHON_EXECUTABLE and the search path GRANSHEAR_PYTHON_PATH
 // (both compile-time string literals of the apps target, set by apps/CMakeLists.txt). The child is
 // started with posix_spawn, no shell: arguments are passed as they are (no quoting problems). Its
-// environment is ours with PYTHONPATH = GRANSHEAR_PYTHON_DIR prepended to any PYTHONPATH already
+// environment is ours with PYTHONPATH = GRANSHEAR_PYTHON_PATH prepended to any PYTHONPATH already
 // set, and MPLBACKEND=Agg (no display needed). stdout / stderr are inherited.
 #include <string>
 #include <vector>

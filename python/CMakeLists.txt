@@ -41,6 +41,8 @@ foreach(src ${GRANSHEAR_PY_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml)
   list(APPEND GRANSHEAR_PY_COPIES ${dst})
 endforeach()
 add_custom_target(granshear_python ALL DEPENDS ${GRANSHEAR_PY_COPIES} granshear_python_core)
+# granshear runs modules of this package (GRANSHEAR_PYTHON_PATH, apps/CMakeLists.txt).
+add_dependencies(granshear granshear_python)
 
 # Installation: the package directory for Debian's /usr/bin/python3 under the prefix
 # (/usr/local/lib/python3.11/dist-packages is on its sys.path).

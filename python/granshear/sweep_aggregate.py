@@ -217,30 +217,54 @@ def boundary_rows(ensemble: list[dict], theory_nc) -> list[dict]:
 
 GROWTH_COLUMNS = ["id", "N", "density", "alpha", "growing_mode", "heat_mode_branch",
                   "measured_growth_rate", "measured_growth_rate_error", "T_growth_window",
-                  "shear_rate", "heat_mode_rate_own_state", "ratio", "deviation_in_errors"]
+                  "shear_rate", "heat_mode_rate_own_state", "ratio", "deviation_in_errors",
+                  "heat_fit", "heat_rate", "heat_rate_error", "heat_rate_theory", "heat_ratio",
+                  "heat_deviation_in_errors", "heat_T_window", "heat_shear_rate",
+                  "heat_window_time", "heat_window_samples", "heat_max_over_floor",
+                  "heat_left_noise", "heat_theory_growth_factor", "heat_measured_growth_factor"]
 
 # The modes of the longitudinal (heat-mode) branch; a u_x (or u_y) that leaves its floor first is
 # the shear's transient lift-up, not the eigen-instability (docs/reproduction.md).
 HEAT_MODE_FIELDS = ("n", "T", "uz")
 
 
-def growth_rows(runs: list[dict]) -> list[dict]:
+def heat_fit(sweep_dir: Path, r: dict) -> dict:
+    """The heat-mode projection growth fit of one run (granshear.heat_mode_growth), or why not."""
+    from granshear import heat_mode_growth
+    run_dir = Path(r.get("dir") or "")
+    if not run_dir.is_absolute():
+        run_dir = sweep_dir / run_dir
+    try:
+        return heat_mode_growth.run_heat_growth(run_dir, int(fnum(r["N"])), fnum(r["density"]),
+                                                fnum(r["alpha"]))
+    except (OSError, ValueError, ImportError) as e:
+        return {"heat_fit": f"not fitted: {e}"}
+
+
+def growth_rows(runs: list[dict], sweep_dir: Path) -> list[dict]:
+    """Per unstable run: the first departing mode's growth fit (from the run analysis) and the
+    heat-mode projection's growth fit, each against the theory's heat-mode eigenvalue at the run's
+    own state."""
     out = []
     for r in runs:
         if r.get("verdict") != "unstable":
             continue
         m, e = fnum(r.get("measured_growth_rate")), fnum(r.get("measured_growth_rate_error"))
         th = fnum(r.get("heat_mode_rate_own_state"))
-        if not math.isfinite(m):
-            continue
         row = {k: r.get(k) for k in GROWTH_COLUMNS if k in r}
         row["heat_mode_branch"] = r.get("growing_mode") in HEAT_MODE_FIELDS
-        row["ratio"] = m / th if th not in (0.0,) and math.isfinite(th) else math.nan
+        row["ratio"] = m / th if th != 0.0 and math.isfinite(th) else math.nan
         row["deviation_in_errors"] = (m - th) / e if e > 0 and math.isfinite(th) else math.nan
+        row.update(heat_fit(sweep_dir, r))
+        hr, ht = fnum(row.get("heat_rate")), fnum(row.get("heat_rate_theory"))
+        row["heat_ratio"] = hr / ht if ht != 0.0 and math.isfinite(ht) else math.nan
         out.append(row)
-    # heat-mode runs first, nearest to the boundary (smallest theory rate) first
-    out.sort(key=lambda r: (not r["heat_mode_branch"],
-                            abs(fnum(r.get("heat_mode_rate_own_state")))))
+
+    # nearest to the boundary (smallest theory rate) first
+    def nearness(r):
+        x = fnum(r.get("heat_rate_theory"))
+        return abs(x if math.isfinite(x) else fnum(r.get("heat_mode_rate_own_state")))
+    out.sort(key=lambda r: (not math.isfinite(nearness(r)), nearness(r)))
     return out
 
 
@@ -408,6 +432,60 @@ def machine() -> str:
            f"{platform.system()} {platform.release()}"
 
 
+def growth_section(growth: list[dict]) -> list[str]:
+    """The report's growth-rate section: the heat-mode projection fit of every unstable run
+    against the theory at the run's own state, and the first departing mode for reference."""
+    L = ["## Growth rates of unstable runs against the theory\n"]
+    L.append("Measured: the growth rate of the heat-mode branch, the projection p = l . (A_n, "
+             "A_T, A_uz) of the k = 2 pi / L modes on the theory's left eigenvector, fitted to "
+             "ln |p|^2 over the first growth episode with a block-jackknife error "
+             "(granshear/heat_mode_growth.py, docs/sweeps.md). Theory: the heat-mode "
+             "eigenvalue of the longitudinal (n, T, u_z) block at the run's own state (mean "
+             "measured T over the fit window, the imposed shear rate). 'max |p| / floor' says "
+             "whether the mode left its noise (a rate fitted to a mode within 3 floors measures "
+             "noise); 'theory factor' is exp(theory rate x window), the growth of |p| the theory "
+             "predicts over the window. The last column is the first mode to leave its noise "
+             "floor in the run analysis and its fitted rate (a u_x is the shear's lift-up, not "
+             "an eigenvalue; not compared).\n")
+    if not growth:
+        L.append("No unstable run.")
+        L.append("")
+        return L
+    L.append("| run | heat-mode rate | theory (own state) | ratio | (measured - theory) / error "
+             "| T in window | window | max \\|p\\| / floor | theory factor | first departing "
+             "mode: rate |")
+    L.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for r in growth:
+        first = (f"{r.get('growing_mode') or '-'}: {g(r.get('measured_growth_rate'), '.3g')} "
+                 f"+- {g(r.get('measured_growth_rate_error'), '.2g')}")
+        if r.get("heat_fit") != "ok":
+            L.append(f"| {r['id']} | {r.get('heat_fit')} | | | | | | | | {first} |")
+            continue
+        L.append(f"| {r['id']} | {g(r['heat_rate'], '.3g')} +- {g(r['heat_rate_error'], '.2g')} "
+                 f"| {g(r['heat_rate_theory'], '.3g')} | {g(r['heat_ratio'], '.3g')} | "
+                 f"{g(r['heat_deviation_in_errors'], '.3g')} | {g(r['heat_T_window'])} | "
+                 f"{g(r['heat_window_time'], '.4g')} | {g(r['heat_max_over_floor'])} | "
+                 f"{g(r['heat_theory_growth_factor'], '.3g')} | {first} |")
+    L.append("")
+    ok = [r for r in growth if r.get("heat_fit") == "ok"]
+    grow = [r for r in ok if fnum(r["heat_rate_theory"]) > 0]
+    if grow:
+        agree = [r for r in grow if abs(fnum(r["heat_deviation_in_errors"])) <= 3]
+        slower = [r for r in grow if fnum(r["heat_deviation_in_errors"]) < -3]
+        L.append(f"**Against the theory:** of {len(grow)} unstable runs whose heat mode the theory "
+                 f"predicts to grow at the run's own state, {len(agree)} agree within 3 errors "
+                 f"and {len(slower)} grow more slowly than predicted by more than 3 errors "
+                 f"(median measured / predicted rate "
+                 f"{g(statistics.median(fnum(r['heat_ratio']) for r in grow), '.2g')}).")
+    decay = [r for r in ok if fnum(r["heat_rate_theory"]) <= 0]
+    if decay:
+        L.append(f"In {len(decay)} unstable runs the theory's heat mode decays at the run's own "
+                 f"state ({', '.join(r['id'] for r in decay)}): their instability is not the "
+                 f"heat mode along z.")
+    L.append("")
+    return L
+
+
 def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
     plan = data.get("plan") or {}
     L = []
@@ -488,32 +566,7 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
                  f"{g(e['T_over_a2_mean'])} | {g(e['max_ux_thermal_mean'])} | "
                  f"{g(e['theory_N_c'], '.4g')} | {g(e['cpu_seconds'], '.0f')} |")
     L.append("")
-    L.append("## Growth rates of unstable runs against the theory\n")
-    L.append("Measured: the growth fit of the first mode to leave its noise floor, over its "
-             "linear regime (docs/modes.md). Theory: the largest real eigenvalue of the "
-             "longitudinal (n, T, u_z) block at k = 2 pi / L at the run's own state (mean "
-             "measured T over the fit window, the imposed shear rate). Like for like only "
-             "when the growing mode is n, T or u_z (the heat-mode branch); a u_x that leaves "
-             "its floor first is the shear's transient lift-up, listed but not compared.\n")
-    if growth:
-        L.append("| run | mode | measured rate | theory (own state) | T in window | ratio | "
-                 "(measured - theory) / error |")
-        L.append("| --- | --- | --- | --- | --- | --- | --- |")
-        for r in growth:
-            if not r["heat_mode_branch"]:
-                L.append(f"| {r['id']} | {r.get('growing_mode') or '-'} (lift-up) | "
-                         f"{g(r['measured_growth_rate'], '.3g')} +- "
-                         f"{g(r['measured_growth_rate_error'], '.2g')} | not compared | "
-                         f"{g(r['T_growth_window'])} | - | - |")
-                continue
-            L.append(f"| {r['id']} | {r.get('growing_mode') or '-'} | "
-                     f"{g(r['measured_growth_rate'], '.3g')} +- "
-                     f"{g(r['measured_growth_rate_error'], '.2g')} | "
-                     f"{g(r['heat_mode_rate_own_state'], '.3g')} | {g(r['T_growth_window'])} | "
-                     f"{g(r['ratio'], '.3g')} | {g(r['deviation_in_errors'], '.3g')} |")
-    else:
-        L.append("No unstable run with a growth fit.")
-    L.append("")
+    L.extend(growth_section(growth))
     L.append("## Runs (verdict and evidence)\n")
     L.append("| run | verdict | T rel. std (bound) | max u_x / sqrt(T) (thr.) | n-mode max / thr. "
              "| T-mode max / thr. | max u_z / sqrt(T) | production time | CPU s | reason |")
@@ -545,7 +598,7 @@ def aggregate(d: Path, report_dir: Path | None = None) -> int:
     runs = sweep_rows(data)
     ensemble = ensemble_rows(runs)
     boundary = boundary_rows(ensemble, make_theory_nc(data))
-    growth = growth_rows(runs)
+    growth = growth_rows(runs, d)
     curves = data.get("theory_curves", [])
     lines = data.get("theory_density_lines", [])
 

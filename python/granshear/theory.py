@@ -106,6 +106,24 @@ def eigenvalues(density, alpha, k, temperature=1.0, shear_rate=None) -> np.ndarr
                      for e in spectrum(density, alpha, k, temperature, shear_rate)])
 
 
+def longitudinal_projectors(density, alpha, k, temperature=1.0, shear_rate=None) -> list[dict]:
+    """The (n, T, u_z) branches at k along z, one dict per branch ("heat", "sound+", "sound-"):
+    "rate" (conj(lambda), the exponent the simulation's amplitudes follow), "left" and "right"
+    eigenvectors in the variables of the run's mode columns (A_n, A_T, A_uz;
+    docs/observables.md section 3), "condition" and "valid". The projection
+    p(t) = sum(left * A(t)) follows exp(rate t) in the linear regime (docs/stability.md)."""
+    n, a, T = _check(density, alpha, temperature)
+    kk = _num("k", k)
+    if not kk > 0:
+        raise ValueError(f"k = {k!r} is out of range: must be > 0")
+    sr = None if shear_rate is None else _num("shear_rate", shear_rate)
+    out = _core().longitudinal_projectors(n, a, T, kk, sr)
+    for d in out:
+        d["left"] = np.array(d["left"], dtype=complex)
+        d["right"] = np.array(d["right"], dtype=complex)
+    return out
+
+
 def critical_wavevector(density, alpha, temperature=1.0) -> float:
     """k_c (closed form): modes along z with k < k_c grow."""
     n, a, T = _check(density, alpha, temperature)

@@ -23,6 +23,7 @@
 #include "simulation/simulation.hpp"
 #include "theory/enskog.hpp"
 #include "theory/linear_operator.hpp"
+#include "theory/mode_correlation.hpp"
 #include "theory/propagator.hpp"
 #include "theory/report.hpp"
 #include "theory/spectrum.hpp"
@@ -327,6 +328,29 @@ PYBIND11_MODULE(_core, m) {
         const th::LinearizedHydrodynamics op = a ? th::LinearizedHydrodynamics(n, T, alpha, *a)
                                                  : th::LinearizedHydrodynamics(n, T, alpha);
         return json_loads(th::eigenvalues_json(th::spectrum(op, k)).dump());
+      },
+      py::arg("density"), py::arg("alpha"), py::arg("temperature"), py::arg("k"),
+      py::arg("shear_rate") = py::none());
+  // The left and right eigenvectors of the longitudinal (n, T, u_z) branches at k along z, in the
+  // simulation's mode variables (A_n, A_T, A_uz; docs/observables.md section 3): p = left . A
+  // follows exp(rate t) in the linear regime. What a growth fit of one branch projects on.
+  m.def(
+      "longitudinal_projectors",
+      [](double n, double alpha, double T, double k, std::optional<double> a) {
+        const th::LinearizedHydrodynamics op = a ? th::LinearizedHydrodynamics(n, T, alpha, *a)
+                                                 : th::LinearizedHydrodynamics(n, T, alpha);
+        py::list out;
+        for (const th::LongitudinalProjector& p : th::longitudinal_projectors(op, k)) {
+          py::dict d;
+          d["branch"] = std::string(th::branch_name(p.branch));
+          d["rate"] = p.rate;
+          d["left"] = std::vector<th::Complex>(p.left.data(), p.left.data() + 3);
+          d["right"] = std::vector<th::Complex>(p.right.data(), p.right.data() + 3);
+          d["condition"] = p.condition;
+          d["valid"] = p.valid;
+          out.append(d);
+        }
+        return out;
       },
       py::arg("density"), py::arg("alpha"), py::arg("temperature"), py::arg("k"),
       py::arg("shear_rate") = py::none());

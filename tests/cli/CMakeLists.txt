@@ -49,5 +49,6 @@ set_tests_properties(cli_sweep_melt PROPERTIES LABELS cli
 add_test(NAME sweep_boundary_py
          COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                  ${CMAKE_SOURCE_DIR}/tests/python/test_sweep_boundary.py
-                 ${CMAKE_SOURCE_DIR}/tests/python/test_sweep_aggregate.py)
+                 ${CMAKE_SOURCE_DIR}/tests/python/test_sweep_aggregate.py
+                 ${CMAKE_SOURCE_DIR}/tests/python/test_heat_mode_growth.py)
 set_tests_properties(sweep_boundary_py PROPERTIES LABELS unit)

@@ -78,7 +78,12 @@ def test_aggregate_writes_brackets_report_and_plots(tmp_path):
     assert (e["analysed"], e["unstable"], e["verdict"]) == ("2", "1", "mixed")
     assert ens[(500, 0.9, 0.25)]["analysed"] == "0"
     g = list(csv.DictReader(open(tmp_path / "growth_rates.csv")))
-    assert len(g) == 2 and math.isclose(float(g[0]["ratio"]), 0.028 / 0.03)
+    # every unstable run has a row; two carry a first-departure fit; none has a time series here,
+    # so the heat-mode projection fit says why it was not made
+    assert len(g) == 3
+    fitted = [r for r in g if r["ratio"]]
+    assert len(fitted) == 2 and math.isclose(float(fitted[0]["ratio"]), 0.028 / 0.03)
+    assert all(r["heat_fit"].startswith("not fitted") for r in g)
     st = json.loads((tmp_path / "stability.json").read_text())
     assert st["cost"]["cpu_seconds"] == 9 * 10.0 + 10.0 + 5.0 - 0  # 10 finished runs + melt
     text = (tmp_path / "report.md").read_text()

@@ -52,3 +52,19 @@ def test_bad_input_like_the_cli(kw, cli_args, words):
     with pytest.raises(ValueError) as e:
         theory.summary(**kw)
     assert words in str(e.value)
+
+
+def test_longitudinal_projectors_are_biorthogonal_and_carry_the_spectrum():
+    k, T, a = 0.166, 0.75, 0.82
+    P = theory.longitudinal_projectors(0.25, 0.7, k, temperature=T, shear_rate=a)
+    assert [p["branch"] for p in P] == ["heat", "sound+", "sound-"]
+    L = np.array([p["left"] for p in P])
+    R = np.array([p["right"] for p in P]).T
+    assert np.allclose(L @ R, np.eye(3), atol=1e-10)
+    # the simulation's exponent is conj(lambda) of the same branch
+    lam = {e["branch"]: complex(e["re"], e["im"])
+           for e in theory.spectrum(0.25, 0.7, k, temperature=T, shear_rate=a)}
+    for p in P:
+        assert abs(p["rate"] - lam[p["branch"]].conjugate()) < 1e-12
+    with pytest.raises(ValueError, match="k = 0"):
+        theory.longitudinal_projectors(0.25, 0.7, 0.0)
