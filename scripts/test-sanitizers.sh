@@ -13,8 +13,12 @@ cd "$(dirname "$0")/.."
 build=${GRANSHEAR_ASAN_BUILD_DIR:-build-asan}
 jobs=${GRANSHEAR_JOBS:-$(nproc 2>/dev/null || echo 2)}
 
+# -O1 -g1 (line tables): what ASan recommends, and a sixth of the compile time of -O2 -g with the
+# sanitizers on (28 s against 172 s for engine_restart_test.cpp, measured 2026-12-18), which
+# keeps CI within its budget; stack traces keep file and line.
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANSHEAR_SANITIZE=ON \
-  -DGRANSHEAR_BUILD_BENCH=OFF -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+  -DGRANSHEAR_BUILD_BENCH=OFF -DGRANSHEAR_BUILD_PYTHON=OFF -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
 
 targets=()
 for f in tests/unit/*_test.cpp; do

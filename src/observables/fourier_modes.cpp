@@ -32,7 +32,8 @@ double temperature_mode_floor(double T, std::size_t N) {
   return 2.0 * std::sqrt(2.0 / 3.0) * T / std::sqrt(static_cast<double>(N));
 }
 
-FourierModes::FourierModes(std::vector<int> m_list) : m_(std::move(m_list)) {
+FourierModes::FourierModes(std::vector<int> m_list, ModeAxis axis)
+    : m_(std::move(m_list)), axis_(axis) {
   if (m_.empty()) throw std::invalid_argument("FourierModes: empty list of mode numbers");
   for (int m : m_) {
     if (m <= 0) throw std::invalid_argument("FourierModes: mode numbers must be positive");
@@ -47,12 +48,14 @@ const std::vector<ModeSet>& FourierModes::measure(const Snapshot& s) {
   for (auto& a : acc_) a.fill({0.0, 0.0});
   double sq = 0;
   const double k1 = 2.0 * std::numbers::pi / s.L;
+  const bool along_y = axis_ == ModeAxis::y;
   for (std::size_t j = 0; j < n; ++j) {
     const Vec3 V = s.peculiar(j);
     const double e = norm2(V) / 3.0;
     sq += e;
+    const double x = along_y ? s.r[j].y : s.r[j].z;
     for (std::size_t q = 0; q < nm; ++q) {
-      const double ph = k1 * m_[q] * s.r[j].z;
+      const double ph = k1 * m_[q] * x;
       const std::complex<double> w{std::cos(ph), std::sin(ph)};
       auto& a = acc_[q];
       a[0] += w;

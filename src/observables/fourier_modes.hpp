@@ -1,5 +1,7 @@
 #pragma once
-// Fourier modes along z (the direction perpendicular to flow and gradient) at k_m = 2 pi m / L.
+// Fourier modes along z (the direction perpendicular to flow and gradient) at k_m = 2 pi m / L,
+// or along y (the gradient direction; k = (0, k_m, 0) is also left unchanged by the shear,
+// docs/theory.md section 3b): the same definitions with y_j in place of z_j.
 //
 // Definition (the same for every field f, sum over particles j):
 //   A_f(k) = (2 / N) sum_j f_j exp(i k z_j)
@@ -32,6 +34,8 @@
 
 namespace granshear::observables {
 
+enum class ModeAxis : int { y = 1, z = 2 };
+
 enum class ModeField : int { density = 0, temperature = 1, ux = 2, uy = 3, uz = 4 };
 inline constexpr int kNumModeFields = 5;
 const char* mode_field_name(ModeField f);  // "n", "T", "ux", "uy", "uz"
@@ -60,14 +64,16 @@ struct ModeSet {
 class FourierModes {
  public:
   // m_list: positive integers (e.g. {1, 2, 3}); throws std::invalid_argument otherwise.
-  explicit FourierModes(std::vector<int> m_list);
+  explicit FourierModes(std::vector<int> m_list, ModeAxis axis = ModeAxis::z);
   // One pass over the particles; no allocation. Results in the order of m_list.
   const std::vector<ModeSet>& measure(const Snapshot& s);
   const std::vector<ModeSet>& modes() const { return modes_; }
   const std::vector<int>& m_list() const { return m_; }
+  ModeAxis axis() const { return axis_; }
 
  private:
   std::vector<int> m_;
+  ModeAxis axis_;
   std::vector<ModeSet> modes_;
   // Per m: sums of e^{ikz}, |V|^2/3 e^{ikz}, V_a e^{ikz}.
   std::vector<std::array<std::complex<double>, kNumModeFields>> acc_;

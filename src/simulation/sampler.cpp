@@ -54,6 +54,13 @@ Sampler::Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins,
         names_.push_back(stem + part);
     }
   }
+  // The m = 1 modes along y, after those along z (readers that index the z columns by position
+  // are unaffected): which of the two stationary directions grows (docs/observables.md).
+  for (int f = 0; f < observables::kNumModeFields; ++f) {
+    const char* field = observables::mode_field_name(static_cast<observables::ModeField>(f));
+    for (const char* part : {"_re", "_im", "_amp", "_phase", "_floor"})
+      names_.push_back(std::string("mode_") + field + "_y" + part);
+  }
   values_.assign(names_.size(), kNaN);
 }
 
@@ -74,6 +81,7 @@ void Sampler::measure(const Snapshot& s, const Accumulators& window, const Sampl
   const observables::KineticTemperature kt = observables::kinetic_temperature(s);
   const observables::LocalTemperatureResult lt = local_.measure(s);
   const auto& modes = modes_.measure(s);
+  const observables::ModeSet& along_y = modes_y_.measure(s).front();
   profiles_.measure(s);
   const double volume = s.L * s.L * s.L;
   const double n = static_cast<double>(s.size()) / volume;
@@ -108,6 +116,13 @@ void Sampler::measure(const Snapshot& s, const Accumulators& window, const Sampl
       values_[k++] = a.phase();
       values_[k++] = a.floor;
     }
+  }
+  for (const observables::ModeAmplitude& a : along_y.field) {
+    values_[k++] = a.re();
+    values_[k++] = a.im();
+    values_[k++] = a.amplitude();
+    values_[k++] = a.phase();
+    values_[k++] = a.floor;
   }
 }
 

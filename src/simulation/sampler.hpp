@@ -39,6 +39,8 @@ class Sampler {
   const observables::Profile& profile_y() const { return profiles_.along_y(); }
   const observables::Profile& profile_z() const { return profiles_.along_z(); }
   const std::vector<observables::ModeSet>& modes() const { return modes_.modes(); }
+  // The m = 1 modes along y (k = (0, 2 pi / L, 0)): columns mode_<field>_y_*.
+  const observables::ModeSet& mode_y() const { return modes_y_.modes().front(); }
 
  private:
   std::size_t n_;
@@ -46,6 +48,7 @@ class Sampler {
   std::vector<double> values_;
   observables::LocalFlowTemperature local_;
   observables::FourierModes modes_;
+  observables::FourierModes modes_y_{{1}, observables::ModeAxis::y};
   observables::Profiles profiles_;
 };
 

@@ -606,6 +606,14 @@ struct Simulation::Impl {
               c, t, std::span<const double>(re_im, 2));
         }
       }
+      for (int f = 0; f < observables::kNumModeFields; ++f) {
+        const observables::ModeAmplitude& a = sampler->mode_y().field[f];
+        const double re_im[2] = {a.re(), a.im()};
+        h5->append_observable(
+            std::string("mode_") +
+                observables::mode_field_name(static_cast<observables::ModeField>(f)) + "_y_m1",
+            c, t, std::span<const double>(re_im, 2));
+      }
       for (const observables::Profile* p : {&sampler->profile_y(), &sampler->profile_z()}) {
         const std::string stem = std::string("profile_") + (p->axis == 1 ? "y" : "z") + "_";
         h5->append_observable(stem + "density", c, t, p->density);

@@ -186,3 +186,35 @@ TEST(ObservablesModes, RejectsBadModeNumbers) {
   EXPECT_THROW(obs::FourierModes({1, 0}), std::invalid_argument);
   EXPECT_STREQ(obs::mode_field_name(ModeField::uz), "uz");
 }
+
+// Along y: a field planted along y is measured exactly by the y modes and is invisible to the z
+// modes, and the reverse; the peculiar u_x (v_x - a y) is what the u_x mode along y sees, so
+// the imposed flow a y itself, which is not periodic, does not leak into it.
+TEST(ObservablesModes, AlongYSeesOnlyTheGradientDirection) {
+  const std::size_t n1 = 40;
+  const double L = 10.0, A = 0.2, phi = 0.4;
+  const double k = 2 * kPi / L;
+  Snapshot s;
+  s.L = L;
+  s.shear_rate = 0.8;
+  for (std::size_t a = 0; a < n1; ++a) {
+    for (std::size_t b = 0; b < n1; ++b) {
+      const double y = -0.5 * L + (a + 0.5) * L / n1;
+      const double z = -0.5 * L + (b + 0.5) * L / n1;
+      s.r.push_back({0.0, y, z});
+      s.v.push_back({s.shear_rate * y + A * std::cos(k * y + phi), 0.0, 0.0});
+    }
+  }
+  obs::FourierModes along_y({1}, obs::ModeAxis::y), along_z({1});
+  EXPECT_EQ(along_y.axis(), obs::ModeAxis::y);
+  const obs::ModeSet& my = along_y.measure(s).front();
+  const obs::ModeSet& mz = along_z.measure(s).front();
+  EXPECT_NEAR(std::abs(my[ModeField::ux].value - std::polar(A, -phi)), 0.0, 1e-12);
+  EXPECT_NEAR(mz[ModeField::ux].amplitude(), 0.0, 1e-12);
+  for (std::size_t j = 0; j < s.r.size(); ++j) {
+    s.v[j] = {s.shear_rate * s.r[j].y + A * std::cos(k * s.r[j].z + phi), 0.0, 0.0};
+  }
+  EXPECT_NEAR(along_y.measure(s).front()[ModeField::ux].amplitude(), 0.0, 1e-12);
+  EXPECT_NEAR(std::abs(along_z.measure(s).front()[ModeField::ux].value - std::polar(A, -phi)),
+              0.0, 1e-12);
+}
