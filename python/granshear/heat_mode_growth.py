@@ -73,8 +73,8 @@ def episode_end(y: np.ndarray) -> int:
     return min(len(y), max(MIN_FIT_SAMPLES, peak + 1))
 
 
-def fit_log_growth(t: np.ndarray, y: np.ndarray, blocks: int = JACKKNIFE_BLOCKS) -> tuple[float,
-                                                                                         float]:
+def fit_log_growth(t: np.ndarray, y: np.ndarray,
+                   blocks: int = JACKKNIFE_BLOCKS) -> tuple[float, float]:
     """Slope of y against t (least squares) and its delete-one-block jackknife error."""
     slope = float(np.polyfit(t, y, 1)[0])
     edges = np.linspace(0, len(t), blocks + 1).astype(int)

@@ -215,6 +215,6 @@ TEST(ObservablesModes, AlongYSeesOnlyTheGradientDirection) {
     s.v[j] = {s.shear_rate * s.r[j].y + A * std::cos(k * s.r[j].z + phi), 0.0, 0.0};
   }
   EXPECT_NEAR(along_y.measure(s).front()[ModeField::ux].amplitude(), 0.0, 1e-12);
-  EXPECT_NEAR(std::abs(along_z.measure(s).front()[ModeField::ux].value - std::polar(A, -phi)),
-              0.0, 1e-12);
+  EXPECT_NEAR(std::abs(along_z.measure(s).front()[ModeField::ux].value - std::polar(A, -phi)), 0.0,
+              1e-12);
 }
