@@ -477,6 +477,16 @@ def fig_modes(ts, names, out, N=None):
                         label="noise floor of m = 1 (N independent grains)")
                 floor1 = floor
             any_line = True
+        # m = 1 along y (the gradient direction), where the run recorded it
+        amp, _ = rundir.mode_series(ts, f + "_y", 1, thermal_units=False)
+        if amp is not None:
+            T = np.asarray(ts["T"], dtype=float)
+            unit = np.sqrt(T) if f in ("ux", "uy", "uz") else (T if f == "T" else 1.0)
+            amp = amp / np.where(np.asarray(unit) > 0, unit, np.nan)
+            good = amp > 0
+            ax.plot(c[good] / scale, amp[good], color="tab:purple", lw=0.9, alpha=0.85,
+                    label="m = 1 along $y$")
+            values.append(amp[good])
         if not any_line:
             ax.text(0.5, 0.5, "no mode columns", transform=ax.transAxes, ha="center")
         else:
@@ -498,7 +508,8 @@ def fig_modes(ts, names, out, N=None):
     h.append(plt.Line2D([], [], color="0.5", ls=":", lw=0.9))
     lab.append("stage boundary")
     legend_below(fig, axes, ncol=3, handles=h, labels=lab)
-    fig.suptitle("Fourier amplitudes along $z$ in thermal units (velocities / $\\sqrt{T}$, "
+    fig.suptitle("Fourier amplitudes along $z$ (and $y$) in thermal units (velocities / "
+                 "$\\sqrt{T}$, "
                  "$T_k$ / T, $n_k$ / $\\bar n$)", fontsize=9)
     fig.tight_layout(rect=(0, 0.045 * legend_rows(len(h), 3) + 0.01, 1, 0.98))
     fig.savefig(out / "modes.png", dpi=DPI)
