@@ -2,12 +2,15 @@
 // stale fraction and bytes per particle, for the systems of issue 6. Every system starts from a
 // melted (or steadily sheared) state, never from the crystal transient; only the measured window
 // is timed, in CPU seconds of this process (the machines are shared). Prints one JSON object per
-// line. Usage: engine_bench [--quick] [--scale S] [--only NAME] [--n N] [--list]
+// line. peak_resident_bytes_per_particle is the process's peak resident memory (getrusage) over
+// N: with --only, that of one system; without, the largest so far. Usage:
+//   engine_bench [--quick] [--scale S] [--only NAME] [--n N] [--density D] [--list]
 //   --quick     a tenth of the collisions (a few minutes for the whole table)
 //   --scale S   S times the default numbers of collisions
 //   --only NAME one system (see --list)
 //   --n N       N = 4 M^3 spheres instead of the system's own (e.g. 500: everything in cache,
 //               the compute floor of the same fluid); the system name gets a suffix _nN
+//   --density D the system at number density D instead (suffix _dD; bench/compare_peer.sh)
 // The whole table with a summary: bench/run_all.sh [--quick].
 #include <sys/resource.h>
 
@@ -25,6 +28,14 @@
 using namespace granshear;
 
 namespace {
+
+// Peak resident memory of this process so far (getrusage; Linux reports ru_maxrss in KiB): what
+// the engine costs the machine, beside its own accounting of its arrays (bytes_per_particle).
+double peak_resident_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return 1024.0 * static_cast<double>(u.ru_maxrss);
+}
 
 double cpu_seconds() {
   rusage u{};
@@ -62,11 +73,17 @@ struct System {
   double measure_per_particle;  // timed collisions per particle
 };
 
-void run(System sys, double scale, std::int64_t n_override) {
+void run(System sys, double scale, std::int64_t n_override, double density_override) {
   std::string name = sys.name;
   if (n_override > 0) {
     sys.n = n_override;
     name += "_n" + std::to_string(n_override);
+  }
+  if (density_override > 0) {
+    sys.density = density_override;
+    char suffix[32];
+    std::snprintf(suffix, sizeof suffix, "_d%g", density_override);
+    name += suffix;
   }
   SystemState s = fcc_lattice(sys.n, sys.density);
   maxwell_velocities(s, 1.0, 1);
@@ -97,15 +114,16 @@ void run(System sys, double scale, std::int64_t n_override) {
       "\"events_per_collision\": {\"total\": %.3f, \"collision\": %.3f, \"stale\": %.3f, "
       "\"cell_crossing\": %.3f, \"rebuild\": %.5f}, \"stale_fraction\": %.4f, "
       "\"pair_tests_per_collision\": %.2f, \"second_best_used_per_collision\": %.3f, "
-      "\"bytes_per_particle\": %.1f, \"temperature\": %.4f, \"target_collisions_per_cpu_second\": "
-      "%.3g, "
+      "\"bytes_per_particle\": %.1f, \"peak_resident_bytes_per_particle\": %.1f, "
+      "\"temperature\": %.4f, \"target_collisions_per_cpu_second\": %.3g, "
       "\"state_hash\": \"%016llx\"}\n",
       name.c_str(), static_cast<long long>(sys.n), sys.density, M_PI * sys.density / 6, sys.alpha,
       sys.shear_rate, coll, cpu, coll / cpu, 1e9 * cpu / coll, events / coll,
       (st.collisions - st0.collisions) / coll, (st.stale - st0.stale) / coll,
       (st.crossings - st0.crossings) / coll, (st.rebuilds - st0.rebuilds) / coll,
       (st.stale - st0.stale) / events, (st.pair_tests - st0.pair_tests) / coll,
-      (st.promoted - st0.promoted) / coll, e.bytes_per_particle(), profile_temperature(out),
+      (st.promoted - st0.promoted) / coll, e.bytes_per_particle(),
+      peak_resident_bytes() / static_cast<double>(sys.n), profile_temperature(out),
       sys.target, static_cast<unsigned long long>(state_hash(out)));
   std::fflush(stdout);
 }
@@ -117,6 +135,7 @@ int main(int argc, char** argv) {
   std::string only;
   bool list = false;
   std::int64_t n_override = 0;
+  double density_override = 0;
   for (int k = 1; k < argc; ++k) {
     if (!std::strcmp(argv[k], "--quick")) {
       scale = 0.1;
@@ -130,10 +149,17 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "--n: N must be 4 M^3 (500, 864, 4000, ...)\n");
         return 2;
       }
+    } else if (!std::strcmp(argv[k], "--density") && k + 1 < argc) {
+      density_override = std::atof(argv[++k]);
+      if (!(density_override > 0 && density_override < 1.2)) {
+        std::fprintf(stderr, "--density: n sigma^3 must be in (0, 1.2) (the fluid and beyond)\n");
+        return 2;
+      }
     } else if (!std::strcmp(argv[k], "--list")) {
       list = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--quick] [--scale S] [--only NAME] [--n N] [--list]\n",
+      std::fprintf(stderr,
+                   "usage: %s [--quick] [--scale S] [--only NAME] [--n N] [--density D] [--list]\n",
                    argv[0]);
       return 2;
     }
@@ -154,7 +180,7 @@ int main(int argc, char** argv) {
   bool found = false;
   for (const System& sys : systems) {
     if (only.empty() || only == sys.name) {
-      run(sys, scale, n_override);
+      run(sys, scale, n_override, density_override);
       found = true;
     }
   }
