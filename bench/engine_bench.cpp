@@ -123,8 +123,8 @@ void run(System sys, double scale, std::int64_t n_override, double density_overr
       (st.crossings - st0.crossings) / coll, (st.rebuilds - st0.rebuilds) / coll,
       (st.stale - st0.stale) / events, (st.pair_tests - st0.pair_tests) / coll,
       (st.promoted - st0.promoted) / coll, e.bytes_per_particle(),
-      peak_resident_bytes() / static_cast<double>(sys.n), profile_temperature(out),
-      sys.target, static_cast<unsigned long long>(state_hash(out)));
+      peak_resident_bytes() / static_cast<double>(sys.n), profile_temperature(out), sys.target,
+      static_cast<unsigned long long>(state_hash(out)));
   std::fflush(stdout);
 }
 
