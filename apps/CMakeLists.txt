@@ -1,7 +1,10 @@
 find_package(CLI11 REQUIRED)
-# One source file per subcommand (cmd_*.cpp); main.cpp wires them together.
+# One source file per subcommand (cmd_*.cpp); main.cpp wires them together. The sweep command's
+# parts (the sweep file, the plan, the sweep directory, snakemake, the aggregate) are sweep_*.cpp.
 file(GLOB GRANSHEAR_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(granshear main.cpp child_process.cpp python_runner.cpp ${GRANSHEAR_COMMAND_SOURCES})
+file(GLOB GRANSHEAR_SWEEP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweep_*.cpp)
+add_executable(granshear main.cpp child_process.cpp python_runner.cpp ${GRANSHEAR_COMMAND_SOURCES}
+               ${GRANSHEAR_SWEEP_SOURCES})
 target_include_directories(granshear PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(granshear PRIVATE granshear_analysis granshear_simulation granshear_io granshear_observables granshear_theory
                       granshear_engine CLI11::CLI11)

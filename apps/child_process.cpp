@@ -1,14 +1,17 @@
 #include "child_process.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <iostream>
 #include <stdexcept>
 
 extern char** environ;
@@ -35,19 +38,45 @@ std::filesystem::path self_executable() {
   return p;
 }
 
-pid_t spawn_process(const std::vector<std::string>& argv, const std::filesystem::path& log) {
+namespace {
+int exit_status(int status) {
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return 1;
+}
+}  // namespace
+
+pid_t spawn_process(const std::vector<std::string>& argv, const SpawnOptions& options) {
+  if (argv.empty()) throw std::invalid_argument("spawn_process: no program");
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  std::vector<char*> env;
+  for (const auto& e : options.environment) env.push_back(const_cast<char*>(e.c_str()));
+  env.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  if (!log.empty()) {
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+  if (!options.log.empty()) {
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, options.log.c_str(),
                                      O_WRONLY | O_CREAT | O_APPEND, 0644);
     posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   }
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  if (options.own_process_group) {
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attr, 0);
+  }
+  // Output written before the child's must appear before it.
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  char** envp = options.environment.empty() ? environ : env.data();
+  const int rc = options.search_path
+                     ? posix_spawnp(&pid, args[0], &actions, &attr, args.data(), envp)
+                     : posix_spawn(&pid, args[0], &actions, &attr, args.data(), envp);
+  posix_spawnattr_destroy(&attr);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) {
     throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
@@ -55,18 +84,53 @@ pid_t spawn_process(const std::vector<std::string>& argv, const std::filesystem:
   return pid;
 }
 
+pid_t spawn_process(const std::vector<std::string>& argv, const std::filesystem::path& log) {
+  SpawnOptions options;
+  options.log = log;
+  return spawn_process(argv, options);
+}
+
+int wait_process(pid_t pid) {
+  int status = 0;
+  for (;;) {
+    const pid_t w = waitpid(pid, &status, 0);
+    if (w == pid) return exit_status(status);
+    if (w < 0 && errno == EINTR) continue;
+    throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+  }
+}
+
+int run_forwarding_stop_signals(const std::vector<std::string>& argv) {
+  ForwardingStopGuard guard;
+  SpawnOptions options;
+  options.own_process_group = true;
+  const pid_t pid = spawn_process(argv, options);
+  int forwarded = 0;
+  int status = 0;
+  for (;;) {
+    const pid_t w = waitpid(pid, &status, 0);
+    if (w == pid) break;
+    if (w < 0 && errno == EINTR) {
+      const int sig = ForwardingStopGuard::signal_received();
+      if (sig != 0 && forwarded == 0) {
+        std::fprintf(stderr, "\n[granshear] signal %d: stopping %s and what it started ...\n", sig,
+                     argv[0].c_str());
+        killpg(pid, sig);
+        forwarded = sig;
+      }
+      continue;
+    }
+    throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+  }
+  return forwarded ? 128 + forwarded : exit_status(status);
+}
+
 ChildExit wait_any_child() {
   int status = 0;
   for (;;) {
     const pid_t pid = waitpid(-1, &status, 0);
     if (pid > 0) {
-      ChildExit e{pid, 0};
-      if (WIFEXITED(status)) {
-        e.code = WEXITSTATUS(status);
-      } else if (WIFSIGNALED(status)) {
-        e.code = 128 + WTERMSIG(status);
-      }
-      return e;
+      return ChildExit{pid, exit_status(status)};
     }
     if (errno == EINTR && g_signal != 0) return {-1, 0};
     if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
@@ -79,13 +143,7 @@ ChildExit wait_any_child_for(std::chrono::milliseconds timeout) {
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
     if (pid > 0) {
-      ChildExit e{pid, 0};
-      if (WIFEXITED(status)) {
-        e.code = WEXITSTATUS(status);
-      } else if (WIFSIGNALED(status)) {
-        e.code = 128 + WTERMSIG(status);
-      }
-      return e;
+      return ChildExit{pid, exit_status(status)};
     }
     if (pid < 0 && errno != EINTR) {
       throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));

@@ -1,6 +1,7 @@
 #pragma once
-// Child processes for commands that drive other granshear runs (reproduce, sweep): spawn without
-// a shell, wait for any, forward stop signals so children checkpoint before the parent exits.
+// The one way granshear starts other programs (sub-runs of reproduce, snakemake for sweep, the
+// Python figures): posix_spawn without a shell (arguments passed as they are), wait for one or
+// any child, forward stop signals so children checkpoint before the parent exits.
 #include <sys/types.h>
 
 #include <chrono>
@@ -14,8 +15,26 @@ namespace granshear::apps {
 // Path of the running granshear executable (to start sub-runs with the same build).
 std::filesystem::path self_executable();
 
-// Start argv[0] with the arguments; stdout/stderr go to `log` (appended) if not empty.
+struct SpawnOptions {
+  std::filesystem::path log;             // if not empty: stdout and stderr appended to it
+  bool own_process_group = false;        // a group of its own: one killpg reaches its children
+  bool search_path = false;              // a bare argv[0] ("python3") is looked up in PATH
+  std::vector<std::string> environment;  // if not empty: the child's whole environment
+};
+
+// Start argv[0] with the arguments (our stdout/stderr are flushed first). Throws
+// std::runtime_error naming the program if it cannot be started.
+pid_t spawn_process(const std::vector<std::string>& argv, const SpawnOptions& options);
+// The same with stdout/stderr going to `log` (appended) if not empty.
 pid_t spawn_process(const std::vector<std::string>& argv, const std::filesystem::path& log = {});
+
+// Wait for one child (through EINTR): its exit status, or 128 + signal if it was killed.
+int wait_process(pid_t pid);
+
+// Run argv in a process group of its own and wait for it; SIGINT / SIGTERM meanwhile are
+// forwarded to that group once (the children checkpoint), and 128 + that signal is returned.
+// Otherwise the exit status as wait_process. Throws as spawn_process.
+int run_forwarding_stop_signals(const std::vector<std::string>& argv);
 
 struct ChildExit {
   pid_t pid = -1;  // -1: interrupted by a signal before any child ended

@@ -4,7 +4,7 @@
 //
 // The interpreter is GRANSHEAR_PYTHON_EXECUTABLE and the search path GRANSHEAR_PYTHON_PATH
 // (both compile-time string literals of the apps target, set by apps/CMakeLists.txt). The child is
-// started with posix_spawn, no shell: arguments are passed as they are (no quoting problems). Its
+// started by spawn_process (child_process.hpp), no shell: arguments are passed as they are. Its
 // environment is ours with PYTHONPATH = GRANSHEAR_PYTHON_PATH prepended to any PYTHONPATH already
 // set, and MPLBACKEND=Agg (no display needed). stdout / stderr are inherited.
 #include <string>
