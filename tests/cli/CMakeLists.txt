@@ -52,3 +52,9 @@ add_test(NAME sweep_boundary_py
                  ${CMAKE_SOURCE_DIR}/tests/python/test_sweep_aggregate.py
                  ${CMAKE_SOURCE_DIR}/tests/python/test_heat_mode_growth.py)
 set_tests_properties(sweep_boundary_py PROPERTIES LABELS unit)
+
+# The Slurm profile's scripts against a fake Slurm (the status decisions, continuations, cancel);
+# scripts/test-slurm.sh runs the workflow on a real one-node Slurm.
+add_test(NAME cli_sweep_slurm_profile
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm_profile.py)
+set_tests_properties(cli_sweep_slurm_profile PROPERTIES LABELS cli TIMEOUT 120)

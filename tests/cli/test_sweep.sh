@@ -3,7 +3,8 @@
 # runs) through Snakemake on 2 cores, the aggregate (table, ensemble, plots), a second invocation
 # that reruns nothing, a run stopped mid-way and then SIGKILLed that the next invocation resumes
 # from its checkpoint (and finishes bit-identical to the uninterrupted run), a sweep stopped by
-# SIGTERM that continues, and the validation of sweep files (exit 2 naming key and value).
+# SIGTERM that continues, the validation of sweep files (exit 2 naming key and value), partition
+# and account per run, and the hint of a failed sweep (only logs that exist).
 #
 #   tests/cli/test_sweep.sh GRANSHEAR SCRATCH_DIR
 # Exits non-zero on the first failure. About a minute on 2 cores.
@@ -136,6 +137,79 @@ reuse = "yes"
 alpha = [0.7]
 EOF
 expect_error bad_melt_key "melt.reuse must be true or false, got string 'yes'"
+
+cat >bad_partition.toml <<EOF
+[sweep]
+base = "$repo/examples/study_N500_alpha0.7.toml"
+[grid]
+alpha = [0.7]
+[resources]
+partition = "big nodes"
+EOF
+expect_error bad_partition "resources.partition = 'big nodes' is not a Slurm name: give 1 .. 64 letters, digits, '_', '.' or '-'"
+cat >bad_when_key.toml <<EOF
+[sweep]
+base = "$repo/examples/study_N500_alpha0.7.toml"
+[grid]
+alpha = [0.7]
+[[resources.when]]
+N = 500
+acount = "x"
+EOF
+expect_error bad_when_key "unknown key 'resources.when\[0\].acount'; allowed keys in \[resources.when\[0\]\]: N, alpha, density, cores, memory, time, partition, account (did you mean 'account'?)"
+
+# ------------------------------------------------------------------------------------------------
+step "partition and account per run in runs.csv (the Slurm profile passes them to sbatch)"
+cat >accounts.toml <<EOF
+[sweep]
+base = "$repo/examples/study_N500_alpha0.7.toml"
+[grid]
+alpha = [0.7, 0.9]
+[resources]
+partition = "compute"
+account = "proj-1"
+[[resources.when]]
+alpha = 0.9
+partition = "long"
+EOF
+"$exe" sweep accounts.toml --out "$scratch/accounts" --cores 1 --dry-run >accounts.out 2>&1 ||
+  { cat accounts.out; fail "dry run with partitions failed"; }
+"$PY" - "$scratch/accounts/runs.csv" <<'EOF' || fail "partition/account columns of runs.csv"
+import csv, sys
+rows = {r["alpha"]: r for r in csv.DictReader(open(sys.argv[1], newline=""))}
+assert rows["0.7"]["partition"] == "compute" and rows["0.7"]["account"] == "proj-1", rows
+assert rows["0.9"]["partition"] == "long" and rows["0.9"]["account"] == "proj-1", rows
+EOF
+
+# ------------------------------------------------------------------------------------------------
+step "a failed melt: the sweep names it with its log, and its production as never started"
+cat >failing.toml <<EOF
+[sweep]
+base = "$repo/examples/stability_map_base.toml"
+set = ["stage.melt.collisions=2e4", "output.h5md=false"]
+[melt]
+reuse = true
+[production]
+max_time = 5
+[grid]
+alpha = [0.7]
+N = [500]
+EOF
+fd=$scratch/failing
+"$exe" sweep failing.toml --out "$fd" --cores 1 --dry-run >failing0.out 2>&1 ||
+  { cat failing0.out; fail "dry run of failing.toml failed"; }
+mid=$(tail -n 1 "$fd/melts.csv" | cut -d, -f1)
+prod=$(tail -n 1 "$fd/runs.csv" | cut -d, -f1)
+mkdir -p "$fd/melts/$mid"
+echo damaged >"$fd/melts/$mid/checkpoint.bin"  # its resume fails: the melt's job fails
+rc=0
+"$exe" sweep failing.toml --out "$fd" --cores 1 >failing.out 2>&1 || rc=$?
+[[ $rc -eq 1 ]] || { cat failing.out; fail "a sweep with a failed melt exited $rc, expected 1"; }
+grep -q "$mid (.*): see logs/melt_$mid.log" failing.out ||
+  { cat failing.out; fail "the failed melt's log is not named"; }
+grep -q "$prod (not started): never started, so it has no log" failing.out ||
+  { cat failing.out; fail "the production that never started is not explained"; }
+grep -q "logs/$prod.log" failing.out && { cat failing.out; fail "the hint names a log that does not exist"; }
 
 # ------------------------------------------------------------------------------------------------
 step "dry run: the run table is written, nothing runs"

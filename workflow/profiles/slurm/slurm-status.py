@@ -15,7 +15,8 @@ accounting have no sacct), the run directory decides, not Slurm's end state:
   checkpoint).
 
 Jobs without a record (submitted without slurm-submit.py) are judged by Slurm's state alone.
-Standard library only.
+GRANSHEAR_SLURM_FS_WAIT (seconds, default 10): how long to wait for an ended job's exit status to
+show on a shared file system before calling it failed. Standard library only.
 """
 import fcntl
 import os
@@ -97,10 +98,10 @@ def decide(rec, state):
             pass
         return "success"
     code = slurm_jobs.exit_code(rundir, jobid) if rundir else None
-    for _ in range(2):  # a shared file system may show the job's last writes late
-        if code is not None or not rundir:
-            break
-        time.sleep(5)
+    # A shared file system may show the job's last writes late: wait for them a little.
+    deadline = time.monotonic() + float(os.environ.get("GRANSHEAR_SLURM_FS_WAIT", "10"))
+    while code is None and rundir and time.monotonic() < deadline:
+        time.sleep(2)
         code = slurm_jobs.exit_code(rundir, jobid)
     if code == slurm_jobs.CONTINUE_EXIT:
         try:
