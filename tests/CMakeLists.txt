@@ -27,8 +27,15 @@ function(granshear_add_tests dir label timeout)
       GRANSHEAR_PYTHON_EXECUTABLE="${Python3_EXECUTABLE}")
     gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT ${timeout}
                          DISCOVERY_TIMEOUT 60)
+    add_dependencies(${label}_tests ${name})
   endforeach()
 endfunction()
+
+# One target per label (unit_tests, physics_tests) that builds all its executables: CMake's
+# top-level Makefile is .NOTPARALLEL, so `cmake --build --target a b c` would build the
+# one-file test programs one after the other on a single core (scripts/test-sanitizers.sh).
+add_custom_target(unit_tests)
+add_custom_target(physics_tests)
 
 granshear_add_tests(unit unit 300)
 granshear_add_tests(physics physics 1800)
