@@ -58,3 +58,6 @@ set_tests_properties(sweep_boundary_py PROPERTIES LABELS unit)
 add_test(NAME cli_sweep_slurm_profile
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm_profile.py)
 set_tests_properties(cli_sweep_slurm_profile PROPERTIES LABELS cli TIMEOUT 120)
+add_test(NAME cli_run_one_lock
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_run_one.py)
+set_tests_properties(cli_run_one_lock PROPERTIES LABELS cli TIMEOUT 60)

@@ -94,6 +94,12 @@ elif [[ -f "$dir/checkpoint.bin" ]]; then
   run_granshear --resume "$dir" --quiet || rc=$?
 else
   if [[ -n "$(ls -A -- "$dir" 2>/dev/null)" ]]; then
+    # A run that has not yet written its first checkpoint still holds DIR/run.lock (flock):
+    # clearing its directory would destroy a live run, so refuse as granshear run itself does.
+    if [[ -f "$dir/run.lock" ]] && ! flock -n "$dir/run.lock" true; then
+      echo "[run_one] $dir is being written by another granshear run ($(tr -d '\n' < "$dir/run.lock")); not touched" >&2
+      exit 2
+    fi
     echo "[run_one] $dir holds no checkpoint (state: ${st:-none}); starting it again"
   fi
   rm -rf -- "$dir"
