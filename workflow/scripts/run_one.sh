@@ -6,7 +6,8 @@
 # - RUNDIR/checkpoint.bin exists: `granshear run --resume RUNDIR` continues bit-exactly from it
 #   (after SIGINT/SIGTERM, a Slurm time limit, or SIGKILL / node failure at the last periodic
 #   checkpoint);
-# - otherwise the run starts fresh (a directory left without a checkpoint is cleared first).
+# - otherwise the run starts fresh (a directory left without a checkpoint is cleared first,
+#   unless a live run holds its run.lock: then nothing is touched and the exit status is 2).
 # DONE is written only when status.json says "finished". The CPU seconds of each attempt are
 # appended to RUNDIR/cpu_seconds, its exit status to RUNDIR/exit_codes ("<job> <status>", job =
 # the Slurm job id or "local"; slurm-status.py reads it once Slurm has forgotten the job).
