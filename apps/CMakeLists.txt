@@ -1,4 +1,5 @@
 find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
 # One source file per subcommand (cmd_*.cpp); main.cpp wires them together. The sweep command's
 # parts (the sweep file, the plan, the sweep directory, snakemake, the aggregate) are sweep_*.cpp.
 file(GLOB GRANSHEAR_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
@@ -7,7 +8,7 @@ add_executable(granshear main.cpp child_process.cpp python_runner.cpp ${GRANSHEA
                ${GRANSHEAR_SWEEP_SOURCES})
 target_include_directories(granshear PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(granshear PRIVATE granshear_analysis granshear_simulation granshear_io granshear_observables granshear_theory
-                      granshear_engine CLI11::CLI11)
+                      granshear_engine CLI11::CLI11 fmt::fmt)
 # Where the Python package's sources live (GRANSHEAR_PYTHON_DIR: scripts and the workflow are
 # found from it) and the PYTHONPATH of the Python modules granshear runs: the build tree's package
 # first, which also holds the compiled granshear._core the sweep aggregate's theory needs

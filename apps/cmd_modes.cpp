@@ -2,12 +2,13 @@
 //                         [--stage S] [--no-plots]
 // The run's hydrodynamic mode dynamics against the linear theory, mode by mode (issue 9,
 // docs/modes.md): modes.json, modes_report.md and PNG plots (python/granshear/modes_plots.py).
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -127,68 +128,63 @@ int run_modes(const ModesArgs& a, const std::vector<std::string>& extras) {
   }
   result.dir = dir;
   if ((opt.window_start || opt.window_end) && !result.window.ok) {
-    std::ostringstream m;
-    m << "the window given holds " << (result.window.last - result.window.first)
-      << " samples of the stage (at least 16 needed; the stage spans t = " << series.time.front()
-      << " to " << series.time.back() << ")";
-    usage_error(m.str());
+    usage_error(fmt::format(
+        "the window given holds {} samples of the stage (at least 16 needed; the stage spans "
+        "t = {:g} to {:g})",
+        result.window.last - result.window.first, series.time.front(), series.time.back()));
   }
   io::write_json_atomic(out / "modes.json", analysis::to_json(result));
 
-  std::vector<std::string> plots;
   int rc = 0;
   if (a.no_plots) {
-    std::printf("plots: not made (--no-plots)\n");
+    fmt::print("plots: not made (--no-plots)\n");
   } else {
     // The plotting script prints on stdout each file written and, for a plot it does not make,
     // "not made: FILE: why".
     std::fflush(stdout);
     const int py = run_python_module("granshear.modes_plots", {out.string()});
     if (py != 0) {
-      std::fprintf(stderr, "granshear modes: plots failed (exit %d); modes.json is written\n", py);
-      std::printf(
+      fmt::print(stderr, "granshear modes: plots failed (exit {}); modes.json is written\n", py);
+      fmt::print(
           "plots: not made: the plotting script (python -m granshear.modes_plots) failed "
-          "with exit status %d; its error is on stderr\n",
+          "with exit status {}; its error is on stderr\n",
           py);
       rc = 1;
     }
-    for (const auto& m : result.modes) {
-      const std::string f = "correlation_m" + std::to_string(m.m) + ".png";
-      if (fs::exists(out / f)) plots.push_back(f);
-    }
-    for (const char* f : {"branches.png", "lift_up.png", "growth.png"}) {
-      if (fs::exists(out / f)) plots.push_back(f);
-    }
   }
-  {
-    std::ofstream f(out / "modes_report.md");
-    f << analysis::markdown_report(result, plots);
-    if (!f) {
-      std::fprintf(stderr, "granshear modes: cannot write %s\n", (out / "modes_report.md").c_str());
-      return 1;
-    }
+  // The report is made from modes.json, with the plots that exist (none with --no-plots).
+  std::fflush(stdout);
+  std::vector<std::string> report_args = {out.string()};
+  if (a.no_plots) report_args.emplace_back("--no-plots");
+  const int md = run_python_module("granshear.modes_report", report_args);
+  if (md != 0) {
+    fmt::print(stderr,
+               "granshear modes: cannot write {} (python -m granshear.modes_report: exit {})\n",
+               (out / "modes_report.md").string(), md);
+    return 1;
   }
   // A short summary on stdout.
-  std::printf("window: t = %.6g to %.6g (%s), T = %.5g%s\n", result.window.t_start,
-              result.window.t_end, result.window.stationary ? "stationary" : "NOT stationary",
-              result.window.T_mean,
-              result.resampled ? "; interpolated grid (sampled by collisions)" : "");
+  fmt::print("window: t = {:.6g} to {:.6g} ({}), T = {:.5g}{}\n", result.window.t_start,
+             result.window.t_end, result.window.stationary ? "stationary" : "NOT stationary",
+             result.window.T_mean,
+             result.resampled ? "; interpolated grid (sampled by collisions)" : "");
   for (const auto& m : result.modes) {
     for (const auto& b : m.branches) {
       if (!b.ok) continue;
-      std::printf(
-          "m = %d %-8s gamma = %.4g +- %.2g (theory %.4g)  omega = %.4g +- %.2g (theory %.4g)\n",
-          m.m, b.branch.c_str(), b.gamma, b.gamma_error, b.theory_gamma, b.omega, b.omega_error,
+      fmt::print(
+          "m = {} {:<8} gamma = {:.4g} +- {:.2g} (theory {:.4g})  omega = {:.4g} +- {:.2g} "
+          "(theory {:.4g})\n",
+          m.m, b.branch, b.gamma, b.gamma_error, b.theory_gamma, b.omega, b.omega_error,
           b.theory_omega);
     }
   }
   if (result.first_departure) {
     const auto& g =
         result.modes[result.first_departure->first].growth[result.first_departure->second];
-    std::printf("first departure: %s (m = %d) at t = %.5g%s\n", g.field.c_str(), g.m,
-                g.departure_time, g.fit.ok ? (", rate " + std::to_string(g.fit.rate)).c_str() : "");
+    fmt::print("first departure: {} (m = {}) at t = {:.5g}{}\n", g.field, g.m, g.departure_time,
+               g.fit.ok ? ", rate " + std::to_string(g.fit.rate) : "");
   }
-  std::printf("%s\n", (out / "modes_report.md").c_str());
+  fmt::print("{}\n", (out / "modes_report.md").string());
   return rc;
 }
 

@@ -5,6 +5,7 @@ packages=(
   build-essential cmake git pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
   libeigen3-dev libboost-math-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libhdf5-dev
+  libfmt-dev
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py python3-pandas snakemake
   # the Python interface (python/, docs/python.md): the pybind11 module, its tests (pytest), the
   # example notebook run headless (nbclient + the ipykernel kernel), and its installation

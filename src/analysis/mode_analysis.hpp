@@ -102,7 +102,7 @@ struct WindowChoice {
   std::string how;
   double T_mean = 0, T_error = 0, T_relative_std = 0;
   double T_reference = 0, T_band = 0;  // reference mean and band half-width of the smoothed T
-  std::size_t smoothing = 0;
+  std::size_t smoothing_samples = 0;   // width of the moving average of T
   bool stationary = false;
   std::string stationarity;  // the tests and their numbers
 };
@@ -110,6 +110,7 @@ struct WindowChoice {
 struct TheoryState {
   bool ok = false;
   std::string error;
+  std::string state;              // the states the theory is evaluated at, in words
   double T = 0;                   // temperature the theory is evaluated at (window mean)
   double shear_rate = 0;          // the run's (imposed) a
   double shear_rate_balance = 0;  // Navier-Stokes energy-balance a at T (theory steady state)
@@ -244,10 +245,9 @@ ModeAnalysis analyse_modes(const ModeSeries& series, const ModeAnalysisOptions& 
 ModeAnalysis analyse_modes(const std::filesystem::path& run_dir,
                            const ModeAnalysisOptions& options = {});
 
-// modes.json: everything, including the correlation matrices (for the plots).
+// modes.json: everything, including the correlation matrices (for the plots and the report,
+// python/granshear/modes_plots.py and modes_report.py).
 nlohmann::ordered_json to_json(const ModeAnalysis& a);
-// modes_report.md; `plots` are the PNG file names to show.
-std::string markdown_report(const ModeAnalysis& a, const std::vector<std::string>& plots = {});
 
 // For `granshear reproduce`: a compact block per run (window, theory state, first departure with
 // its measured rate next to the theory's eigenvalue and transient gain, every departure, and the
