@@ -19,6 +19,8 @@
 
 #include "commands.hpp"
 #include "core/hard_sphere_phases.hpp"
+#include "io/atomic_file.hpp"
+#include "io/csv.hpp"
 #include "io/number_format.hpp"
 #include "theory/enskog.hpp"
 #include "theory/linear_operator.hpp"
@@ -306,35 +308,34 @@ void write_outputs(const Inputs& in, const th::StabilitySummary& s, const nlohma
   if (s.k_c > 0.0 && std::isfinite(s.k_c)) k_max = std::max(k_max, 3.0 * s.k_c);
   k_max = std::max(k_max, 0.5);
   if (d == 3) {
-    th::write_dispersion_csv(dir / "dispersion.csv", th::dispersion(op, k_max, 401));
+    io::write_csv_atomic(dir / "dispersion.csv",
+                         th::dispersion_table(th::dispersion(op, k_max, 401)));
   } else {
     std::error_code ignored;
     fs::remove(dir / "dispersion.csv", ignored);
   }
   const auto curve = th::critical_curve_vs_alpha(in.density, 191, 0.05, d);
-  th::write_kc_vs_alpha_csv(dir / "kc_vs_alpha.csv", curve);
-  th::write_Nc_vs_alpha_csv(dir / "Nc_vs_alpha.csv", curve);
+  io::write_csv_atomic(dir / "kc_vs_alpha.csv", th::kc_vs_alpha_table(curve));
+  io::write_csv_atomic(dir / "Nc_vs_alpha.csv", th::Nc_vs_alpha_table(curve));
   const double n_max = th::density_from_packing_fraction(th::random_close_packing_fraction(d), d);
-  th::write_stability_diagram_csv(dir / "stability_diagram.csv", s.particles,
-                                  th::stability_boundary(s.particles, 0.005, n_max, 245, d));
+  io::write_csv_atomic(dir / "stability_diagram.csv",
+                       th::stability_diagram_table(
+                           s.particles, th::stability_boundary(s.particles, 0.005, n_max, 245, d)));
   std::vector<double> densities, alphas;
   for (int i = 0; i < 61; ++i) densities.push_back(0.005 + (n_max - 0.005) * i / 60.0);
   for (int i = 0; i < 50; ++i) alphas.push_back(0.02 + 0.98 * i / 49.0);
-  th::write_stability_map_csv(dir / "stability_map.csv", s.particles, s.temperature, densities,
-                              alphas, d);
-  th::write_directions_csv(dir / "directions.csv", th::critical_wavevector_vs_direction(op, 91));
+  io::write_csv_atomic(dir / "stability_map.csv",
+                       th::stability_map_table(s.particles, s.temperature, densities, alphas, d));
+  io::write_csv_atomic(dir / "directions.csv",
+                       th::directions_table(th::critical_wavevector_vs_direction(op, 91)));
   std::vector<double> thetas;
   if (d == 3) {
     for (double deg : {0.0, 30.0, 45.0, 60.0, 90.0}) thetas.push_back(deg * std::numbers::pi / 180);
   } else {
     thetas.push_back(0.5 * std::numbers::pi);
   }
-  th::write_growth_vs_k_csv(dir / "growth_vs_k.csv", op, k_max, 400, thetas);
-  {
-    std::ofstream f(dir / "theory.json");
-    f << j.dump(2) << '\n';
-    if (!f) usage_error("--out " + dir.string() + ": cannot write theory.json");
-  }
+  io::write_csv_atomic(dir / "growth_vs_k.csv", th::growth_vs_k_table(op, k_max, 400, thetas));
+  io::write_file_atomic(dir / "theory.json", j.dump(2) + '\n');
 
   const fs::path script = fs::path(GRANSHEAR_PYTHON_DIR) / "granshear" / "theory_plots.py";
   std::string cmd = shell_quote(GRANSHEAR_PYTHON_EXECUTABLE) + " " + shell_quote(script.string()) +

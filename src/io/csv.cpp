@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <utility>
 
@@ -197,6 +198,33 @@ CsvWriter& CsvWriter::operator=(CsvWriter&& o) noexcept {
     line_ = std::move(o.line_);
   }
   return *this;
+}
+
+void write_csv_atomic(const std::filesystem::path& path, const NumberTable& table) {
+  std::string text;
+  for (const std::string& c : table.comments) text += "# " + c + "\n";
+  for (std::size_t i = 0; i < table.columns.size(); ++i) {
+    if (i) text.push_back(',');
+    append_field(text, table.columns[i]);
+  }
+  text.push_back('\n');
+  for (const std::vector<double>& row : table.rows) {
+    if (row.size() != table.columns.size()) {
+      throw CsvError("csv: " + path.string() + ": row has " + std::to_string(row.size()) +
+                     " cells, the header has " + std::to_string(table.columns.size()) + " columns");
+    }
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i) text.push_back(',');
+      const double x = row[i];
+      if (std::isinf(x)) {
+        text += x > 0 ? "inf" : "-inf";
+      } else if (!std::isnan(x)) {
+        append_g17(text, x);
+      }
+    }
+    text.push_back('\n');
+  }
+  write_file_atomic(path, text);
 }
 
 CsvWriter::~CsvWriter() {

@@ -16,6 +16,7 @@
 #include <variant>
 #include <vector>
 
+#include "core/number_table.hpp"
 #include "io/error.hpp"
 
 namespace granshear::io {
@@ -76,6 +77,11 @@ std::uint64_t csv_truncate_rows(const std::filesystem::path& path, std::uint64_t
 // after are dropped, as is an incomplete last line). Returns the number of rows kept.
 std::uint64_t csv_truncate_after(const std::filesystem::path& path, std::string_view column,
                                  double max_value);
+
+// A whole table written at once and atomically (write_file_atomic): the comment lines ("# ..."),
+// the header, the rows. Numbers at round-trip precision as above; NaN (no value) as an empty
+// field, infinities as inf and -inf. Throws CsvError on a row whose length is not the header's.
+void write_csv_atomic(const std::filesystem::path& path, const NumberTable& table);
 
 // A tiny reader (tests, tools): every cell as text.
 struct CsvTable {

@@ -1,36 +1,24 @@
 #include "theory/report.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <iomanip>
 #include <numbers>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 
 #include "core/hard_sphere_phases.hpp"
-#include "io/number_format.hpp"
 
 namespace granshear::theory {
 namespace {
 
-std::ofstream open_csv(const std::filesystem::path& file) {
-  std::ofstream out(file);
-  if (!out) throw std::runtime_error("cannot write " + file.string());
-  return out;
-}
-
-// Every number of the CSVs: round-trip precision (io/number_format.hpp, "%.17g", integers as
-// integers); an empty field for a non-finite value, "inf" where infinity has a meaning.
-std::string csv_number(double x) {
-  if (std::isnan(x)) return "";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  return io::format_g17(x);
-}
-
-void check_written(const std::ofstream& out, const std::filesystem::path& file) {
-  if (!out) throw std::runtime_error("error writing " + file.string());
+// A number in a table's comment line, at round-trip precision ("%.17g"; integers as integers), as
+// the table's fields are written.
+std::string number_text(double x) {
+  char buf[40];
+  const auto res = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, 17);
+  return std::string(buf, res.ptr);
 }
 
 }  // namespace
@@ -164,97 +152,87 @@ nlohmann::ordered_json theory_command_json(const StabilitySummary& s,
   return j;
 }
 
-void write_directions_csv(const std::filesystem::path& file,
-                          const std::vector<DirectionPoint>& directions) {
-  std::ofstream out = open_csv(file);
-  out << "theta,k_c,k_c_crossing,L_c\n";
-  for (const DirectionPoint& p : directions) {
-    out << csv_number(p.theta) << ',' << csv_number(p.k_c) << ',' << csv_number(p.k_c_crossing)
-        << ',' << csv_number(p.L_c) << '\n';
-  }
-  check_written(out, file);
+NumberTable directions_table(const std::vector<DirectionPoint>& directions) {
+  NumberTable t{{}, {"theta", "k_c", "k_c_crossing", "L_c"}, {}};
+  for (const DirectionPoint& p : directions)
+    t.rows.push_back({p.theta, p.k_c, p.k_c_crossing, p.L_c});
+  return t;
 }
 
-void write_growth_vs_k_csv(const std::filesystem::path& file, const LinearizedHydrodynamics& op,
-                           double k_max, int points, const std::vector<double>& thetas) {
-  std::ofstream out = open_csv(file);
-  out << "k";
-  for (double t : thetas) {
+NumberTable growth_vs_k_table(const LinearizedHydrodynamics& op, double k_max, int points,
+                              const std::vector<double>& thetas) {
+  NumberTable t;
+  t.columns.push_back("k");
+  for (double theta : thetas) {
     std::ostringstream name;
-    name << std::setprecision(6) << t * 180.0 / std::numbers::pi;
-    out << ",growth_" << name.str();
+    name << std::setprecision(6) << theta * 180.0 / std::numbers::pi;
+    t.columns.push_back("growth_" + name.str());
   }
-  out << '\n';
   for (int i = 1; i <= points; ++i) {
     const double k = k_max * i / points;
-    out << csv_number(k);
-    for (double t : thetas) out << ',' << csv_number(growth_rate(op, k, t));
-    out << '\n';
+    std::vector<double> row{k};
+    for (double theta : thetas) row.push_back(growth_rate(op, k, theta));
+    t.rows.push_back(std::move(row));
   }
-  check_written(out, file);
+  return t;
 }
 
-void write_dispersion_csv(const std::filesystem::path& file, const std::vector<Spectrum>& table) {
-  std::ofstream out = open_csv(file);
-  out << "k";
-  for (Branch b : kAllBranches) out << ',' << branch_name(b) << "_re," << branch_name(b) << "_im";
-  out << '\n';
+NumberTable dispersion_table(const std::vector<Spectrum>& table) {
+  NumberTable t;
+  t.columns.push_back("k");
+  for (Branch b : kAllBranches) {
+    t.columns.push_back(std::string(branch_name(b)) + "_re");
+    t.columns.push_back(std::string(branch_name(b)) + "_im");
+  }
   for (const Spectrum& s : table) {
-    out << csv_number(s.k);
-    for (Branch b : kAllBranches)
-      out << ',' << csv_number(s[b].eigenvalue.real()) << ',' << csv_number(s[b].eigenvalue.imag());
-    out << '\n';
+    std::vector<double> row{s.k};
+    for (Branch b : kAllBranches) {
+      row.push_back(s[b].eigenvalue.real());
+      row.push_back(s[b].eigenvalue.imag());
+    }
+    t.rows.push_back(std::move(row));
   }
-  check_written(out, file);
+  return t;
 }
 
-void write_kc_vs_alpha_csv(const std::filesystem::path& file,
-                           const std::vector<AlphaCurvePoint>& curve) {
-  std::ofstream out = open_csv(file);
-  out << "alpha,k_c\n";
-  for (const AlphaCurvePoint& p : curve)
-    out << csv_number(p.alpha) << ',' << csv_number(p.k_c) << '\n';
-  check_written(out, file);
+NumberTable kc_vs_alpha_table(const std::vector<AlphaCurvePoint>& curve) {
+  NumberTable t{{}, {"alpha", "k_c"}, {}};
+  for (const AlphaCurvePoint& p : curve) t.rows.push_back({p.alpha, p.k_c});
+  return t;
 }
 
-void write_Nc_vs_alpha_csv(const std::filesystem::path& file,
-                           const std::vector<AlphaCurvePoint>& curve) {
-  std::ofstream out = open_csv(file);
-  out << "alpha,N_c\n";
-  for (const AlphaCurvePoint& p : curve)
-    out << csv_number(p.alpha) << ',' << csv_number(p.N_c) << '\n';
-  check_written(out, file);
+NumberTable Nc_vs_alpha_table(const std::vector<AlphaCurvePoint>& curve) {
+  NumberTable t{{}, {"alpha", "N_c"}, {}};
+  for (const AlphaCurvePoint& p : curve) t.rows.push_back({p.alpha, p.N_c});
+  return t;
 }
 
-void write_stability_diagram_csv(const std::filesystem::path& file, double particles,
-                                 const std::vector<BoundaryPoint>& boundary) {
-  std::ofstream out = open_csv(file);
-  out << "# alpha_c(density) for N = " << csv_number(particles)
-      << "; unstable below alpha_c; empty alpha_c: stable for every alpha\n";
-  out << "density,alpha_c\n";
-  for (const BoundaryPoint& p : boundary)
-    out << csv_number(p.density) << ',' << csv_number(p.alpha_c) << '\n';
-  check_written(out, file);
+NumberTable stability_diagram_table(double particles, const std::vector<BoundaryPoint>& boundary) {
+  NumberTable t{{"alpha_c(density) for N = " + number_text(particles) +
+                 "; unstable below alpha_c; empty alpha_c: stable for every alpha"},
+                {"density", "alpha_c"},
+                {}};
+  for (const BoundaryPoint& p : boundary) t.rows.push_back({p.density, p.alpha_c});
+  return t;
 }
 
-void write_stability_map_csv(const std::filesystem::path& file, double particles,
-                             double temperature, const std::vector<double>& densities,
-                             const std::vector<double>& alphas, int dimension) {
-  std::ofstream out = open_csv(file);
-  out << "# N = " << csv_number(particles) << ", T = " << csv_number(temperature) << "\n";
-  out << "density,alpha,k_c,N_c,growth_rate\n";
+NumberTable stability_map_table(double particles, double temperature,
+                                const std::vector<double>& densities,
+                                const std::vector<double>& alphas, int dimension) {
+  NumberTable t{{"N = " + number_text(particles) + ", T = " + number_text(temperature)},
+                {"density", "alpha", "k_c", "N_c", "growth_rate"},
+                {}};
   for (double n : densities) {
     const double k = box_wavevector(n, particles, dimension);
     for (double alpha : alphas) {
       const LinearizedHydrodynamics op =
           LinearizedHydrodynamics::steady(n, temperature, alpha, dimension);
       const double kc = critical_wavevector_closed_form(op);
-      out << csv_number(n) << ',' << csv_number(alpha) << ',' << csv_number(kc) << ','
-          << csv_number(critical_particle_number(n, kc, dimension)) << ','
-          << csv_number(growth_rate(op, k)) << '\n';
+      t.rows.push_back(
+          {n, alpha, kc, critical_particle_number(n, kc, dimension), growth_rate(op, k)});
     }
   }
-  check_written(out, file);
+  return t;
 }
 
 }  // namespace granshear::theory

@@ -1,10 +1,11 @@
 #pragma once
 // Serialisation of the theory's results for `granshear theory`: the JSON object of issue 4 and the
-// CSV tables behind the plots (python/granshear/theory_plots.py reads them).
-#include <filesystem>
+// tables behind the plots (python/granshear/theory_plots.py reads them). Nothing here writes a
+// file: the command hands the tables to io.
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "core/number_table.hpp"
 #include "theory/enskog.hpp"
 #include "theory/propagator.hpp"
 #include "theory/spectrum.hpp"
@@ -47,28 +48,25 @@ nlohmann::ordered_json to_json(const BoxMode& mode);
 nlohmann::ordered_json theory_command_json(const StabilitySummary& summary,
                                            const LinearizedHydrodynamics& op);
 
+// The tables behind the plots, each a CSV file of `granshear theory --out` (written by io's
+// write_csv_atomic; NaN: an empty field, "none").
+//
 // theta, k_c, k_c_crossing, L_c.
-void write_directions_csv(const std::filesystem::path& file,
-                          const std::vector<DirectionPoint>& directions);
+NumberTable directions_table(const std::vector<DirectionPoint>& directions);
 // k, then growth_<theta in degrees> for each theta: the largest Re lambda against k per direction.
-void write_growth_vs_k_csv(const std::filesystem::path& file, const LinearizedHydrodynamics& op,
-                           double k_max, int points, const std::vector<double>& thetas);
-
+NumberTable growth_vs_k_table(const LinearizedHydrodynamics& op, double k_max, int points,
+                              const std::vector<double>& thetas);
 // k, then re/im of every branch: shear_x_re, shear_x_im, shear_y_re, ..., heat_im.
-void write_dispersion_csv(const std::filesystem::path& file, const std::vector<Spectrum>& table);
+NumberTable dispersion_table(const std::vector<Spectrum>& table);
 // alpha, k_c (alpha, k_c, N_c rows from critical_curve_vs_alpha).
-void write_kc_vs_alpha_csv(const std::filesystem::path& file,
-                           const std::vector<AlphaCurvePoint>& curve);
+NumberTable kc_vs_alpha_table(const std::vector<AlphaCurvePoint>& curve);
 // alpha, N_c.
-void write_Nc_vs_alpha_csv(const std::filesystem::path& file,
-                           const std::vector<AlphaCurvePoint>& curve);
-// density, alpha_c for the given N (empty alpha_c: stable for every alpha).
-void write_stability_diagram_csv(const std::filesystem::path& file, double particles,
-                                 const std::vector<BoundaryPoint>& boundary);
-
+NumberTable Nc_vs_alpha_table(const std::vector<AlphaCurvePoint>& curve);
+// density, alpha_c for the given N (no alpha_c: stable for every alpha).
+NumberTable stability_diagram_table(double particles, const std::vector<BoundaryPoint>& boundary);
 // Grid of (density, alpha) with k_c, N_c and the growth rate at 2 pi / L for N particles at T.
-void write_stability_map_csv(const std::filesystem::path& file, double particles,
-                             double temperature, const std::vector<double>& densities,
-                             const std::vector<double>& alphas, int dimension = kDimension);
+NumberTable stability_map_table(double particles, double temperature,
+                                const std::vector<double>& densities,
+                                const std::vector<double>& alphas, int dimension = kDimension);
 
 }  // namespace granshear::theory

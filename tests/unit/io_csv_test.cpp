@@ -162,5 +162,18 @@ TEST(IoCsv, RefusesMismatchedHeaderOrTooFewRows) {
   EXPECT_THROW(w.write_row({1.0}), CsvError);
 }
 
+TEST(IoCsv, NumberTableIsWrittenWholeWithEmptyFieldsForNaN) {
+  TempDir dir;
+  const auto p = dir / "table.csv";
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  write_csv_atomic(p, {{"N = 13500"}, {"a", "b", "c"}, {{0.1, nan, inf}, {13500, -inf, -0.0}}});
+  EXPECT_EQ(slurp(p), "# N = 13500\na,b,c\n0.10000000000000001,,inf\n13500,-inf,-0\n");
+  EXPECT_FALSE(std::filesystem::exists(p.string() + ".tmp"));
+  EXPECT_THROW(write_csv_atomic(p, {{}, {"a", "b"}, {{1.0}}}), CsvError);
+  EXPECT_EQ(slurp(p), "# N = 13500\na,b,c\n0.10000000000000001,,inf\n13500,-inf,-0\n")
+      << "a failed write leaves the old file";
+}
+
 }  // namespace
 }  // namespace granshear::io
