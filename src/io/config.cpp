@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -91,52 +91,6 @@ std::string location(const toml::node* n) {
   if (src.begin.line == 0) return " (in " + p + ")";
   return " (at " + p + ":" + std::to_string(src.begin.line) + ":" +
          std::to_string(src.begin.column) + ")";
-}
-
-std::string toml_string_literal(std::string_view s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\b':
-        out += "\\b";
-        break;
-      case '\f':
-        out += "\\f";
-        break;
-      default:
-        if (c < 0x20 || c == 0x7f) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04X", c);
-          out += buf;
-        } else {
-          out.push_back(static_cast<char>(c));
-        }
-    }
-  }
-  out += "\"";
-  return out;
-}
-
-std::string toml_double(double x) {
-  std::string s = format_shortest(x);
-  if (s.find_first_of(".eEn") == std::string::npos)
-    s += ".0";  // keep it a float ("inf"/"nan" have 'n')
-  return s;
 }
 
 // The value as it would be shown to the user: 1.3, 'abc', true, [1, 2].
@@ -710,14 +664,6 @@ std::map<std::string, std::string> read_meta(const toml::table& root) {
   return meta;
 }
 
-std::string toml_key(std::string_view k) {
-  const bool bare = !k.empty() && std::all_of(k.begin(), k.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
-           c == '-';
-  });
-  return bare ? std::string(k) : toml_string_literal(k);
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -939,14 +885,43 @@ RunConfig load_config(const std::filesystem::path& path,
   return parse_config(text, overrides, path.string(), base);
 }
 
+namespace {
+
+// x written with 6 significant digits reads back as x.
+bool short_form_exact(double x) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, 6);
+  double back = 0;
+  std::from_chars(buf, res.ptr, back);
+  return back == x || !std::isfinite(x);
+}
+
+bool floats_short_form_exact(const toml::node& n) {
+  if (const auto* f = n.as_floating_point()) return short_form_exact(f->get());
+  if (const auto* a = n.as_array()) {
+    for (const toml::node& e : *a) {
+      if (!floats_short_form_exact(e)) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string toml_line(const toml::table& single_entry) {
+  auto flags = toml::format_flags::allow_unicode_strings;
+  bool relaxed = true;
+  for (const auto& [key, value] : single_entry) relaxed = relaxed && floats_short_form_exact(value);
+  if (relaxed) flags |= toml::format_flags::relaxed_float_precision;
+  std::ostringstream o;
+  o << toml::toml_formatter(single_entry, flags);
+  return o.str() + "\n";
+}
+
 std::string to_toml(const RunConfig& c, const std::map<std::string, std::string>& extra) {
   std::string o;
-  auto line = [&](std::string_view k, const std::string& v) {
-    o += toml_key(k) + " = " + v + "\n";
-  };
-  auto str = [](std::string_view s) { return toml_string_literal(s); };
-  auto num = [](double x) { return toml_double(x); };
-  auto cnt = [](std::uint64_t n) { return std::to_string(n); };
+  // Counts are at most kMaxCount (validated), within TOML's 64-bit signed integers.
+  auto cnt = [](std::uint64_t n) { return static_cast<std::int64_t>(n); };
 
   o += "# granshear effective configuration: every key with its value in force\n";
   o += "# (defaults filled in). Run it again, from the directory holding this file, with\n";
@@ -954,63 +929,64 @@ std::string to_toml(const RunConfig& c, const std::map<std::string, std::string>
   o += "# (a new run beside this one; to continue the run whose config.toml this is instead:\n";
   o += "#   granshear run --resume .)\n\n";
   o += "[meta]\n";
-  line("version", str(kVersion));
-  line("git_describe", str(kGitDescribe));
-  line("seed", cnt(c.system.seed));
+  o += toml_line("version", std::string(kVersion));
+  o += toml_line("git_describe", std::string(kGitDescribe));
+  o += toml_line("seed", cnt(c.system.seed));
   for (const auto& [k, v] : extra) {
     if (k == "version" || k == "git_describe" || k == "seed") {
       throw std::invalid_argument("to_toml: meta key '" + k + "' is reserved");
     }
-    line(k, str(v));
+    o += toml_line(k, v);
   }
 
   o += "\n[system]\n";
-  if (c.system.N) line("N", std::to_string(*c.system.N));
-  if (c.system.density) line("density", num(*c.system.density));
-  if (c.system.box) line("box", num(*c.system.box));
-  line("lattice", str(c.system.lattice));
-  line("seed", cnt(c.system.seed));
-  line("temperature", num(c.system.temperature));
-  if (c.system.init_file) line("init_file", str(*c.system.init_file));
+  if (c.system.N) o += toml_line("N", std::int64_t{*c.system.N});
+  if (c.system.density) o += toml_line("density", *c.system.density);
+  if (c.system.box) o += toml_line("box", *c.system.box);
+  o += toml_line("lattice", c.system.lattice);
+  o += toml_line("seed", cnt(c.system.seed));
+  o += toml_line("temperature", c.system.temperature);
+  if (c.system.init_file) o += toml_line("init_file", *c.system.init_file);
 
   for (const auto& s : c.stages) {
     o += "\n[[stage]]\n";
-    line("name", str(s.name));
-    line("alpha", num(s.alpha));
-    line("shear_rate",
-         s.shear_rate.energy_balance ? str("energy-balance") : num(s.shear_rate.value));
-    if (s.collisions) line("collisions", cnt(*s.collisions));
-    if (s.time) line("time", num(*s.time));
-    line("tc", num(s.tc));
-    line("rule", str(s.rule.empty() ? rule_name(stage_rule(s)) : s.rule));
-    for (const auto& [k, v] : s.rule_parameters) line(k, num(v));
+    o += toml_line("name", s.name);
+    o += toml_line("alpha", s.alpha);
+    if (s.shear_rate.energy_balance) {
+      o += toml_line("shear_rate", std::string("energy-balance"));
+    } else {
+      o += toml_line("shear_rate", s.shear_rate.value);
+    }
+    if (s.collisions) o += toml_line("collisions", cnt(*s.collisions));
+    if (s.time) o += toml_line("time", *s.time);
+    o += toml_line("tc", s.tc);
+    o += toml_line("rule", s.rule.empty() ? std::string(rule_name(stage_rule(s))) : s.rule);
+    for (const auto& [k, v] : s.rule_parameters) o += toml_line(k, v);
   }
 
   const auto& out = c.output;
   o += "\n[output]\n";
   if (out.every_time) {
-    line("every_time", num(*out.every_time));
+    o += toml_line("every_time", *out.every_time);
   } else {
-    line("every_collisions", cnt(out.every_collisions));
+    o += toml_line("every_collisions", cnt(out.every_collisions));
   }
-  line("snapshot_every_collisions", cnt(out.snapshot_every_collisions));
-  line("trajectory_every_collisions", cnt(out.trajectory_every_collisions));
-  line("checkpoint_every_collisions", cnt(out.checkpoint_every_collisions));
-  line("profile_bins", std::to_string(out.profile_bins));
-  line("local_flow_bins", std::to_string(out.local_flow_bins));
-  std::string modes = "[";
-  for (std::size_t i = 0; i < out.modes.size(); ++i) {
-    modes += (i ? ", " : "") + std::to_string(out.modes[i]);
-  }
-  line("modes", modes + "]");
-  line("xyz", out.xyz ? "true" : "false");
-  line("h5md", out.h5md ? "true" : "false");
+  o += toml_line("snapshot_every_collisions", cnt(out.snapshot_every_collisions));
+  o += toml_line("trajectory_every_collisions", cnt(out.trajectory_every_collisions));
+  o += toml_line("checkpoint_every_collisions", cnt(out.checkpoint_every_collisions));
+  o += toml_line("profile_bins", std::int64_t{out.profile_bins});
+  o += toml_line("local_flow_bins", std::int64_t{out.local_flow_bins});
+  toml::array modes;
+  for (const int m : out.modes) modes.push_back(std::int64_t{m});
+  o += toml_line("modes", std::move(modes));
+  o += toml_line("xyz", out.xyz);
+  o += toml_line("h5md", out.h5md);
 
   o += "\n[engine]\n";
   if (c.engine.rebase_every_collisions) {
-    line("rebase_every_collisions", cnt(*c.engine.rebase_every_collisions));
+    o += toml_line("rebase_every_collisions", cnt(*c.engine.rebase_every_collisions));
   }
-  line("cell_scheme", str(c.engine.cell_scheme));
+  o += toml_line("cell_scheme", c.engine.cell_scheme);
   return o;
 }
 

@@ -138,6 +138,18 @@ RunConfig load_config(const std::filesystem::path& path,
 RunConfig config_from_table(const toml::table& root, std::string_view source_name = "<config>",
                             const std::filesystem::path& base_dir = {});
 
+// One line "key = value\n" of a TOML file, written by toml++'s formatter (key quoting, string
+// escapes, number format). A float is written with 6 significant digits where they read back
+// exactly (0.7), else 17 (toml++ 3.3 has no shortest form). value: a string, bool, std::int64_t,
+// double or toml::array.
+std::string toml_line(const toml::table& single_entry);
+template <class T>
+std::string toml_line(std::string_view key, T&& value) {
+  toml::table t;
+  t.insert(key, std::forward<T>(value));
+  return toml_line(t);
+}
+
 // The effective configuration as TOML with every default filled in, headed by a [meta] table
 // with version, git_describe, seed and the `extra` entries. parse_config(to_toml(c)) == c.
 std::string to_toml(const RunConfig& config, const std::map<std::string, std::string>& extra = {});

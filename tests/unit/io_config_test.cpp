@@ -317,6 +317,22 @@ TEST(IoConfigToToml, RoundTripGivesAnEqualConfig) {
   }
 }
 
+TEST(IoConfigToToml, LinesAreEscapedAndNumbersShortWhereExact) {
+  // A path with a quote, a backslash and a tab; a key that must be quoted.
+  const std::string path = "/tmp/a \"b\"\\c\td.xyz";
+  const std::string text = toml_line("init_file", path) + toml_line("odd key", std::string("x")) +
+                           toml_line("alpha", 0.7) + toml_line("third", 0.1 + 0.2) +
+                           toml_line("big", 5e7) + toml_line("n", std::int64_t{13500});
+  EXPECT_NE(text.find("alpha = 0.7\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("big = 5e+07\n"), std::string::npos) << text;
+  const toml::table t = toml::parse(text);
+  EXPECT_EQ(t["init_file"].value<std::string>(), path) << text;
+  EXPECT_EQ(t["odd key"].value<std::string>(), "x") << text;
+  EXPECT_EQ(t["alpha"].value<double>(), 0.7);
+  EXPECT_EQ(t["third"].value<double>(), 0.1 + 0.2) << text;
+  EXPECT_EQ(t["n"].value<std::int64_t>(), 13500);
+}
+
 TEST(IoConfigToToml, FillsEveryDefault) {
   const std::string out = to_toml(parse_config(kMinimal));
   for (const char* k : {"[meta]",
@@ -341,7 +357,7 @@ TEST(IoConfigToToml, FillsEveryDefault) {
                         "checkpoint_every_collisions = 10000000",
                         "profile_bins = 32",
                         "local_flow_bins = 8",
-                        "modes = [1, 2, 3]",
+                        "modes = [ 1, 2, 3 ]",
                         "xyz = true",
                         "h5md = true",
                         "[engine]",
