@@ -9,6 +9,7 @@
 // analysis of `granshear modes`, docs/modes.md: which mode leaves its noise floor first, its rate,
 // the theory's eigenvalue and transient gain), the theory outputs (DIR/theory), and the figures
 // and report.md (python/granshear/reproduce_figures.py).
+#include <fmt/format.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
 
@@ -31,6 +32,7 @@
 #include "child_process.hpp"
 #include "commands.hpp"
 #include "granshear/version.hpp"
+#include "io/config.hpp"
 #include "io/json.hpp"
 #include "observables/verdict.hpp"
 #include "python_runner.hpp"
@@ -194,29 +196,22 @@ std::string job_progress(Job& j, bool compact) {
     j.collisions = c;
     j.temperature = T;
   }
-  char buf[256];
   if (!j.seen) {
-    std::snprintf(buf, sizeof buf, compact ? "%s starting" : "%-18s starting (no sample yet)",
-                  j.name.c_str());
-    return buf;
+    return compact ? j.name + " starting" : fmt::format("{:<18} starting (no sample yet)", j.name);
   }
   const double wall = std::chrono::duration<double>(now - j.first_seen).count();
   const double rate = wall > 0.5 ? (j.collisions - j.first_collisions) / wall : NAN;
   const double frac =
       j.total > 0 ? std::min(1.0, j.collisions / static_cast<double>(j.total)) : NAN;
   const double eta = rate > 0 ? (static_cast<double>(j.total) - j.collisions) / rate : NAN;
-  char rate_text[32] = "?";
-  if (std::isfinite(rate)) std::snprintf(rate_text, sizeof rate_text, "%.3g", rate);
+  const std::string rate_text = std::isfinite(rate) ? fmt::format("{:.3g}", rate) : "?";
   if (compact) {
-    std::snprintf(buf, sizeof buf, "%s %.0f%% %s/s ETA %s T=%.3g", j.name.c_str(), 100 * frac,
-                  rate_text, simulation::format_duration(eta).c_str(), j.temperature);
-  } else {
-    std::snprintf(buf, sizeof buf,
-                  "%-18s %5.1f%%  %.4g of %.4g collisions  %s coll/s  ETA %s  T = %.4g",
-                  j.name.c_str(), 100 * frac, j.collisions, static_cast<double>(j.total), rate_text,
-                  simulation::format_duration(eta).c_str(), j.temperature);
+    return fmt::format("{} {:.0f}% {}/s ETA {} T={:.3g}", j.name, 100 * frac, rate_text,
+                       simulation::format_duration(eta), j.temperature);
   }
-  return buf;
+  return fmt::format("{:<18} {:5.1f}%  {:.4g} of {:.4g} collisions  {} coll/s  ETA {}  T = {:.4g}",
+                     j.name, 100 * frac, j.collisions, static_cast<double>(j.total), rate_text,
+                     simulation::format_duration(eta), j.temperature);
 }
 
 void append_to_log(const Job& j, const std::string& line) {
@@ -242,9 +237,7 @@ std::string melt_name(int n) {
   return "melt_N" + std::to_string(n);
 }
 std::string run_name(int n, double alpha) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "N%d_alpha%.1f", n, alpha);
-  return buf;
+  return fmt::format("N{}_alpha{:.1f}", n, alpha);
 }
 
 void write_text(const fs::path& path, const std::string& text) {
@@ -254,42 +247,42 @@ void write_text(const fs::path& path, const std::string& text) {
 }
 
 std::string melt_config(int n, const Plan& p) {
-  std::ostringstream s;
-  s << "# Elastic melt of the FCC start (docs/model.md section 3, step 2), written by granshear "
-       "reproduce\n"
-    << "[system]\nN = " << n << "\ndensity = " << kDensity
-    << "\nlattice = \"fcc\"\nseed = " << kSeed
-    << "\ntemperature = 1.0\n\n[[stage]]\nname = \"melt\"\nalpha = 1.0\nshear_rate = 0.0\n"
-    << "collisions = " << p.melt << "\n\n[output]\nevery_collisions = " << p.every
-    << "\nsnapshot_every_collisions = 0\ncheckpoint_every_collisions = " << p.melt / 4
-    << "\nh5md = false\n";
-  return s.str();
+  using io::toml_line;
+  auto cnt = [](std::uint64_t c) { return static_cast<std::int64_t>(c); };
+  return "# Elastic melt of the FCC start (docs/model.md section 3, step 2), written by granshear "
+         "reproduce\n[system]\n" +
+         toml_line("N", std::int64_t{n}) + toml_line("density", kDensity) +
+         toml_line("lattice", std::string("fcc")) + toml_line("seed", cnt(kSeed)) +
+         toml_line("temperature", 1.0) + "\n[[stage]]\n" + toml_line("name", std::string("melt")) +
+         toml_line("alpha", 1.0) + toml_line("shear_rate", 0.0) +
+         toml_line("collisions", cnt(p.melt)) + "\n[output]\n" +
+         toml_line("every_collisions", cnt(p.every)) +
+         toml_line("snapshot_every_collisions", std::int64_t{0}) +
+         toml_line("checkpoint_every_collisions", cnt(p.melt / 4)) + toml_line("h5md", false);
 }
 
 fs::path melt_final_snapshot(const fs::path& melt_dir, const Plan& p) {
-  char name[64];
-  std::snprintf(name, sizeof name, "snapshot_%012llu.xyz", static_cast<unsigned long long>(p.melt));
-  return melt_dir / "snapshots" / name;
+  return melt_dir / "snapshots" / fmt::format("snapshot_{:012}.xyz", p.melt);
 }
 
 std::string production_config(int n, double alpha, const fs::path& init, const Plan& p) {
+  using io::toml_line;
+  auto cnt = [](std::uint64_t c) { return static_cast<std::int64_t>(c); };
   // The run whose temperature cycle the figures show gets dense snapshots.
   const std::uint64_t snaps = (n == 13500 && alpha == 0.7) ? p.cycle_snapshots : p.snapshots;
   const bool small = n < 13500;
   const std::uint64_t length = small ? p.production_small : p.production;
-  char every[32];
-  std::snprintf(every, sizeof every, "%.17g", small ? p.every_time_small : p.every_time);
-  std::ostringstream s;
-  s << "# Production at the energy-balance shear rate (docs/model.md section 3, step 3), written "
-       "by "
-       "granshear reproduce\n"
-    << "[system]\ninit_file = \"" << init.string() << "\"\nseed = " << kSeed
-    << "\n\n[[stage]]\nname = \"production\"\nalpha = " << alpha
-    << "\nshear_rate = \"energy-balance\"\ncollisions = " << length
-    << "\n\n[output]\nevery_time = " << every << "\nsnapshot_every_collisions = " << length / snaps
-    << "\ntrajectory_every_collisions = " << length / 10
-    << "\ncheckpoint_every_collisions = " << length / 20 << "\nprofile_bins = 32\n";
-  return s.str();
+  return "# Production at the energy-balance shear rate (docs/model.md section 3, step 3), "
+         "written by granshear reproduce\n[system]\n" +
+         toml_line("init_file", init.string()) + toml_line("seed", cnt(kSeed)) + "\n[[stage]]\n" +
+         toml_line("name", std::string("production")) + toml_line("alpha", alpha) +
+         toml_line("shear_rate", std::string("energy-balance")) +
+         toml_line("collisions", cnt(length)) + "\n[output]\n" +
+         toml_line("every_time", small ? p.every_time_small : p.every_time) +
+         toml_line("snapshot_every_collisions", cnt(length / snaps)) +
+         toml_line("trajectory_every_collisions", cnt(length / 10)) +
+         toml_line("checkpoint_every_collisions", cnt(length / 20)) +
+         toml_line("profile_bins", std::int64_t{32});
 }
 
 bool finished(const fs::path& dir) {
@@ -322,12 +315,12 @@ int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe, double progr
   };
   bool line_shown = false;  // a progress line is on the terminal (cleared before other output)
   auto clear_line = [&] {
-    if (line_shown) std::fputs("\r\033[K", stderr);
+    if (line_shown) fmt::print(stderr, "\r\033[K");
     line_shown = false;
   };
-  auto say = [&](const char* fmt, auto... args) {
+  auto say = [&](const std::string& text) {
     clear_line();
-    std::fprintf(stderr, fmt, args...);
+    fmt::print(stderr, "{}", text);
     std::fflush(stderr);
   };
   auto last_tty = t0, last_plain = t0;
@@ -344,7 +337,7 @@ int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe, double progr
       }
       if (j.state == Job::kFailed || !ready || failed) continue;
       if (finished(j.dir)) {
-        say("[reproduce] %-18s already finished, kept\n", j.name.c_str());
+        say(fmt::format("[reproduce] {:<18} already finished, kept\n", j.name));
         j.state = Job::kSkipped;
         k = static_cast<std::size_t>(-1);  // dependents may be ready now
         continue;
@@ -352,14 +345,14 @@ int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe, double progr
       std::vector<std::string> argv = {exe.string(), "run"};
       if (fs::exists(j.dir / "checkpoint.bin")) {
         argv.insert(argv.end(), {"--resume", j.dir.string()});
-        say("[reproduce] %-18s resuming from its checkpoint (%.0f s); log %s\n", j.name.c_str(),
-            elapsed(), j.log().c_str());
+        say(fmt::format("[reproduce] {:<18} resuming from its checkpoint ({:.0f} s); log {}\n",
+                        j.name, elapsed(), j.log().string()));
       } else {
         std::error_code ec;
         fs::remove_all(j.dir, ec);  // a run that never reached a checkpoint starts again
         argv.insert(argv.end(), {j.config.string(), "--out", j.dir.string()});
-        say("[reproduce] %-18s started (%.0f s); log %s\n", j.name.c_str(), elapsed(),
-            j.log().c_str());
+        say(fmt::format("[reproduce] {:<18} started ({:.0f} s); log {}\n", j.name, elapsed(),
+                        j.log().string()));
       }
       fs::create_directories(j.dir.parent_path());
       {
@@ -387,7 +380,7 @@ int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe, double progr
         const std::size_t width =
             ioctl(STDERR_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0 ? ws.ws_col : 120;
         if (line.size() >= width) line.resize(width - 1);
-        std::fprintf(stderr, "\r\033[K%s", line.c_str());
+        fmt::print(stderr, "\r\033[K{}", line);
         std::fflush(stderr);
         line_shown = true;
       }
@@ -396,7 +389,7 @@ int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe, double progr
         for (const auto& [pid, k] : running) {
           const std::string p = job_progress(list[k], false);
           append_to_log(list[k], "[reproduce] progress: " + p);
-          if (!tty) say("[reproduce] %s (%.0f s)\n", p.c_str(), elapsed());
+          if (!tty) say(fmt::format("[reproduce] {} ({:.0f} s)\n", p, elapsed()));
         }
       }
       continue;
@@ -412,9 +405,10 @@ int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe, double progr
                                               "; exit status " + std::to_string(c.code));
         }
       }
-      say("[reproduce] stopped by signal %d; the runs wrote checkpoints; run the same command "
+      say(fmt::format(
+          "[reproduce] stopped by signal {}; the runs wrote checkpoints; run the same command "
           "again to continue\n",
-          sig);
+          sig));
       return 128 + sig;
     }
     const auto it = running.find(e.pid);
@@ -429,12 +423,13 @@ int run_jobs(std::vector<Job>& list, int jobs, const fs::path& exe, double progr
     append_to_log(j, "[reproduce] exit status " + std::to_string(e.code));
     if (e.code == 0) {
       j.state = Job::kDone;
-      say("[reproduce] %-18s finished in %.0f s (%.0f s)\n", j.name.c_str(), took, elapsed());
+      say(fmt::format("[reproduce] {:<18} finished in {:.0f} s ({:.0f} s)\n", j.name, took,
+                      elapsed()));
     } else {
       j.state = Job::kFailed;
       failed = true;
-      say("[reproduce] %-18s FAILED (exit %d); last lines of %s:\n%s", j.name.c_str(), e.code,
-          j.log().c_str(), log_tail(j.log(), 6).c_str());
+      say(fmt::format("[reproduce] {:<18} FAILED (exit {}); last lines of {}:\n{}", j.name, e.code,
+                      j.log().string(), log_tail(j.log(), 6)));
     }
   }
   clear_line();
@@ -468,8 +463,7 @@ int reproduce(const Args& a) {
   std::error_code ec;
   fs::create_directories(dir / "configs", ec);
   if (ec) {
-    std::fprintf(stderr, "granshear reproduce: cannot create '%s': %s\n", dir.c_str(),
-                 ec.message().c_str());
+    fmt::print(stderr, "granshear reproduce: cannot create '{}': {}\n", dir.string(), ec.message());
     return 2;
   }
   // A directory made by a quick reproduction must not be mixed with a full one.
@@ -486,10 +480,10 @@ int reproduce(const Args& a) {
                     {"density", kDensity},
                     {"seed", kSeed}};
   if (fs::exists(plan_file) && io::read_json(plan_file) != plan_json) {
-    std::fprintf(stderr,
-                 "granshear reproduce: '%s' holds a reproduction with another plan (quick or "
-                 "length differ, see plan.json); choose another --out or remove it\n",
-                 dir.c_str());
+    fmt::print(stderr,
+               "granshear reproduce: '{}' holds a reproduction with another plan (quick or "
+               "length differ, see plan.json); choose another --out or remove it\n",
+               dir.string());
     return 2;
   }
   io::write_json_atomic(plan_file, plan_json);
@@ -519,8 +513,8 @@ int reproduce(const Args& a) {
         production_config(n, alpha, melt_final_snapshot(dir / "runs" / melt_name(n), plan), plan));
     list.push_back(j);
   }
-  std::fprintf(stderr, "[reproduce] %s reproduction in %s with %d parallel job(s)\n",
-               plan.quick ? "quick" : "full", dir.c_str(), jobs);
+  fmt::print(stderr, "[reproduce] {} reproduction in {} with {} parallel job(s)\n",
+             plan.quick ? "quick" : "full", dir.string(), jobs);
   const int rc = run_jobs(list, jobs, exe, a.progress_every);
   if (rc >= 128) return rc;
 
@@ -564,8 +558,8 @@ int reproduce(const Args& a) {
       // noise floor first, its rate, the theory's eigenvalue and transient gain. Never throws.
       j["modes"] = analysis::reproduce_modes_block(rd);
       if (j["modes"].contains("error")) {
-        std::fprintf(stderr, "[reproduce] mode analysis of %s failed: %s\n", name.c_str(),
-                     j["modes"]["error"].get<std::string>().c_str());
+        fmt::print(stderr, "[reproduce] mode analysis of {} failed: {}\n", name,
+                   j["modes"]["error"].get<std::string>());
       }
       jr.push_back(j);
       ++analysed;
@@ -575,7 +569,7 @@ int reproduce(const Args& a) {
                     {"N", n},
                     {"alpha", alpha},
                     {"error", e.what()}});
-      std::fprintf(stderr, "[reproduce] cannot analyse %s: %s\n", name.c_str(), e.what());
+      fmt::print(stderr, "[reproduce] cannot analyse {}: {}\n", name, e.what());
     }
   }
   out["runs"] = jr;
@@ -588,36 +582,35 @@ int reproduce(const Args& a) {
                                     dir / "theory.log");
     (void)pid;
     const ChildExit e = wait_any_child();
-    if (e.code != 0) std::fprintf(stderr, "[reproduce] theory outputs failed (see theory.log)\n");
+    if (e.code != 0) fmt::print(stderr, "[reproduce] theory outputs failed (see theory.log)\n");
   }
   const int py = run_python_module("granshear.reproduce_figures", {dir.string()});
   if (py != 0) {
-    std::fprintf(stderr, "[reproduce] figures/report failed (exit %d)\n", py);
+    fmt::print(stderr, "[reproduce] figures/report failed (exit {})\n", py);
     return 1;
   }
-  std::fprintf(stderr, "[reproduce] done: %s/report.md\n", dir.c_str());
+  fmt::print(stderr, "[reproduce] done: {}/report.md\n", dir.string());
   for (const auto& r : jr) {
     if (r.contains("verdict")) {
-      std::fprintf(stderr, "  %-16s T = %.4g  max|u_x|/sqrt(T) = %.3g  verdict: %s\n",
-                   r["name"].get<std::string>().c_str(),
-                   r["T_mean"].is_number() ? r["T_mean"].get<double>() : NAN,
-                   r["max_mode_ux"].is_number() ? r["max_mode_ux"].get<double>() : NAN,
-                   r["verdict"].get<std::string>().c_str());
+      fmt::print(stderr, "  {:<16} T = {:.4g}  max|u_x|/sqrt(T) = {:.3g}  verdict: {}\n",
+                 r["name"].get<std::string>(),
+                 r["T_mean"].is_number() ? r["T_mean"].get<double>() : NAN,
+                 r["max_mode_ux"].is_number() ? r["max_mode_ux"].get<double>() : NAN,
+                 r["verdict"].get<std::string>());
     }
     if (r.contains("modes") && r["modes"].is_object() && r["modes"].contains("first_departure") &&
         r["modes"]["first_departure"].is_object()) {
       const json& fd = r["modes"]["first_departure"];
       const json& lam = fd["theory_eigenvalue"];
-      std::fprintf(
-          stderr,
-          "  %-16s first to depart: %s (m = %d) at t = %.4g, rate %s; theory %s "
-          "Re lambda = %.3g, lift-up gain %.3g\n",
-          "", fd["field"].get<std::string>().c_str(), fd["m"].get<int>(),
-          fd["departure_time"].is_number() ? fd["departure_time"].get<double>() : NAN,
-          fd["rate"].is_number() ? std::to_string(fd["rate"].get<double>()).c_str() : "not fitted",
-          fd["theory_branch"].get<std::string>().c_str(),
-          lam.is_object() && lam["re"].is_number() ? lam["re"].get<double>() : NAN,
-          fd["lift_up_gain"].is_number() ? fd["lift_up_gain"].get<double>() : NAN);
+      fmt::print(stderr,
+                 "  {:<16} first to depart: {} (m = {}) at t = {:.4g}, rate {}; theory {} "
+                 "Re lambda = {:.3g}, lift-up gain {:.3g}\n",
+                 "", fd["field"].get<std::string>(), fd["m"].get<int>(),
+                 fd["departure_time"].is_number() ? fd["departure_time"].get<double>() : NAN,
+                 fd["rate"].is_number() ? std::to_string(fd["rate"].get<double>()) : "not fitted",
+                 fd["theory_branch"].get<std::string>(),
+                 lam.is_object() && lam["re"].is_number() ? lam["re"].get<double>() : NAN,
+                 fd["lift_up_gain"].is_number() ? fd["lift_up_gain"].get<double>() : NAN);
     }
   }
   return (rc == 0 && analysed == static_cast<int>(runs.size())) ? 0 : 1;
