@@ -209,7 +209,7 @@ std::string job_progress(Job& j, bool compact) {
     return fmt::format("{} {:.0f}% {}/s ETA {} T={:.3g}", j.name, 100 * frac, rate_text,
                        simulation::format_duration(eta), j.temperature);
   }
-  return fmt::format("{:<18} {:5.1f}%  {:.4g} of {:.4g} collisions  {} coll/s  ETA {}  T = {:.4g}",
+  return fmt::format("{:<18} {:>5.1f}%  {:.4g} of {:.4g} collisions  {} coll/s  ETA {}  T = {:.4g}",
                      j.name, 100 * frac, j.collisions, static_cast<double>(j.total), rate_text,
                      simulation::format_duration(eta), j.temperature);
 }

@@ -1,4 +1,6 @@
 // granshear run CONFIG.toml [--out DIR] [--set key=value ...] [--resume DIR] [--quiet]
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -79,9 +81,9 @@ std::optional<simulation::Simulation> set_up(const RunArgs& a, int& rc) {
     opt.status_every_seconds = a.status_every;
     if (!a.resume.empty()) {
       if (!a.sets.empty()) {
-        std::fprintf(stderr,
-                     "granshear run: --set cannot be combined with --resume (a resumed "
-                     "run continues with the configuration it was started with)\n");
+        fmt::print(stderr,
+                   "granshear run: --set cannot be combined with --resume (a resumed "
+                   "run continues with the configuration it was started with)\n");
         rc = 2;
         return std::nullopt;
       }
@@ -95,7 +97,7 @@ std::optional<simulation::Simulation> set_up(const RunArgs& a, int& rc) {
       return simulation::Simulation::resume(opt, expected);
     }
     if (a.config.empty()) {
-      std::fprintf(stderr, "granshear run: a CONFIG.toml is required (or --resume DIR)\n");
+      fmt::print(stderr, "granshear run: a CONFIG.toml is required (or --resume DIR)\n");
       rc = 2;
       return std::nullopt;
     }
@@ -104,14 +106,13 @@ std::optional<simulation::Simulation> set_up(const RunArgs& a, int& rc) {
     if (a.out.empty()) {
       if (const auto d = run_directory_of(a.config)) {
         const std::string name = std::filesystem::path(a.config).filename().string();
-        std::fprintf(stderr,
-                     "granshear run: %s belongs to the run in '%s': without --out it would "
-                     "start a new run nested inside it ('%s'). Run it again into a new "
-                     "directory with --out (from that directory: granshear run %s --out "
-                     "../NEWDIR), or continue that run with granshear run --resume %s\n",
-                     a.config.c_str(), d->c_str(),
-                     (*d / std::filesystem::path(a.config).stem()).c_str(), name.c_str(),
-                     d->c_str());
+        fmt::print(stderr,
+                   "granshear run: {} belongs to the run in '{}': without --out it would "
+                   "start a new run nested inside it ('{}'). Run it again into a new "
+                   "directory with --out (from that directory: granshear run {} --out "
+                   "../NEWDIR), or continue that run with granshear run --resume {}\n",
+                   a.config, d->string(), (*d / std::filesystem::path(a.config).stem()).string(),
+                   name, d->string());
         rc = 2;
         return std::nullopt;
       }
@@ -121,16 +122,16 @@ std::optional<simulation::Simulation> set_up(const RunArgs& a, int& rc) {
     opt.command_line = join_command_line(a);
     return simulation::Simulation::create(std::move(cfg), opt);
   } catch (const io::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
+    fmt::print(stderr, "{}\n", e.what());
     rc = 2;
   } catch (const simulation::SetupError& e) {
-    std::fprintf(stderr, "granshear run: %s\n", e.what());
+    fmt::print(stderr, "granshear run: {}\n", e.what());
     rc = 2;
   } catch (const io::Error& e) {
-    std::fprintf(stderr, "granshear run: %s\n", e.what());
+    fmt::print(stderr, "granshear run: {}\n", e.what());
     rc = 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "granshear run: error: %s\n", e.what());
+    fmt::print(stderr, "granshear run: error: {}\n", e.what());
     rc = 1;
   }
   return std::nullopt;
@@ -145,7 +146,7 @@ int run_command(const RunArgs& a) {
   try {
     return sim->run();
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "granshear run: error: %s\n", e.what());
+    fmt::print(stderr, "granshear run: error: {}\n", e.what());
     return 1;
   }
 }

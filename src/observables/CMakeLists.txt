@@ -1,6 +1,7 @@
 # Observables: temperatures, pressure, Fourier modes, profiles, statistics of time series and the
 # stability verdict. Depends only on core (Snapshot, Vec3, Sym3); Eigen for the small dense solves.
 find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
 
 add_library(granshear_observables STATIC
   blocking.cpp
@@ -16,4 +17,4 @@ add_library(granshear_observables STATIC
   temperature.cpp
   time_correlation.cpp
   verdict.cpp)
-target_link_libraries(granshear_observables PUBLIC granshear_core PRIVATE Eigen3::Eigen)
+target_link_libraries(granshear_observables PUBLIC granshear_core PRIVATE Eigen3::Eigen fmt::fmt)

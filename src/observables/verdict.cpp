@@ -1,5 +1,7 @@
 #include "observables/verdict.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -83,23 +85,16 @@ StabilityVerdict stability_verdict(const VerdictInput& in) {
   // The counts behind each fraction, and the count the fraction must reach, so that a
   // borderline case reads unambiguously (9.95 % is not 10 %).
   auto counted = [&](const Exceed& e) {
-    char b[160];
-    std::snprintf(b, sizeof b, "%zu of %zu samples = %.6g%%, need >= %.6g%% = %.6g samples",
-                  e.above, e.n, 100 * e.fraction, 100 * fs, fs * static_cast<double>(e.n));
-    return std::string(b);
+    return fmt::format("{} of {} samples = {:.6g}%, need >= {:.6g}% = {:.6g} samples", e.above, e.n,
+                       100 * e.fraction, 100 * fs, fs * static_cast<double>(e.n));
   };
-  char buf[1024];
-  std::snprintf(buf, sizeof buf,
-                "%s: flow %s (|ux|/sqrt(T) > %.6g in %s); "
-                "density mode %s (above %.6g floors in %s); temperature mode %s (above %.6g "
-                "floors in %s); T rel. std %.6g %s bound %.6g (%s)",
-                v.verdict(), v.flow_structure ? "yes" : "no", kUxThermalThreshold,
-                counted(ux).c_str(), v.density_structure ? "yes" : "no", kModeFloorMultiple,
-                counted(dn).c_str(), v.temperature_structure ? "yes" : "no", kModeFloorMultiple,
-                counted(tm).c_str(), v.T_relative_std,
-                v.unsteady_T ? ">" : "<=", v.T_relative_std_bound,
-                v.unsteady_T ? "unsteady" : "steady");
-  v.reason = buf;
+  v.reason = fmt::format(
+      "{}: flow {} (|ux|/sqrt(T) > {:.6g} in {}); density mode {} (above {:.6g} floors in {}); "
+      "temperature mode {} (above {:.6g} floors in {}); T rel. std {:.6g} {} bound {:.6g} ({})",
+      v.verdict(), v.flow_structure ? "yes" : "no", kUxThermalThreshold, counted(ux),
+      v.density_structure ? "yes" : "no", kModeFloorMultiple, counted(dn),
+      v.temperature_structure ? "yes" : "no", kModeFloorMultiple, counted(tm), v.T_relative_std,
+      v.unsteady_T ? ">" : "<=", v.T_relative_std_bound, v.unsteady_T ? "unsteady" : "steady");
   return v;
 }
 

@@ -1,5 +1,7 @@
 #include "simulation/collapse_detector.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,9 +15,7 @@ namespace {
 
 // One significant digit, written the way a TOML file or --set takes it ("2e-4", "0.03" -> "3e-2").
 std::string one_digit(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.0e", x);  // "2e-04"
-  std::string s(buf);
+  std::string s = fmt::format("{:.0e}", x);  // "2e-04"
   const auto e = s.find('e');
   if (e == std::string::npos) return s;
   std::string mant = s.substr(0, e), exp = s.substr(e + 1);
@@ -35,9 +35,7 @@ double round_one_digit(double x) {
 }
 
 std::string g(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
+  return fmt::format("{:.3g}", x);
 }
 
 bool simple_name(const std::string& s) {

@@ -1,5 +1,6 @@
 #include "simulation/progress.hpp"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -8,16 +9,10 @@ namespace granshear::simulation {
 
 std::string format_duration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
-  char buf[32];
   const long t = static_cast<long>(s + 0.5);
-  if (t >= 3600) {
-    std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
-  } else if (t >= 60) {
-    std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%lds", t);
-  }
-  return buf;
+  if (t >= 3600) return fmt::format("{}h{:02}m", t / 3600, (t / 60) % 60);
+  if (t >= 60) return fmt::format("{}m{:02}s", t / 60, t % 60);
+  return fmt::format("{}s", t);
 }
 
 Progress::Progress(bool allowed)
@@ -42,18 +37,18 @@ void Progress::update(double done, std::uint64_t collisions, double temperature)
   const double rate = wall > 0 ? (collisions - start_collisions_) / wall : 0;
   const double frac = total_ > 0 ? done / total_ : 0;
   const double eta = frac > 0 && wall > 0 ? wall * (1 - frac) / frac : NAN;
-  std::fprintf(stderr, "\r[%s] %5.1f%%  %.3g collisions  %.3g coll/s  ETA %s  T = %.4g   ",
-               stage_.c_str(), 100 * frac, static_cast<double>(collisions), rate,
-               format_duration(eta).c_str(), temperature);
+  fmt::print(stderr, "\r[{}] {:>5.1f}%  {:.3g} collisions  {:.3g} coll/s  ETA {}  T = {:.4g}   ",
+             stage_, 100 * frac, static_cast<double>(collisions), rate, format_duration(eta),
+             temperature);
   std::fflush(stderr);
 }
 
 void Progress::finish_stage(std::uint64_t collisions, double temperature, double cpu_seconds) {
   if (quiet_) return;
-  if (interactive_) std::fputc('\r', stderr);
-  std::fprintf(stderr, "[%s] done: %.4g collisions, T = %.5g, %.1f CPU s%s\n", stage_.c_str(),
-               static_cast<double>(collisions), temperature, cpu_seconds,
-               interactive_ ? "                    " : "");
+  if (interactive_) fmt::print(stderr, "\r");
+  fmt::print(stderr, "[{}] done: {:.4g} collisions, T = {:.5g}, {:.1f} CPU s{}\n", stage_,
+             static_cast<double>(collisions), temperature, cpu_seconds,
+             interactive_ ? "                    " : "");
   std::fflush(stderr);
 }
 

@@ -1,5 +1,6 @@
 #include "simulation/simulation.hpp"
 
+#include <fmt/format.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -97,6 +98,11 @@ decltype(auto) with_engine(std::optional<AnyEngine>& e, F&& f) {
 
 // The rule in the stage's start line: as before for constant alpha and the TC model, the name and
 // parameters for other rules.
+// The file name of the snapshot taken after c collisions (sorts by collisions).
+std::string snapshot_name(std::uint64_t c) {
+  return fmt::format("snapshot_{:012}.xyz", c);
+}
+
 std::string rule_note(const AnyRule& rule) {
   if (const auto* tc = std::get_if<TCModel>(&rule)) {
     return tc->tc > 0 ? ", TC model t_c = " + std::to_string(tc->tc) : "";
@@ -107,9 +113,7 @@ std::string rule_note(const AnyRule& rule) {
         std::string s = ", rule " + std::string(r.name);
         for (const auto& p : r.parameters()) {
           if (p.key == "alpha") continue;
-          char v[32];
-          std::snprintf(v, sizeof v, "%g", r.*p.member);
-          s += " " + std::string(p.key) + " = " + v;
+          s += fmt::format(" {} = {:g}", p.key, r.*p.member);
         }
         return s;
       },
@@ -238,8 +242,7 @@ struct Simulation::Impl {
                                                     " grain(s); a run needs at least 2");
     }
     if (const std::optional<Overlap> o = find_overlap(initial)) {
-      char d[32];
-      std::snprintf(d, sizeof d, "%.10g", o->distance);
+      const std::string d = fmt::format("{:.10g}", o->distance);
       throw io::ConfigError(
           "system.init_file",
           "config: system.init_file '" + file + "': grains " + std::to_string(o->i) + " and " +
@@ -309,8 +312,7 @@ struct Simulation::Impl {
     if (age >= 0 && age < 60) {
       lock->give_back();
       lock.reset();
-      char a[32];
-      std::snprintf(a, sizeof a, "%.0f", age);
+      const std::string a = fmt::format("{:.0f}", age);
       throw SetupError(
           "run directory '" + dir.string() + "' may be in use: " + run_lock_path(dir).string() +
           " names a run on another host (" + h.describe() + ") whose status.json was updated " + a +
@@ -318,10 +320,10 @@ struct Simulation::Impl {
           "not reach across hosts?); check that run (e.g. with squeue) and try "
           "again when it has ended");
     }
-    std::fprintf(stderr,
-                 "granshear run: note: taking over %s from a run that ended without releasing "
-                 "it (%s)\n",
-                 run_lock_path(dir).c_str(), h.describe().c_str());
+    fmt::print(stderr,
+               "granshear run: note: taking over {} from a run that ended without releasing "
+               "it ({})\n",
+               run_lock_path(dir).string(), h.describe());
   }
 
   void open_outputs_fresh() {
@@ -394,10 +396,10 @@ struct Simulation::Impl {
       ds.next_time_sample = std::max(ds.next_time_sample, k + 1);
     }
     if (!opt.quiet) {
-      std::fprintf(stderr,
-                   "[%s] alpha = %g%s, shear rate a = %.6g%s, T = %.6g, N = %zu, L = %.6g\n",
-                   sc.name.c_str(), sc.alpha, rule_note(rule).c_str(), a,
-                   sc.shear_rate.energy_balance ? " (energy balance)" : "", T, s.size(), s.L);
+      fmt::print(stderr,
+                 "[{}] alpha = {:g}{}, shear rate a = {:.6g}{}, T = {:.6g}, N = {}, L = {:.6g}\n",
+                 sc.name, sc.alpha, rule_note(rule), a,
+                 sc.shear_rate.energy_balance ? " (energy balance)" : "", T, s.size(), s.L);
     }
   }
 
@@ -449,8 +451,7 @@ struct Simulation::Impl {
       t = with_engine(engine, [](auto& e) { return e.time(); });
       if (why == StopReason::kSignal) return Outcome::kInterrupted;
       if (why == StopReason::kNoEvents) {
-        std::fprintf(stderr, "[%s] no further collisions can happen; ending the stage\n",
-                     sc.name.c_str());
+        fmt::print(stderr, "[{}] no further collisions can happen; ending the stage\n", sc.name);
         return Outcome::kFinished;
       }
       // A stop at the time target means the clock stands exactly there, even when t_base + t_local
@@ -529,10 +530,7 @@ struct Simulation::Impl {
     frame();
     std::string where = "The state at the collapse is saved (" + (dir / "checkpoint.bin").string();
     if (cfg.output.xyz) {
-      char name[64];
-      std::snprintf(name, sizeof name, "snapshot_%012llu.xyz",
-                    static_cast<unsigned long long>(r->collisions));
-      where += ", " + (dir / "snapshots" / name).string();
+      where += ", " + (dir / "snapshots" / snapshot_name(r->collisions)).string();
     }
     where += "); status.json says \"failed\".";
     throw CollapseError(*r, collapse_message(*r, stage_cfg().name, ds.stage, ds.tc, where));
@@ -628,8 +626,7 @@ struct Simulation::Impl {
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
     if (c == ds.last_snapshot_collisions) return;
     take_snapshot();
-    char name[64];
-    std::snprintf(name, sizeof name, "snapshot_%012llu.xyz", static_cast<unsigned long long>(c));
+    const std::string name = snapshot_name(c);
     io::XyzInfo info = {{"Stage", stage_cfg().name},
                         {"Alpha", io::format_g17(ds.alpha)},
                         {"Seed", std::to_string(cfg.system.seed)},
@@ -932,11 +929,7 @@ struct Simulation::Impl {
     install_copy(dir / "checkpoint.prev.bin", cur);
   }
 
-  static std::string format_number(double x) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.6g", x);
-    return b;
-  }
+  static std::string format_number(double x) { return fmt::format("{:.6g}", x); }
 
   // "stage 'production' (2 of 2) at 250000 collisions, t = 61.2"
   std::string position() {
@@ -991,18 +984,17 @@ struct Simulation::Impl {
     if (!lc.fallback_reason.empty()) {
       replace_damaged_checkpoint();
       checkpoint_info["file"] = "checkpoint.bin";
-      std::fprintf(
+      fmt::print(
           stderr,
-          "granshear run: warning: %s; resuming from the previous checkpoint %s "
-          "instead (%s): the work since then is done again%s\n",
-          lc.fallback_reason.c_str(), lc.path.c_str(), position().c_str(),
+          "granshear run: warning: {}; resuming from the previous checkpoint {} "
+          "instead ({}): the work since then is done again{}\n",
+          lc.fallback_reason, lc.path.string(), position(),
           fs::exists(dir / "checkpoint.damaged.bin")
-              ? (", and the damaged file is kept as " + (dir / "checkpoint.damaged.bin").string())
-                    .c_str()
-              : "");
+              ? ", and the damaged file is kept as " + (dir / "checkpoint.damaged.bin").string()
+              : std::string());
     } else if (!opt.quiet) {
-      std::fprintf(stderr, "granshear run: resuming %s from %s: %s\n", dir.c_str(), lc.path.c_str(),
-                   position().c_str());
+      fmt::print(stderr, "granshear run: resuming {} from {}: {}\n", dir.string(), lc.path.string(),
+                 position());
     }
     finalize_only = complete && before_state != "failed";
   }
@@ -1011,10 +1003,10 @@ struct Simulation::Impl {
 
   int run() {
     if (already_complete) {
-      std::fprintf(stderr,
-                   "granshear run: the run in %s is complete (%s, the end of its last "
-                   "stage; status.json says finished): nothing to do\n",
-                   dir.c_str(), position().c_str());
+      fmt::print(stderr,
+                 "granshear run: the run in {} is complete ({}, the end of its last "
+                 "stage; status.json says finished): nothing to do\n",
+                 dir.string(), position());
       return 0;
     }
     StopSignalGuard guard;
@@ -1026,10 +1018,10 @@ struct Simulation::Impl {
       write_summary();
       sync_outputs();
       write_status("finished");
-      std::fprintf(stderr,
-                   "granshear run: the run in %s had ended (%s) without saying so: "
-                   "summary.json and status.json written\n",
-                   dir.c_str(), position().c_str());
+      fmt::print(stderr,
+                 "granshear run: the run in {} had ended ({}) without saying so: "
+                 "summary.json and status.json written\n",
+                 dir.string(), position());
       return 0;
     }
     try {
@@ -1046,10 +1038,10 @@ struct Simulation::Impl {
           write_status("interrupted");
           const int sig = stop_flag();
           if (!opt.quiet) {
-            std::fprintf(stderr,
-                         "\nstopped by signal %d: checkpoint written to %s; continue with "
-                         "granshear run --resume %s\n",
-                         sig, (dir / "checkpoint.bin").c_str(), dir.c_str());
+            fmt::print(stderr,
+                       "\nstopped by signal {}: checkpoint written to {}; continue with "
+                       "granshear run --resume {}\n",
+                       sig, (dir / "checkpoint.bin").string(), dir.string());
           }
           return 128 + sig;
         }
@@ -1347,10 +1339,10 @@ Simulation Simulation::resume(const RunOptions& options,
     impl->make_sampler();
     fs::create_directories(dir / "snapshots", ec);
     if (!options.quiet) {
-      std::fprintf(stderr,
-                   "granshear run: %s has no checkpoint yet (stopped before the first one): "
-                   "starting the run again in place from %s\n",
-                   dir.c_str(), cfg_path.c_str());
+      fmt::print(stderr,
+                 "granshear run: {} has no checkpoint yet (stopped before the first one): "
+                 "starting the run again in place from {}\n",
+                 dir.string(), cfg_path.string());
     }
     impl->open_outputs_fresh();
     return Simulation(std::move(impl));

@@ -1,5 +1,7 @@
 #include "simulation/summary.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -59,9 +61,7 @@ json stat(const std::vector<double>& x) {
 
 // Numbers in sentences (reasons, warnings): six significant digits.
 std::string g(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", x);
-  return b;
+  return fmt::format("{:.6g}", x);
 }
 
 // "k of n samples = p%; the limit is 10%"
@@ -95,7 +95,7 @@ void record_stage_order(std::vector<StageOrder>& orders, std::size_t stage, cons
 
 void print_stage_warnings(const std::filesystem::path& dir, std::size_t stage) {
   for (const std::string& w : stage_warnings(io::read_json(dir / "summary.json"), stage)) {
-    std::fprintf(stderr, "warning: %s\n", w.c_str());
+    fmt::print(stderr, "warning: {}\n", w);
   }
 }
 
