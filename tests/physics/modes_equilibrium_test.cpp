@@ -3,28 +3,28 @@
 // (analysis/mode_analysis.hpp, docs/modes.md).
 //
 //  * shear mode: decay rate of the transverse-current autocorrelation = nu k^2 with the Enskog
-//    viscosity, within 10 %;
+//    viscosity;
 //  * sound: frequency of the longitudinal-current autocorrelation = c k with the adiabatic Enskog
 //    sound speed c, taken from the theory's linear operator at alpha = 1 (its long-wave limit,
-//    theory::long_wave_sound_speed), within 5 %;
-//  * mass conservation in the measured generator: K_{n,uz} = i k (normalisation check), 3 %.
+//    theory::long_wave_sound_speed);
+//  * mass conservation in the measured generator: K_{n,uz} = i k (normalisation check);
+// each within 4 standard errors of the combined estimate, the errors being the jackknife errors
+// of this run (two-sided probability ~6e-5 per check for a Gaussian estimate). The run must be
+// long enough for the checks to mean something: 4 errors below 10 % (shear), 5 % (sound) and
+// 3 % (mass).
 //
-// Choice of N and length (the statistics behind the tolerances). N = 2048 (L = 20.16,
-// k = 2 pi / L = 0.312, k l = 0.2 with the mean free path l = 0.63): small enough that the run
-// covers many shear relaxation times (1/(nu k^2) = 10.3) in CI time, large enough that k is
-// hydrodynamic: in exploratory runs the shear and sound rates at k = 0.31 agree with Navier-
-// Stokes within their errors, while at 2k = 0.62 the shear decay is ~10 % fast and the sound
-// frequency ~13 % high (generalised hydrodynamics), so the tolerances are for m = 1 only. The
-// cube is isotropic at a = 0, so wavevectors along x, y and z are analysed (three series of one
-// run), each with two transverse polarisations: six shear estimates and three sound estimates.
-// Measured in exploratory runs: the jackknife error of one shear rate is 18 % of nu k^2 for 2000
-// time units, so the weighted mean of six over 16000 time units has ~2.6 %: the 10 % tolerance is
-// ~4 sigma, leaving ~3 % for the finite-k correction (+2-3 %, scaled by k^2 from 2k) and the
-// first Sonine approximation of the Enskog viscosity (~2 %). One sound frequency is 1.8 % for
-// 2000 time units, so the mean of three over 16000 has 0.4 %; Navier-Stokes puts Im lambda(k)
-// 2 % below c k (damping), positive dispersion pushes it back up: the 5 % tolerance is ~7 sigma
-// beyond these. The run: 16000 time units = 4.1e7 collisions, about 60 s on one core at
-// 7e5 collisions/s.
+// Choice of N and length. N = 2048 (L = 20.16, k = 2 pi / L = 0.312, k l = 0.2 with the mean
+// free path l = 0.63): small enough that the run covers many shear relaxation times
+// (1/(nu k^2) = 10.3) in CI time, large enough that k is hydrodynamic: in exploratory runs the
+// shear and sound rates at k = 0.31 agree with Navier-Stokes within their errors, while at
+// 2k = 0.62 the shear decay is ~10 % fast and the sound frequency ~13 % high (generalised
+// hydrodynamics), so the checks are for m = 1 only. The cube is isotropic at a = 0, so
+// wavevectors along x, y and z are analysed (three series of one run), each with two transverse
+// polarisations: six shear estimates and three sound estimates. The finite-k correction (+2-3 %
+// on the shear rate, scaled by k^2 from 2k), the first Sonine approximation of the Enskog
+// viscosity (~2 %) and Navier-Stokes damping against dispersion for the sound frequency are
+// within about 1.5 errors of this run (shear error ~1.7 %, sound ~0.4 %). The run: 16000 time
+// units = 4.1e7 collisions, about 60 s on one core at 7e5 collisions/s.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -111,9 +111,13 @@ TEST(ModesEquilibrium, ShearDecayAndSoundFrequencyMatchEnskog) {
       cw.mean, cw.error, cw.n, ck, ck / k, cw.mean / ck, cw.error / ck, im_lambda / ck);
   std::printf("mass conservation: K_n,uz = %.5f i +- %.5f (theory i k = %.5f i)\n", cm.mean,
               cm.error, k);
-  EXPECT_NEAR(cs.mean / nuk2, 1.0, 0.10);
-  EXPECT_NEAR(cw.mean / ck, 1.0, 0.05);
-  EXPECT_NEAR(cm.mean / k, 1.0, 0.03);
+  constexpr double kSigmas = 4.0;
+  ASSERT_LT(kSigmas * cs.error / nuk2, 0.10) << "the run does not resolve the shear rate";
+  ASSERT_LT(kSigmas * cw.error / ck, 0.05) << "the run does not resolve the sound frequency";
+  ASSERT_LT(kSigmas * cm.error / k, 0.03) << "the run does not resolve K_n,uz";
+  EXPECT_NEAR(cs.mean, nuk2, kSigmas * cs.error);
+  EXPECT_NEAR(cw.mean, ck, kSigmas * cw.error);
+  EXPECT_NEAR(cm.mean, k, kSigmas * cm.error);
 }
 
 }  // namespace

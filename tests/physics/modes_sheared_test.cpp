@@ -12,11 +12,10 @@
 // any transport coefficient. So:
 //  (1) Coupling. The measured generator of the shear block, K = log(C(t0 + t) C(t0)^-1) / t
 //      (t0 = 3 mean free times, t = 1/(2 nu k^2)), has K_{ux,uy} = -a: sign and size of the
-//      coupling. Tolerance 10 %: the jackknife error is ~2 % for 3000 time units (exploratory run:
-//      K_{ux,uy} = -0.812 +- 0.018 against -0.821), ~1.5 % here, so 10 % is > 6 sigma; the
-//      kinematic origin of the term leaves no physical allowance to spend beyond non-Markovian
-//      memory of the correlations at t0 (the generator of C_uy,uy changes by < 5 % between t = 4
-//      and 12 in that run).
+//      coupling, within 4 of this run's jackknife errors (~1.2 % of a: the check is at the 5 %
+//      level); the kinematic origin of the term leaves no physical allowance to spend beyond
+//      non-Markovian memory of the correlations at t0 (the generator of C_uy,uy changes by < 5 %
+//      between t = 4 and 12 in an exploratory run).
 //  (2) Time dependence. The part of the cross-correlation generated since t = 0,
 //      R(t) = [C_xy(t) - C_xy(0) C_yy(t)/C_yy(0)] / C_yy(t), is exactly -a t in the theory (any
 //      decay rate). Measured: negative at every lag from t0 to 1/(nu k^2) by more than 3 errors,
@@ -71,7 +70,8 @@ TEST(ModesSheared, LiftUpCouplingHasTheSignAndTimeDependenceOfTheTheory) {
       "K_yx = %.5f +- %.5f, K_yy = %.5f +- %.5f; theory -nu k^2 = %.5f, -a = %.5f\n",
       g.t0, g.t, g.K[0].real(), g.K_err_re[0], g.K[1].real(), g.K_err_re[1], g.K[2].real(),
       g.K_err_re[2], g.K[3].real(), g.K_err_re[3], -nuk2, -a);
-  EXPECT_NEAR(g.K[1].real() / -a, 1.0, 0.10);
+  ASSERT_LT(4 * g.K_err_re[1] / a, 0.10) << "the run does not resolve K_ux,uy";
+  EXPECT_NEAR(g.K[1].real(), -a, 4 * g.K_err_re[1]);
 
   const analysis::LiftUpResponse& lu = mr.lift_up;
   ASSERT_TRUE(lu.ok) << lu.note;
