@@ -18,7 +18,9 @@ struct Snapshot {
   std::vector<Vec3> r;  // positions
   std::vector<Vec3> v;  // lab-frame velocities
   std::vector<std::array<std::int32_t, 3>>
-      image;  // periodic image counters (unwrapped = r + image L, ignoring offsets)
+      image;                // periodic image counters (unwrapped = r + image L, ignoring offsets)
+  std::vector<Vec3> omega;  // angular velocities (rough spheres only; empty for smooth ones)
+  double inertia = 0;       // moment of inertia of one grain, q m sigma^2 / 4 (0: smooth)
 
   std::size_t size() const { return r.size(); }
   double density() const { return static_cast<double>(r.size()) / (L * L * L); }

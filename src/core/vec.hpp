@@ -57,6 +57,9 @@ constexpr double norm2(const Vec3& a) {
 inline double norm(const Vec3& a) {
   return std::sqrt(norm2(a));
 }
+constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
 
 // Symmetric 3x3 tensor stored as xx, yy, zz, xy, xz, yz (accumulators for stress tensors).
 struct Sym3 {

@@ -1,18 +1,20 @@
 #pragma once
 // The binary collision of two smooth inelastic spheres of equal mass (m = 1):
 //   v_i' = v_i - (1 + alpha)/2 (q.v_ij) q,  v_j' = v_j + (1 + alpha)/2 (q.v_ij) q,
-// with q the unit vector from j to i at contact. (The oracle in src/oracle has its own.)
+// with q the unit vector from j to i at contact; and of two rough spheres (collide_rough, below).
+// (The oracle in src/oracle has its own.)
 #include <cmath>
 
 #include "engine/pair_prediction.hpp"
 #include "rules/contact.hpp"
+#include "rules/grain_model.hpp"
 
 namespace granshear {
 
 struct CollisionOutcome {
   Vec3 impulse;  // momentum given to i (j receives the opposite)
   Vec3 contact;  // r_i - r_j at contact (minimum image), |contact| = sigma
-  double loss;   // kinetic energy lost, (1/4)(1 - alpha^2)(q.v_ij)^2
+  double loss;   // kinetic energy lost, (1/4)(1 - alpha^2)(q.v_ij)^2 (+ the tangential part)
   double alpha;  // restitution used
 };
 
@@ -31,6 +33,48 @@ inline CollisionOutcome collide(Particle& pi, Particle& pj, double at, const Lee
   ++pi.count;
   ++pj.count;
   return {dp, g.dr, 0.25 * (1.0 - alpha * alpha) * u * u, alpha};
+}
+
+// Rough spheres (docs/rough-spheres.md section 1; Lun, J. Fluid Mech. 233, 539 (1991);
+// Huthmann & Zippelius, Phys. Rev. E 56, R6275 (1997)). Mass m = 1, diameter sigma, moment of
+// inertia I = q_I sigma^2 / 4, angular velocities w_i, w_j. With n the unit vector from j to i,
+// the surfaces at the contact point move relative to each other with
+//   g = v_ij + (sigma/2) n x (w_i + w_j),   g_n = (n.g) n = (n.v_ij) n,   g_t = g - g_n.
+// The impulse J on i (-J on j) that gives n.g' = -alpha n.g and g_t' = -beta g_t is
+//   J = -(1 + alpha)/2 g_n - eta g_t,   eta = q_I (1 + beta) / (2 (1 + q_I)),
+//   v_i' = v_i + J,  v_j' = v_j - J,  w_i' = w_i - (2 / (q_I sigma)) n x J = w_j' - w_j + w_i,
+// and the kinetic energy (translational + rotational) falls by
+//   (1/4)(1 - alpha^2) |g_n|^2 + (1/4) q_I/(1 + q_I) (1 - beta^2) |g_t|^2.
+// The normal part is computed exactly as collide() computes it and the tangential part is added
+// to it, so beta = -1 (eta = 0) gives the smooth collision bit for bit (and leaves w unchanged).
+template <class Rule>
+inline CollisionOutcome collide_rough(Particle& pi, Particle& pj, Vec3& wi, Vec3& wj, double at,
+                                      const LeesEdwards& le, double inv_L, const Rule& rule,
+                                      const RoughSpheres& m, double sigma, double since_i,
+                                      double since_j) {
+  const PairGeometry g = pair_geometry(pi, pj, at, le, inv_L);
+  const double inv_d = 1.0 / std::sqrt(norm2(g.dr));
+  const Vec3 q = g.dr * inv_d;
+  const double u = dot(q, g.dv);  // < 0 for an approaching pair
+  const double alpha = rule.restitution(Contact{std::fabs(u), since_i, since_j});
+  const Vec3 dp_n = q * (-0.5 * (1.0 + alpha) * u);
+  // Tangential relative velocity of the contact point: v_ij minus its normal part, plus the
+  // surface velocities (sigma/2) q x (w_i + w_j).
+  const Vec3 gt = g.dv - q * u + cross(q, wi + wj) * (0.5 * sigma);
+  const double eta = m.inertia_q * (1.0 + m.beta) / (2.0 * (1.0 + m.inertia_q));
+  const Vec3 dp_t = gt * (-eta);
+  const Vec3 dp = dp_n + dp_t;
+  pi.v += dp;
+  pj.v -= dp;
+  const Vec3 dw = cross(q, dp_t) * (-2.0 / (m.inertia_q * sigma));
+  wi += dw;
+  wj += dw;
+  ++pi.count;
+  ++pj.count;
+  const double loss =
+      0.25 * (1.0 - alpha * alpha) * u * u +
+      0.25 * m.inertia_q / (1.0 + m.inertia_q) * (1.0 - m.beta * m.beta) * norm2(gt);
+  return {dp, g.dr, loss, alpha};
 }
 
 }  // namespace granshear

@@ -18,8 +18,11 @@
 // - Neighbourhood scans gather the member ids of a block of cells first and then run a
 //   branch-free pair kernel over them (pair_kernel.hpp). After a collision the two spheres are
 //   predicted together: one scan of the union of their neighbourhoods, each candidate loaded once.
-// - The loop is written once, templated on the collision rule and on whether the box is sheared
-//   (no virtual calls, no allocation).
+// - The loop is written once, templated on the collision rule, on the grain model
+//   (rules/grain_model.hpp: smooth or rough spheres) and on whether the box is sheared (no
+//   virtual calls, no allocation). Rough spheres keep their angular velocities in an array of
+//   their own that only a collision touches (spins are constant in free flight and do not change
+//   a contact time); the smooth model has no such array and no branch for it.
 // - Pieces in their own headers: the per-sphere event records (event_record.hpp), the best-pair
 //   tracker (best_pair.hpp) and the SSE2 first passes of the scans (simd_scan.hpp; the scalar
 //   forms, selected by GRANSHEAR_NO_SIMD, give the same results bit for bit).
@@ -57,6 +60,7 @@
 #include "engine/simd.hpp"
 #include "engine/simd_scan.hpp"
 #include "engine/system_state.hpp"
+#include "rules/grain_model.hpp"
 
 namespace granshear {
 
@@ -93,15 +97,25 @@ struct EngineImage {
   EngineStats stats;
   RebuildSchedule schedule;
   double sigma = 1;
+  std::vector<Vec3> omega;  // angular velocities (rough spheres only; empty for smooth ones)
 };
 
-template <class Rule>
+template <class Rule, class Model = SmoothSpheres>
 class EventEngine {
  public:
   using Id = std::int32_t;
+  static constexpr bool kRough = Model::kRough;
 
   EventEngine(const SystemState& s, const Rule& rule, const EngineOptions& opt = {})
-      : rule_(rule), opt_(opt) {
+      : EventEngine(s, rule, Model{}, opt) {}
+  EventEngine(const EngineImage& img, const Rule& rule, const EngineOptions& opt = {})
+      : EventEngine(img, rule, Model{}, opt) {}
+
+  // Rough spheres take their angular velocities from s.omega (zero when it is empty).
+  EventEngine(const SystemState& s, const Rule& rule, const Model& model,
+              const EngineOptions& opt = {})
+      : rule_(rule), model_(model), opt_(opt) {
+    check_model();
     const std::size_t n = s.size();
     if (n < 2) throw std::invalid_argument("engine: need at least 2 particles");
     if (s.v.size() != n)
@@ -122,6 +136,12 @@ class EventEngine {
       if (s.last_collision.size() == n) cold_[i].last = s.last_collision[i] - t_base_;
     }
     ev_.assign(n, EventNode{});
+    if constexpr (kRough) {
+      if (!s.omega.empty() && s.omega.size() != n)
+        throw std::invalid_argument("engine: positions and angular velocities differ in count");
+      omega_.assign(n, Vec3{});
+      for (std::size_t i = 0; i < s.omega.size(); ++i) omega_[i] = s.omega[i];
+    }
     identity_order(n);
     for (std::size_t i = 0; i < n; ++i) {
       wrap_into_cell(p_[i].r, p_[i].v, le_, le_.gamma0, &cold_[i].image);
@@ -134,14 +154,21 @@ class EventEngine {
     }
   }
 
-  EventEngine(const EngineImage& img, const Rule& rule, const EngineOptions& opt = {})
-      : rule_(rule), opt_(opt) {
+  EventEngine(const EngineImage& img, const Rule& rule, const Model& model,
+              const EngineOptions& opt = {})
+      : rule_(rule), model_(model), opt_(opt) {
+    check_model();
     opt_.sigma = img.sigma;
     const std::size_t n = img.particles.size();
     if (n < 2) throw std::invalid_argument("engine image: need at least 2 particles");
     if (img.events.size() != n || img.image.size() != n || img.last_collision.size() != n ||
         (!img.order.empty() && img.order.size() != n)) {
       throw std::invalid_argument("engine image: particle arrays differ in length");
+    }
+    if (kRough && img.omega.size() != n) {
+      throw std::invalid_argument("engine image: a rough-sphere engine needs " + std::to_string(n) +
+                                  " angular velocities, the image has " +
+                                  std::to_string(img.omega.size()));
     }
     setup_geometry(img.le.L, img.le.shear_rate, img.le.gamma0, n);
     le_ = img.le;
@@ -161,6 +188,10 @@ class EventEngine {
     p_.resize(n);
     ev_.resize(n);
     cold_.resize(n);
+    if constexpr (kRough) {
+      omega_.resize(n);
+      for (std::size_t k = 0; k < n; ++k) omega_[k] = img.omega[order_[k]];
+    }
     for (std::size_t k = 0; k < n; ++k) {
       const Id o = order_[k];
       p_[k] = img.particles[o];
@@ -205,6 +236,10 @@ class EventEngine {
     img.stats = stats_;
     img.schedule = schedule_;
     img.sigma = opt_.sigma;
+    if constexpr (kRough) {
+      img.omega.resize(n);
+      for (std::size_t k = 0; k < n; ++k) img.omega[order_[k]] = omega_[k];
+    }
     return img;
   }
 
@@ -226,6 +261,15 @@ class EventEngine {
   const EngineStats& stats() const { return stats_; }
   std::uint32_t collision_count(Id i) const { return p_[rank_[i]].count; }
   const Rule& rule() const { return rule_; }
+  const Model& model() const { return model_; }
+  // Moment of inertia of one sphere (m = 1): q sigma^2 / 4 for rough spheres, 0 for smooth ones.
+  double inertia() const {
+    if constexpr (kRough) {
+      return model_.inertia_q * opt_.sigma * opt_.sigma / 4;
+    } else {
+      return 0;
+    }
+  }
   const ShearedCellGrid& grid() const { return grid_; }
 
   // All spheres at the current time, in the primary cell (indexed by original id).
@@ -247,6 +291,13 @@ class EventEngine {
       out.image[i] = cold_[k].image;
       wrap_into_cell(out.r[i], out.v[i], le_, gamma, &out.image[i]);
     }
+    out.inertia = inertia();
+    if constexpr (kRough) {
+      out.omega.resize(n);
+      for (std::size_t k = 0; k < n; ++k) out.omega[order_[k]] = omega_[k];
+    } else {
+      out.omega.clear();
+    }
   }
   Snapshot snapshot() const {
     Snapshot s;
@@ -265,6 +316,7 @@ class EventEngine {
     st.r = std::move(s.r);
     st.v = std::move(s.v);
     st.image = std::move(s.image);
+    st.omega = std::move(s.omega);
     st.last_collision.resize(p_.size());
     for (std::size_t k = 0; k < p_.size(); ++k)
       st.last_collision[order_[k]] = cold_[k].last + t_base_;
@@ -283,7 +335,7 @@ class EventEngine {
     return p_.capacity() * sizeof(Particle) + ev_.capacity() * sizeof(EventNode) +
            cold_.capacity() * sizeof(Cold) + (order_.capacity() + rank_.capacity()) * sizeof(Id) +
            grid_.bytes() + queue_.bytes() + sizeof(buf_) + res_.capacity() * sizeof(double) +
-           hits_.capacity() * sizeof(Id);
+           hits_.capacity() * sizeof(Id) + omega_.capacity() * sizeof(Vec3);
   }
   double bytes_per_particle() const { return static_cast<double>(bytes()) / p_.size(); }
 
@@ -307,6 +359,15 @@ class EventEngine {
     renumber_ = opt_.renumber > 0 || (opt_.renumber < 0 && n >= EngineOptions::kRenumberAuto);
     // Beyond the caches, fetching ahead for the next events pays; within them it only costs.
     prefetch_level_ = opt_.prefetch >= 0 ? opt_.prefetch : 3;
+  }
+
+  void check_model() const {
+    if constexpr (kRough) {
+      if (const auto bad = model_.problem()) {
+        throw std::invalid_argument("engine: rough spheres: " + std::string(bad->first) + " " +
+                                    bad->second);
+      }
+    }
   }
 
   void identity_order(std::size_t n) {
@@ -445,8 +506,14 @@ class EventEngine {
   void collide_pair(Id i, Id j, double t) {
     advance(i, t);
     advance(j, t);
-    const CollisionOutcome out =
-        collide(p_[i], p_[j], t, le_, inv_L_, rule_, t - cold_[i].last, t - cold_[j].last);
+    const CollisionOutcome out = [&] {
+      if constexpr (kRough) {
+        return collide_rough(p_[i], p_[j], omega_[i], omega_[j], t, le_, inv_L_, rule_, model_,
+                             opt_.sigma, t - cold_[i].last, t - cold_[j].last);
+      } else {
+        return collide(p_[i], p_[j], t, le_, inv_L_, rule_, t - cold_[i].last, t - cold_[j].last);
+      }
+    }();
     cold_[i].last = t;
     cold_[j].last = t;
     ++acc_.collisions;
@@ -754,6 +821,7 @@ class EventEngine {
     for (std::size_t i = 0; i < n; ++i) to[i] = start[grid_.slot(p_[i].cell)]++;
     permute(p_, to);
     permute(cold_, to);
+    if constexpr (kRough) permute(omega_, to);
     permute(order_, to);
     for (std::size_t k = 0; k < n; ++k) rank_[order_[k]] = static_cast<Id>(k);
     // Events are recomputed by the caller.
@@ -787,6 +855,7 @@ class EventEngine {
   }
 
   Rule rule_;
+  [[no_unique_address]] Model model_;
   EngineOptions opt_;
   LeesEdwards le_;
   bool sheared_ = false, renumber_ = false;
@@ -802,6 +871,7 @@ class EventEngine {
   };
   static_assert(sizeof(Cold) == 24);
   HugeVector<Cold> cold_;
+  HugeVector<Vec3> omega_;  // angular velocities (rough spheres only; never touched otherwise)
   std::vector<Id> order_, rank_;  // internal -> original id, original -> internal
   ShearedCellGrid grid_;
   CalendarCore<EventNode> queue_;

@@ -70,6 +70,33 @@ void maxwell_velocities(SystemState& s, double temperature, std::uint64_t seed) 
   }
 }
 
+void maxwell_spins(SystemState& s, double rotational_temperature, double inertia,
+                   std::uint64_t seed) {
+  const std::size_t n = s.size();
+  if (n < 1) throw std::invalid_argument("maxwell_spins: no particles");
+  if (!(inertia > 0)) throw std::invalid_argument("maxwell_spins: inertia must be > 0");
+  if (!(rotational_temperature >= 0))
+    throw std::invalid_argument("maxwell_spins: rotational temperature must be >= 0");
+  s.omega.assign(n, Vec3{});
+  if (rotational_temperature == 0) return;
+  Rng rng(seed ^ 0x9e3779b97f4a7c15ull);
+  double sum2 = 0;
+  for (auto& w : s.omega) {
+    w = {rng.normal(), rng.normal(), rng.normal()};
+    sum2 += norm2(w);
+  }
+  const double scale =
+      std::sqrt(3.0 * static_cast<double>(n) * rotational_temperature / (inertia * sum2));
+  for (auto& w : s.omega) w *= scale;
+}
+
+double spin_temperature(const SystemState& s, double inertia) {
+  if (s.omega.empty()) return 0;
+  double sum2 = 0;
+  for (const Vec3& w : s.omega) sum2 += norm2(w);
+  return inertia * sum2 / (3.0 * static_cast<double>(s.omega.size()));
+}
+
 void set_shear_rate(SystemState& s, double a) {
   const double da = a - s.shear_rate;
   for (std::size_t i = 0; i < s.size(); ++i) s.v[i].x += da * s.r[i].y;

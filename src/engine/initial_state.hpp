@@ -21,6 +21,16 @@ SystemState fcc_lattice(std::int64_t n, double density);
 // profile is kept (velocities are peculiar velocities about v_x = a y).
 void maxwell_velocities(SystemState& s, double temperature, std::uint64_t seed);
 
+// Rough spheres: Gaussian angular velocities from the seed (a stream of its own, so the
+// translational velocities of the same seed are unchanged), rescaled so that
+// I sum |w|^2 = 3 N T_rot exactly (the mean spin is not removed: it is not conserved).
+// inertia = I = q m sigma^2 / 4 > 0; T_rot = 0 gives no spin at all.
+void maxwell_spins(SystemState& s, double rotational_temperature, double inertia,
+                   std::uint64_t seed);
+
+// Rotational temperature I sum |w|^2 / (3 N) (0 without spins).
+double spin_temperature(const SystemState& s, double inertia);
+
 // Change the imposed shear rate to `a`, keeping every sphere's peculiar velocity:
 // v_x += (a - a_old) y.
 void set_shear_rate(SystemState& s, double a);

@@ -19,6 +19,7 @@ struct SystemState {
   std::vector<Vec3> v;                             // lab-frame velocities
   std::vector<std::array<std::int32_t, 3>> image;  // boundary crossings per axis
   std::vector<double> last_collision;  // absolute time of each sphere's last collision (-inf: none)
+  std::vector<Vec3> omega;             // angular velocities (rough spheres; empty: none / zero)
 
   std::size_t size() const { return r.size(); }
 };

@@ -16,7 +16,10 @@
 //   than that horizon is not trusted; time is then advanced by the horizon and the search redone.
 // - The earliest contact is performed with v_i' = v_i - (1 + alpha)/2 (n.v_ij) n (equal masses),
 //   n the unit vector from the touching image of j to i, and alpha from the rule written again
-//   below (Restitution).
+//   below (Restitution). Rough spheres (Roughness): the velocities of the two surfaces at the
+//   contact point, v + w x arm, give the sliding velocity; its tangential part is reversed and
+//   scaled by beta by a tangential impulse, and the spins change by the torques arm x impulse / I
+//   (derived again in perform(); docs/rough-spheres.md).
 // Cost O(27 N^2) per collision: for tests only. Comparison with the engine is done modulo the
 // periodic images (difference_modulo_images); nothing is wrapped during the run.
 #include <cmath>
@@ -89,6 +92,17 @@ inline Restitution restitution_of(const VelocityDependentAlpha& r) {
 }
 
 // The sheared periodic box: side L, shear rate a, offset delta(t) = delta0 + a L (t - t0).
+// Rough spheres, written again from the physics (docs/rough-spheres.md): each sphere also has an
+// angular velocity w; the two surfaces at the contact point slide past each other with velocity
+// g; the collision reverses and shrinks its normal part by alpha and its tangential part by beta.
+// Only beta and the inertia factor q (I = q m sigma^2 / 4) are needed; enabled = false is the
+// smooth model (no angular velocities at all).
+struct Roughness {
+  bool enabled = false;
+  double beta = -1.0;
+  double q = 0.4;
+};
+
 struct Box {
   double L = 1, a = 0, delta0 = 0, t0 = 0;
   double offset(double t) const { return delta0 + a * L * (t - t0); }
@@ -194,15 +208,16 @@ struct Collision {
   double time = 0;              // absolute
   Image image;                  // the image of j that i touched
   double alpha = 1;             // restitution used
-  double loss = 0;              // kinetic energy lost, (1 - alpha^2) (n.v_ij)^2 / 4
+  double loss = 0;              // kinetic energy lost, (1 - alpha^2) (n.v_ij)^2 / 4 (+ rough)
 };
 
 class BruteForceOracle {
  public:
   // Starts from s as given: positions are taken as unfolded coordinates at s.time, the offset
   // is delta0 = s.strain L (any value), and s.last_collision (if present) feeds the TC rule.
-  BruteForceOracle(const SystemState& s, const Restitution& rule, double sigma = 1.0)
-      : rule_(rule), sigma_(sigma) {
+  BruteForceOracle(const SystemState& s, const Restitution& rule, double sigma = 1.0,
+                   const Roughness& rough = {})
+      : rule_(rule), sigma_(sigma), rough_(rough) {
     const std::size_t n = s.size();
     if (n < 2)
       throw std::invalid_argument("oracle: need at least 2 spheres, got " + std::to_string(n));
@@ -221,6 +236,10 @@ class BruteForceOracle {
     if (s.last_collision.size() == n) last_ = s.last_collision;
     count_.assign(n, 0);
     now_.resize(n);
+    if (rough_.enabled) {
+      w_.assign(n, Vec3{});
+      if (s.omega.size() == n) w_ = s.omega;
+    }
   }
 
   // Advance to the next collision and perform it. False if none happens before t_limit
@@ -269,6 +288,14 @@ class BruteForceOracle {
   // Unfolded lab-frame position and velocity of sphere i at the current time.
   Vec3 position(std::size_t i) const { return r_[i] + v_[i] * (t_ - t_ref_[i]); }
   const Vec3& velocity(std::size_t i) const { return v_[i]; }
+  // Angular velocity (rough spheres; zero for smooth ones) and the moment of inertia.
+  Vec3 spin(std::size_t i) const { return rough_.enabled ? w_[i] : Vec3{}; }
+  double inertia() const { return rough_.q * sigma_ * sigma_ / 4; }
+  double rotational_energy() const {
+    double e = 0;
+    for (const Vec3& w : w_) e += 0.5 * inertia() * dot(w, w);
+    return e;
+  }
   // Total kinetic energy in the lab frame of the unfolded coordinates.
   double kinetic_energy() const {
     double e = 0;
@@ -286,7 +313,30 @@ class BruteForceOracle {
     const Vec3 nhat = dr * (1.0 / std::sqrt(dot(dr, dr)));
     const double u = dot(nhat, dv);  // < 0: approaching
     const double alpha = rule_(std::fabs(u), t_ - last_[i], t_ - last_[j]);
-    const Vec3 J = nhat * (-0.5 * (1.0 + alpha) * u);  // momentum given to i
+    Vec3 J = nhat * (-0.5 * (1.0 + alpha) * u);  // momentum given to i
+    double rough_loss = 0;
+    if (rough_.enabled) {
+      // Contact point: r_i - (sigma/2) n on i, r_j + (sigma/2) n on j. Velocity of each
+      // sphere's surface there: v + w x (point - centre).
+      const Vec3 arm_i = nhat * (-0.5 * sigma_), arm_j = nhat * (0.5 * sigma_);
+      const Vec3 surface_i = v_[i] + cross_product(w_[i], arm_i);
+      const Vec3 surface_j = v_[j] + cross_product(w_[j], arm_j);
+      // dv - (v_i - v_j) is the image's velocity shift (a L along x per y image).
+      const Vec3 g = surface_i - surface_j + (dv - (v_[i] - v_[j]));
+      const Vec3 g_tan = g - nhat * dot(nhat, g);
+      // The tangential impulse P changes g_t by 2 P (translation, reduced mass 1/2) plus
+      // 2 P / q (rotation: each sphere's surface moves by (sigma/2)^2 P / I = P / q), so
+      // g_t' = -beta g_t needs P = -(1 + beta) g_t q / (2 (1 + q)).
+      const double q = rough_.q;
+      const Vec3 P = g_tan * (-(1.0 + rough_.beta) * q / (2.0 * (1.0 + q)));
+      J += P;
+      // Torques of the contact forces: arm x force, over the moment of inertia.
+      w_[i] += cross_product(arm_i, J) * (1.0 / inertia());
+      w_[j] += cross_product(arm_j, J * -1.0) * (1.0 / inertia());
+      // Tangential energy lost: (effective mass q / (2 (1 + q))) (1 - beta^2) |g_t|^2 / 2.
+      rough_loss =
+          0.5 * (q / (2.0 * (1.0 + q))) * (1.0 - rough_.beta * rough_.beta) * dot(g_tan, g_tan);
+    }
     v_[i] += J;
     v_[j] -= J;
     last_[i] = last_[j] = t_;
@@ -299,13 +349,19 @@ class BruteForceOracle {
     c.time = t_;
     c.image = img;
     c.alpha = alpha;
-    c.loss = 0.25 * (1.0 - alpha * alpha) * u * u;
+    c.loss = 0.25 * (1.0 - alpha * alpha) * u * u + rough_loss;
     energy_loss_ += c.loss;
     return c;
   }
 
+  static Vec3 cross_product(const Vec3& a, const Vec3& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+  }
+
   Restitution rule_;
   double sigma_ = 1;
+  Roughness rough_;
+  std::vector<Vec3> w_;  // angular velocities (rough only)
   Box box_;
   double t_ = 0, energy_loss_ = 0;
   std::uint64_t collisions_ = 0;

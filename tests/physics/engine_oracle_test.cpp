@@ -47,7 +47,7 @@ struct Summary {
   int wraps = 0;               // strain wraps of the engine (from the strain change)
   std::uint64_t rebuilds = 0;  // engine rebuilds: wraps + rebases
   std::uint64_t rebases() const { return rebuilds - static_cast<std::uint64_t>(wraps); }
-  double max_dt = 0, max_dr = 0, max_dv = 0;
+  double max_dt = 0, max_dr = 0, max_dv = 0, max_dw = 0;
 };
 
 // Strain wraps (reduced strain passing +-1/2) between strains g0 and g1 (unreduced).
@@ -55,12 +55,21 @@ int wraps_between(double g0, double g1) {
   return static_cast<int>(std::fabs(std::floor(g1 + 0.5) - std::floor(g0 + 0.5)));
 }
 
-template <class Rule>
+// The oracle's own description of the grain model (only the parameters are shared).
+inline oracle::Roughness roughness_of(const SmoothSpheres&) {
+  return {};
+}
+inline oracle::Roughness roughness_of(const RoughSpheres& m) {
+  return {true, m.beta, m.inertia_q};
+}
+
+template <class Rule, class Model = SmoothSpheres>
 Summary compare_with_oracle(const SystemState& s0, const Rule& rule, int events,
-                            const EngineOptions& opt, int per_sphere = kSegment) {
+                            const EngineOptions& opt, int per_sphere = kSegment,
+                            const Model& model = {}) {
   Summary sum;
   const int segment = per_sphere * static_cast<int>(s0.size()) / 2;
-  EventEngine<Rule> fast(s0, rule, opt);
+  EventEngine<Rule, Model> fast(s0, rule, model, opt);
   const oracle::Restitution restitution = oracle::restitution_of(rule);
   const std::size_t n = s0.size();
   while (sum.events < events) {
@@ -69,7 +78,7 @@ Summary compare_with_oracle(const SystemState& s0, const Rule& rule, int events,
     for (std::size_t i = 0; i < n; ++i) base[i] = fast.collision_count(static_cast<int>(i));
     const std::uint64_t rebuilds0 = fast.stats().rebuilds;
     const double loss0 = fast.accumulators().energy_loss;
-    oracle::BruteForceOracle slow(start, restitution, opt.sigma);
+    oracle::BruteForceOracle slow(start, restitution, opt.sigma, roughness_of(model));
     for (int k = 0; k < segment && sum.events < events; ++k, ++sum.events) {
       oracle::Collision c;
       EXPECT_TRUE(slow.next_collision(c)) << "event " << sum.events;
@@ -103,6 +112,13 @@ Summary compare_with_oracle(const SystemState& s0, const Rule& rule, int events,
       sum.max_dv = std::max(sum.max_dv, norm(d.dv));
       EXPECT_LT(norm(d.dr), kStateTol) << "sphere " << i << " at event " << sum.events;
       EXPECT_LT(norm(d.dv), kStateTol * vscale) << "sphere " << i << " at event " << sum.events;
+      if constexpr (Model::kRough) {
+        // Spins: the same scale as velocities over sigma (|w| ~ sqrt(T / I)).
+        const double dw = norm(slow.spin(i) - end.omega[i]);
+        sum.max_dw = std::max(sum.max_dw, dw);
+        EXPECT_LT(dw, kStateTol * vscale / std::sqrt(slow.inertia()))
+            << "spin of sphere " << i << " at event " << sum.events;
+      }
       EXPECT_EQ(d.ny, end.image[i][1] - start.image[i][1]) << "sphere " << i;
       EXPECT_EQ(d.nz, end.image[i][2] - start.image[i][2]) << "sphere " << i;
     }
@@ -113,9 +129,10 @@ Summary compare_with_oracle(const SystemState& s0, const Rule& rule, int events,
     sum.rebuilds += fast.stats().rebuilds - rebuilds0;
     if (::testing::Test::HasFailure()) return sum;
   }
-  std::printf("events %d, wraps %d, rebuilds %llu, max |dt| %.2e, |dr| %.2e, |dv| %.2e\n",
-              sum.events, sum.wraps, static_cast<unsigned long long>(sum.rebuilds), sum.max_dt,
-              sum.max_dr, sum.max_dv);
+  std::printf(
+      "events %d, wraps %d, rebuilds %llu, max |dt| %.2e, |dr| %.2e, |dv| %.2e, |dw| %.2e\n",
+      sum.events, sum.wraps, static_cast<unsigned long long>(sum.rebuilds), sum.max_dt, sum.max_dr,
+      sum.max_dv, sum.max_dw);
   return sum;
 }
 
@@ -193,6 +210,43 @@ TEST(Oracle, RenumberedSheared) {
       compare_with_oracle(testing::melted_fluid(108, 0.25, 1.0, 17), ConstantAlpha{0.8}, 3000, opt);
   EXPECT_GE(s.wraps, 2);
   EXPECT_GE(s.rebases(), 2u);
+}
+
+// Rough spheres (docs/rough-spheres.md): the oracle's own rough collision rule (written from the
+// contact-point velocities and the torques), spins compared at every segment's end. Spins start
+// from a Maxwell distribution at T_rot = 1 (and 0.3 for the sheared run).
+SystemState with_spins(SystemState s, double T_rot, double q, std::uint64_t seed) {
+  maxwell_spins(s, T_rot, q / 4.0, seed);
+  return s;
+}
+TEST(Oracle, RoughInelasticUnsheared) {
+  const Summary s = compare_with_oracle(
+      with_spins(testing::melted_fluid(32, 0.3, 0.0, 31), 1.0, 0.4, 1), ConstantAlpha{0.8}, 4000,
+      rebasing(500), kSegment, RoughSpheres{0.3, 0.4});
+  EXPECT_GE(s.rebases(), 7u);
+  EXPECT_GT(s.max_dw, 0.0);
+}
+TEST(Oracle, RoughElasticSheared) {
+  const Summary s = compare_with_oracle(
+      with_spins(testing::melted_fluid(108, 0.25, 1.0, 32), 0.3, 0.4, 2), ConstantAlpha{1.0}, 3000,
+      rebasing(150), kSegment, RoughSpheres{1.0, 0.4});
+  EXPECT_GE(s.wraps, 2);
+  EXPECT_GE(s.rebases(), 2u);
+}
+TEST(Oracle, RoughTcShearedOtherInertia) {
+  EngineOptions opt = rebasing(30);
+  opt.renumber = 1;
+  const Summary s =
+      compare_with_oracle(with_spins(testing::melted_fluid(32, 0.3, 1.0, 33), 1.0, 0.25, 3),
+                          TCModel{0.7, 0.01}, 4000, opt, kSegment, RoughSpheres{-0.4, 0.25});
+  EXPECT_GE(s.wraps, 2);
+  EXPECT_GE(s.rebases(), 2u);
+}
+TEST(Oracle, RoughDiluteSheared) {
+  const Summary s =
+      compare_with_oracle(with_spins(testing::melted_fluid(32, 0.05, 0.5, 34), 1.0, 0.4, 4),
+                          ConstantAlpha{0.9}, 3000, rebasing(40), 1, RoughSpheres{0.6, 0.4});
+  EXPECT_GE(s.wraps, 2);
 }
 
 }  // namespace

@@ -1,0 +1,51 @@
+#pragma once
+// The grain model: what a sphere is, beside how its collisions lose normal energy (the collision
+// rules of rules/registry.hpp). The engine is templated on it, EventEngine<Rule, Model>, so the
+// choice is made at compile time and the smooth model pays nothing for the others: no angular
+// velocity array exists, no branch is taken in its event loop.
+//
+//   SmoothSpheres  identical smooth spheres (the default): a collision changes only the normal
+//                  part of the relative velocity (docs/model.md section 1).
+//   RoughSpheres   identical rough spheres with a moment of inertia I = q m sigma^2 / 4 and a
+//                  coefficient of tangential restitution beta in [-1, 1]: a collision also
+//                  reverses and shrinks the tangential part of the relative velocity of the two
+//                  surfaces at the contact point (docs/rough-spheres.md):
+//                    n.g' = -alpha n.g,   n x g' = -beta n x g,
+//                  beta = -1 is smooth (the spins never change), beta = +1 perfectly rough.
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+
+namespace granshear {
+
+struct SmoothSpheres {
+  static constexpr bool kRough = false;
+  static constexpr std::string_view name = "smooth";
+  friend bool operator==(const SmoothSpheres&, const SmoothSpheres&) = default;
+};
+
+struct RoughSpheres {
+  static constexpr bool kRough = true;
+  static constexpr std::string_view name = "rough";
+  double beta = 1.0;       // tangential restitution, [-1, 1]
+  double inertia_q = 0.4;  // I = q m sigma^2 / 4; 2/5 for a solid sphere (allowed: (0, 2/3])
+  friend bool operator==(const RoughSpheres&, const RoughSpheres&) = default;
+
+  // Allowed values (the configuration reader and the engine both check them).
+  static constexpr double kMinQ = 0.0, kMaxQ = 2.0 / 3.0;  // q in (0, 2/3]: a thin shell is 2/3
+  static constexpr bool beta_allowed(double b) { return b >= -1.0 && b <= 1.0; }
+  static constexpr bool q_allowed(double q) { return q > kMinQ && q <= kMaxQ; }
+  // The first bad parameter with what is allowed, if any.
+  std::optional<std::pair<std::string_view, std::string>> problem() const {
+    if (!beta_allowed(beta)) return std::pair{std::string_view("beta"), "must be in [-1, 1]"};
+    if (!q_allowed(inertia_q)) {
+      return std::pair{std::string_view("inertia_q"),
+                       "must be in (0, 2/3] (I = q m sigma^2 / 4: 2/5 solid sphere, 2/3 thin "
+                       "shell, smaller for mass concentrated at the centre)"};
+    }
+    return std::nullopt;
+  }
+};
+
+}  // namespace granshear
