@@ -267,7 +267,8 @@ class Simulation:
     def snapshot(self) -> dict:
         """All grains at the current time (a copy): positions (N, 3) in the primary cell,
         velocities (N, 3) in the lab frame, image (N, 3) int32, and L, shear_rate, offset,
-        time, collisions."""
+        time, collisions; for rough spheres (``[system] model = "rough"``) also
+        angular_velocities (N, 3) and inertia (the moment of inertia I = q m sigma^2 / 4)."""
         return self._core_sim().snapshot()
 
     @property
@@ -289,6 +290,26 @@ class Simulation:
         v = s["velocities"]
         v[:, 0] -= s["shear_rate"] * s["positions"][:, 1]
         return v
+
+    @property
+    def angular_velocities(self) -> np.ndarray:
+        """(N, 3) float64 angular velocities of rough spheres at the current time (a copy);
+        ValueError for smooth spheres, which have none."""
+        s = self.snapshot()
+        if "angular_velocities" not in s:
+            raise ValueError("smooth spheres have no angular velocities "
+                             "(set [system] model = \"rough\")")
+        return s["angular_velocities"]
+
+    def rotational_temperature(self) -> float:
+        """Rotational temperature of rough spheres, I sum_i |w_i|^2 / (3 N), the T_rot of
+        timeseries.csv (docs/rough-spheres.md); ValueError for smooth spheres."""
+        s = self.snapshot()
+        if "angular_velocities" not in s:
+            raise ValueError("smooth spheres have no rotational temperature "
+                             "(set [system] model = \"rough\")")
+        w = s["angular_velocities"]
+        return float(s["inertia"] * np.einsum("ij,ij->", w, w) / (3 * len(w)))
 
     # --- observables -----------------------------------------------------------------------
 

@@ -97,6 +97,10 @@ py::dict snapshot_dict(const gs::Snapshot& s) {
     for (int k = 0; k < 3; ++k) m(i, k) = s.image[i][k];
   }
   d["image"] = img;
+  if (!s.omega.empty()) {  // rough spheres
+    d["angular_velocities"] = vec3_array(s.omega);
+    d["inertia"] = s.inertia;
+  }
   return d;
 }
 

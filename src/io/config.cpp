@@ -18,12 +18,14 @@ namespace {
 using namespace std::string_literals;
 
 const std::vector<std::string> kTopKeys = {"system", "stage", "output", "engine", "meta"};
-const std::vector<std::string> kSystemKeys = {"N",    "density",     "box",      "lattice",
-                                              "seed", "temperature", "init_file"};
+const std::vector<std::string> kSystemKeys = {
+    "N",           "density",   "box",   "lattice",   "seed",
+    "temperature", "init_file", "model", "inertia_q", "rotational_temperature"};
 // The stage keys: the fixed ones, `rule`, and the parameters of every collision rule
 // (rules/registry.hpp).
 std::vector<std::string> stage_keys() {
-  std::vector<std::string> k = {"name", "alpha", "shear_rate", "collisions", "time", "tc", "rule"};
+  std::vector<std::string> k = {"name", "alpha", "shear_rate", "collisions",
+                                "time", "tc",    "rule",       "beta"};
   Rules::for_each([&](auto rule) {
     for (const auto& p : decltype(rule)::type::parameters()) {
       if (std::find(k.begin(), k.end(), p.key) == k.end()) k.emplace_back(p.key);
@@ -382,6 +384,34 @@ SystemConfig read_system(const toml::table& root, const std::filesystem::path& b
     if (*T <= 0) s.range_error("temperature", "must be > 0");
     c.temperature = *T;
   }
+  if (auto m = s.string("model")) {
+    if (*m != "smooth" && *m != "rough") {
+      s.value_error("model", "is not a grain model: allowed values: smooth, rough" +
+                                 suggestion(*m, {"smooth", "rough"}));
+    }
+    c.model = *m;
+  }
+  // The rough-sphere keys need the rough model.
+  for (const char* k : {"inertia_q", "rotational_temperature"}) {
+    if (s.has(k) && !c.rough()) {
+      s.value_error(k, "is a parameter of the rough-sphere model, but system.model = '" + c.model +
+                           "' (set model = \"rough\" or remove " + k + ")");
+    }
+  }
+  if (auto q = s.number("inertia_q")) {
+    if (!RoughSpheres::q_allowed(*q)) {
+      s.range_error("inertia_q",
+                    "must be in (0, 2/3] (I = q m sigma^2 / 4: 2/5 for a solid "
+                    "sphere, 2/3 for a thin shell)");
+    }
+    c.inertia_q = *q;
+  }
+  if (auto T = s.number("rotational_temperature")) {
+    if (*T < 0) s.range_error("rotational_temperature", "must be >= 0");
+    c.rotational_temperature = *T;
+  }
+  // Filled in, so that the effective configuration reads back equal.
+  if (c.rough() && !c.rotational_temperature) c.rotational_temperature = c.temperature;
   return c;
 }
 
@@ -464,7 +494,8 @@ void read_rule(const Section& s, StageConfig& c) {
       *rule);
 }
 
-StageConfig read_stage(const toml::table* t, std::size_t index, const toml::node* where) {
+StageConfig read_stage(const toml::table* t, std::size_t index, const toml::node* where,
+                       const SystemConfig& system) {
   const std::string label = stage_label(index, t);
   Section s(t, label);
   s.check_keys(kStageKeys, "[[stage]]");
@@ -518,10 +549,25 @@ StageConfig read_stage(const toml::table* t, std::size_t index, const toml::node
     c.tc = *tc;
   }
   read_rule(s, c);
+  if (s.has("beta") && !system.rough()) {
+    s.value_error("beta", "is the tangential restitution of rough spheres, but system.model = '" +
+                              system.model + "' (set [system] model = \"rough\" or remove beta)");
+  }
+  if (auto b = s.number("beta")) {
+    if (!RoughSpheres::beta_allowed(*b)) {
+      s.range_error("beta", "must be in [-1, 1] (-1 smooth, +1 perfectly rough)");
+    }
+    c.beta = *b;
+  }
+  if (system.rough() && c.shear_rate.energy_balance) {
+    s.value_error("shear_rate",
+                  "is not allowed with system.model = 'rough': the theory's energy balance is "
+                  "that of smooth spheres; give a number");
+  }
   return c;
 }
 
-std::vector<StageConfig> read_stages(const toml::table& root) {
+std::vector<StageConfig> read_stages(const toml::table& root, const SystemConfig& system) {
   const toml::node* n = root.get("stage");
   if (!n) {
     throw ConfigError("stage",
@@ -549,7 +595,7 @@ std::vector<StageConfig> read_stages(const toml::table& root) {
                         "config: stage[" + std::to_string(i) +
                             "] must be a table ([[stage]]), got " + show_typed(e) + location(&e));
     }
-    stages.push_back(read_stage(t, i, &e));
+    stages.push_back(read_stage(t, i, &e, system));
   }
   for (std::size_t i = 0; i < stages.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
@@ -709,6 +755,10 @@ AnyRule stage_rule(const StageConfig& st) {
   return *rule;
 }
 
+RoughSpheres stage_rough_model(const SystemConfig& system, const StageConfig& stage) {
+  return RoughSpheres{stage.beta, system.inertia_q};
+}
+
 std::optional<std::size_t> RunConfig::find_stage(std::string_view name) const {
   for (std::size_t i = 0; i < stages.size(); ++i) {
     if (stages[i].name == name) return i;
@@ -850,7 +900,7 @@ RunConfig config_from_table(const toml::table& root, std::string_view source_nam
   RunConfig c;
   c.source = std::string(source_name);
   c.system = read_system(root, base_dir);
-  c.stages = read_stages(root);
+  c.stages = read_stages(root, c.system);
   c.output = read_output(root);
   c.engine = read_engine(root);
   c.meta = read_meta(root);
@@ -947,6 +997,11 @@ std::string to_toml(const RunConfig& c, const std::map<std::string, std::string>
   o += toml_line("seed", cnt(c.system.seed));
   o += toml_line("temperature", c.system.temperature);
   if (c.system.init_file) o += toml_line("init_file", *c.system.init_file);
+  if (c.system.rough()) {  // (smooth configurations are written as before the key existed)
+    o += toml_line("model", c.system.model);
+    o += toml_line("inertia_q", c.system.inertia_q);
+    o += toml_line("rotational_temperature", c.system.initial_rotational_temperature());
+  }
 
   for (const auto& s : c.stages) {
     o += "\n[[stage]]\n";
@@ -962,6 +1017,7 @@ std::string to_toml(const RunConfig& c, const std::map<std::string, std::string>
     o += toml_line("tc", s.tc);
     o += toml_line("rule", s.rule.empty() ? std::string(rule_name(stage_rule(s))) : s.rule);
     for (const auto& [k, v] : s.rule_parameters) o += toml_line(k, v);
+    if (c.system.rough()) o += toml_line("beta", s.beta);
   }
 
   const auto& out = c.output;

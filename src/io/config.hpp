@@ -23,6 +23,7 @@
 #include "core/hard_sphere_phases.hpp"
 #include "core/snapshot.hpp"
 #include "io/error.hpp"
+#include "rules/grain_model.hpp"
 #include "rules/registry.hpp"
 
 namespace granshear::io {
@@ -58,6 +59,16 @@ struct SystemConfig {
   std::uint64_t seed = 1;
   double temperature = 1.0;              // initial granular temperature
   std::optional<std::string> init_file;  // extended XYZ state to start from
+  // The grain model (rules/grain_model.hpp): "smooth" or "rough". Rough spheres have a moment
+  // of inertia I = inertia_q m sigma^2 / 4 and start with Maxwell spins at
+  // rotational_temperature (default: temperature).
+  std::string model = "smooth";
+  double inertia_q = 0.4;
+  std::optional<double> rotational_temperature;
+  bool rough() const { return model == "rough"; }
+  double initial_rotational_temperature() const {
+    return rotational_temperature ? *rotational_temperature : temperature;
+  }
   friend bool operator==(const SystemConfig&, const SystemConfig&) = default;
 };
 
@@ -72,6 +83,7 @@ struct StageConfig {
   // tc > 0, else "constant") and the values of its parameters other than alpha and tc, by key.
   std::string rule;
   std::map<std::string, double> rule_parameters;
+  double beta = 1.0;  // tangential restitution (system.model = "rough" only)
   bool by_time() const { return time.has_value(); }
   friend bool operator==(const StageConfig&, const StageConfig&) = default;
 };
@@ -119,6 +131,10 @@ struct RunConfig {
 // rule_parameters (a missing one takes the rule's default). Throws std::invalid_argument for an
 // unknown rule name or a parameter the rule does not have.
 AnyRule stage_rule(const StageConfig& stage);
+
+// The rough-sphere model of a stage (system.model = "rough"): its beta and the system's
+// inertia_q.
+RoughSpheres stage_rough_model(const SystemConfig& system, const StageConfig& stage);
 
 // Apply one override "section.key=value" to a parsed (not yet validated) configuration:
 // system.N=500, output.modes=[1,2], stage.production.alpha=0.6 (by name),

@@ -488,6 +488,7 @@ struct H5mdWriter::Impl {
   };
   Handle frame_step, frame_time;
   std::vector<Element> elements;
+  Handle angular_velocity;  // rough spheres only (invalid: the file has none)
   std::uint64_t nframes = 0;
 
   struct Observable {
@@ -528,6 +529,8 @@ struct H5mdWriter::Impl {
           {e, optional && !link_exists(file.get(), p) ? Handle{} : open_dataset(cx, file.get(), p),
            mem});
     }
+    const std::string w = std::string(kParticles) + "/angular_velocity/value";
+    angular_velocity = link_exists(file.get(), w) ? open_dataset(cx, file.get(), w) : Handle{};
   }
 
   Observable& observable(std::string_view name, std::size_t dim) {
@@ -673,6 +676,11 @@ H5mdWriter::H5mdWriter(const std::filesystem::path& path, std::size_t n_particle
          "sigma tau-1");
     Handle img = element(all.get(), "image");
     create_series(cx, img.get(), "value", H5T_STD_I32LE, {N, 3}, 1, {chunk_particles, 3});
+    if (meta.angular_velocity) {
+      Handle ang = element(all.get(), "angular_velocity");
+      unit(create_series(cx, ang.get(), "value", H5T_IEEE_F64LE, {N, 3}, 1, {chunk_particles, 3}),
+           "tau-1");
+    }
 
     std::vector<std::int32_t> species(N, 0);
     write_fixed(cx, all.get(), "species", H5T_STD_I32LE, H5T_NATIVE_INT32, {N}, species.data());
@@ -817,9 +825,17 @@ void H5mdWriter::append_frame(const Snapshot& s, const H5mdFrameInfo& info) {
               "not appended to in place");
     }
   }
+  if (m.angular_velocity.valid() && s.omega.size() != m.n) {
+    cx.fail("has angular velocities (rough spheres), but the snapshot has " +
+            std::to_string(s.omega.size()) + " for " + std::to_string(m.n) + " particles");
+  }
   for (std::size_t i = 0; i < m.elements.size(); ++i) {
     append_row(cx, m.elements[i].value.get(), m.elements[i].mem_type, row, data[i],
                m.elements[i].name);
+  }
+  if (m.angular_velocity.valid()) {
+    append_row(cx, m.angular_velocity.get(), H5T_NATIVE_DOUBLE, row, s.omega.data(),
+               "angular_velocity");
   }
   ++m.nframes;
 }
@@ -881,6 +897,7 @@ void H5mdWriter::close() {
   Impl& m = *impl_;
   if (!m.file.valid()) return;
   m.elements.clear();
+  m.angular_velocity.reset();
   m.frame_step.reset();
   m.frame_time.reset();
   m.observables.clear();
@@ -922,6 +939,10 @@ void H5mdWriter::truncate(const H5mdCounts& c) {
               " (the trajectory is older than the checkpoint)");
     }
   }
+  if (m.angular_velocity.valid() && rows_of(m.angular_velocity.get()) < c.frames) {
+    cx.fail("holds " + std::to_string(rows_of(m.angular_velocity.get())) +
+            " frames (angular_velocity), the checkpoint expects " + std::to_string(c.frames));
+  }
   for (const auto& [name, n] : c.observables) {
     if (n == 0) continue;
     const auto it = m.observables.find(name);
@@ -941,6 +962,8 @@ void H5mdWriter::truncate(const H5mdCounts& c) {
   for (const auto& e : m.elements) {
     if (e.value.valid()) shrink(cx, e.value.get(), c.frames, e.name);
   }
+  if (m.angular_velocity.valid())
+    shrink(cx, m.angular_velocity.get(), c.frames, "angular_velocity");
   m.nframes = c.frames;
   std::vector<std::string> remove;
   for (auto& [name, o] : m.observables) {
@@ -1090,6 +1113,7 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
           H5Dread(radius.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, r.data()),
           "read radius");
       meta.radius = r.at(0);
+      meta.angular_velocity = o.angular_velocity.valid();
     }
 
     H5mdWriter w(tmp, n_particles, meta);
@@ -1097,6 +1121,7 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
     s.r.resize(n_particles);
     s.v.resize(n_particles);
     s.image.resize(n_particles);
+    if (meta.angular_velocity) s.omega.resize(n_particles);
     for (std::uint64_t k = 0; k < c.frames; ++k) {
       std::int64_t step = 0;
       double edges[9], offset = 0;
@@ -1104,6 +1129,10 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
       read_rows(cx, o.frame_time.get(), H5T_NATIVE_DOUBLE, k, 1, &s.time, "frame time");
       read_rows(cx, o.elements[0].value.get(), H5T_NATIVE_DOUBLE, k, 1, s.r.data(), "position");
       read_rows(cx, o.elements[1].value.get(), H5T_NATIVE_DOUBLE, k, 1, s.v.data(), "velocity");
+      if (meta.angular_velocity) {
+        read_rows(cx, o.angular_velocity.get(), H5T_NATIVE_DOUBLE, k, 1, s.omega.data(),
+                  "angular_velocity");
+      }
       read_rows(cx, o.elements[2].value.get(), H5T_NATIVE_INT32, k, 1, s.image.data(), "image");
       read_rows(cx, o.elements[3].value.get(), H5T_NATIVE_DOUBLE, k, 1, edges, "box edges");
       read_rows(cx, o.elements[4].value.get(), H5T_NATIVE_DOUBLE, k, 1, &offset,

@@ -80,6 +80,9 @@ struct H5mdMetadata {
   // /h5md/creator version; empty = this build ("<kVersion> (<git describe>)"). resume() keeps
   // the version of the build that created the file.
   std::string creator_version;
+  // Rough spheres: also write /particles/all/angular_velocity (every frame then needs
+  // Snapshot::omega). resume() keeps what the file has.
+  bool angular_velocity = false;
 };
 
 // How much a file holds: what a checkpoint records so that a resume can cut the file back.

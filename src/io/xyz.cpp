@@ -49,6 +49,10 @@ void check_snapshot(const Snapshot& s) {
     throw XyzError("xyz: snapshot has " + std::to_string(s.r.size()) + " positions but " +
                    std::to_string(s.v.size()) + " velocities");
   }
+  if (!s.omega.empty() && s.omega.size() != s.r.size()) {
+    throw XyzError("xyz: snapshot has " + std::to_string(s.r.size()) + " positions but " +
+                   std::to_string(s.omega.size()) + " angular velocities");
+  }
 }
 
 std::string header(const Snapshot& s, const XyzInfo& extra) {
@@ -70,7 +74,9 @@ std::string header(const Snapshot& s, const XyzInfo& extra) {
     if (a) h.push_back(' ');
     append_g17(h, origin[a]);
   }
-  h += "\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 Time=";
+  // Rough spheres also carry their angular velocities (omega:R:3, after radius).
+  h += s.omega.empty() ? "\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 Time="
+                       : "\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:omega:R:3 Time=";
   append_g17(h, s.time);
   h += " Collisions=";
   append_int(h, s.collisions);
@@ -101,6 +107,13 @@ void append_particle(std::string& out, const Snapshot& s, std::size_t i, const s
   for (double x : {r.x, r.y, r.z, v.x, v.y, v.z, radius}) {
     out.push_back(' ');
     append_g17(out, x);
+  }
+  if (!s.omega.empty()) {
+    const Vec3& w = s.omega[i];
+    for (double x : {w.x, w.y, w.z}) {
+      out.push_back(' ');
+      append_g17(out, x);
+    }
   }
   out.push_back('\n');
 }
@@ -400,6 +413,8 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   if (rad && (rad->type != 'R' || rad->count != 1)) rad = nullptr;
   const Column* spc = find_column(cols, {"species"});
   if (spc && (spc->type != 'S' || spc->count != 1)) spc = nullptr;
+  const Column* ang = find_column(cols, {"omega", "angular_velocity", "angular_velocities"});
+  if (ang && (ang->type != 'R' || ang->count != 3)) ang = nullptr;
   const std::size_t ntok = static_cast<std::size_t>(cols.back().first + cols.back().count);
 
   // Every particle line holds at least 2 * ntok - 1 bytes: refuse a count the file cannot hold
@@ -415,6 +430,7 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   s.image.assign(n, {0, 0, 0});
   if (rad) f.radius.resize(n);
   if (spc) f.species.resize(n);
+  if (ang) s.omega.resize(n);
   std::vector<std::string_view> tok;
   for (std::size_t i = 0; i < n; ++i) {
     if (!rd.next_line(line)) {
@@ -448,6 +464,9 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
       }
     }
     if (rad) f.radius[i] = num(rad, 0);
+    if (ang) {
+      for (int k = 0; k < 3; ++k) s.omega[i][k] = num(ang, k);
+    }
     if (spc) f.species[i] = std::string(tok[spc->first]);
   }
 

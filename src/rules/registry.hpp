@@ -39,6 +39,9 @@ struct RuleList {
   // Engine<R>... as one variant, e.g. std::variant<EventEngine<ConstantAlpha>, ...>.
   template <template <class> class Engine>
   using Apply = std::variant<Engine<R>...>;
+  // Two engine families as one variant (e.g. smooth and rough spheres for every rule).
+  template <template <class> class E1, template <class> class E2>
+  using Apply2 = std::variant<E1<R>..., E2<R>...>;
 
   static constexpr std::array<std::string_view, size> names() { return {R::name...}; }
 

@@ -29,6 +29,7 @@ void put_engine_image(io::CheckpointBuilder& b, const EngineImage& img) {
   b.put("image", img.image);
   b.put("last_collision", img.last_collision);
   b.put("order", img.order);  // empty when the engine keeps the input numbering
+  if (!img.omega.empty()) b.put("omega", img.omega);  // rough spheres: the spins
 }
 
 EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& what) {
@@ -46,9 +47,11 @@ EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& w
   img.image = r.get_vector<std::array<std::int32_t, 3>>("image");
   img.last_collision = r.get_vector<double>("last_collision");
   if (r.has("order")) img.order = r.get_vector<std::int32_t>("order");
+  if (r.has("omega")) img.omega = r.get_vector<Vec3>("omega");
   const std::size_t n = img.particles.size();
   if (img.events.size() != n || img.image.size() != n || img.last_collision.size() != n ||
-      (!img.order.empty() && img.order.size() != n)) {
+      (!img.order.empty() && img.order.size() != n) ||
+      (!img.omega.empty() && img.omega.size() != n)) {
     throw std::runtime_error(what + ": particle arrays differ in length");
   }
   return img;

@@ -37,8 +37,12 @@ std::string mode_stem(const char* field, int m) {
 }  // namespace
 
 Sampler::Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins,
-                 std::vector<int> modes)
-    : n_(n_particles), local_(local_flow_bins), modes_(modes), profiles_(profile_bins) {
+                 std::vector<int> modes, bool rough)
+    : n_(n_particles),
+      rough_(rough),
+      local_(local_flow_bins),
+      modes_(modes),
+      profiles_(profile_bins) {
   names_ = {"T", "T_local"};
   for (const char* c : kTensor) names_.push_back(std::string("T") + c);
   for (const char* c : kTensor) names_.push_back(std::string("P") + c);
@@ -60,6 +64,11 @@ Sampler::Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins,
     const char* field = observables::mode_field_name(static_cast<observables::ModeField>(f));
     for (const char* part : {"_re", "_im", "_amp", "_phase", "_floor"})
       names_.push_back(std::string("mode_") + field + "_y" + part);
+  }
+  // Rough spheres (docs/output-formats.md): appended, so the smooth columns keep their places.
+  if (rough_) {
+    names_.push_back("T_rot");
+    names_.push_back("beta");
   }
   values_.assign(names_.size(), kNaN);
 }
@@ -123,6 +132,14 @@ void Sampler::measure(const Snapshot& s, const Accumulators& window, const Sampl
     values_[k++] = a.amplitude();
     values_[k++] = a.phase();
     values_[k++] = a.floor;
+  }
+  if (rough_) {
+    // T_rot = I sum |w|^2 / (3 N): three rotational degrees of freedom per grain, about zero
+    // spin (the mean spin is not conserved, so none is subtracted).
+    double w2 = 0;
+    for (const Vec3& w : s.omega) w2 += norm2(w);
+    values_[k++] = s.omega.empty() ? kNaN : s.inertia * w2 / (3.0 * static_cast<double>(n_));
+    values_[k++] = ctx.beta;
   }
 }
 

@@ -3,6 +3,7 @@
 // engine's running sums since the previous sample (the window). The same values go to
 // timeseries.csv, the H5MD observables and the progress line; columns() names them.
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -18,11 +19,14 @@ struct SampleContext {
   int stage = 0;
   double alpha = 1;
   std::uint64_t events = 0;  // all engine events so far (collisions, stale, crossings, rebuilds)
+  double beta = std::numeric_limits<double>::quiet_NaN();  // rough spheres: tangential restitution
 };
 
 class Sampler {
  public:
-  Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins, std::vector<int> modes);
+  // rough: rough spheres (snapshots carry spins): the columns T_rot and beta follow the others.
+  Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins, std::vector<int> modes,
+          bool rough = false);
 
   // Column names of timeseries.csv: collisions, events, time, stage, then values().
   std::vector<std::string> columns() const;
@@ -44,6 +48,7 @@ class Sampler {
 
  private:
   std::size_t n_;
+  bool rough_ = false;
   std::vector<std::string> names_;
   std::vector<double> values_;
   observables::LocalFlowTemperature local_;

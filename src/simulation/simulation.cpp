@@ -84,10 +84,12 @@ struct DriverState {
   double last_temperature = kNaN;
 };
 
-// One engine type per collision rule (rules/registry.hpp).
+// One engine type per collision rule (rules/registry.hpp) and grain model (rules/grain_model.hpp).
 template <class Rule>
 using Engine = EventEngine<Rule>;
-using AnyEngine = Rules::Apply<Engine>;
+template <class Rule>
+using RoughEngine = EventEngine<Rule, RoughSpheres>;
+using AnyEngine = Rules::Apply2<Engine, RoughEngine>;
 
 // Dispatch once per call on the rule type; the event loop itself is a template instance.
 template <class F>
@@ -135,6 +137,7 @@ SystemState state_from_snapshot(const Snapshot& s) {
   st.r = s.r;
   st.v = s.v;
   st.image = s.image;
+  st.omega = s.omega;
   return st;
 }
 
@@ -198,11 +201,21 @@ struct Simulation::Impl {
     }
   }
 
+  std::unique_ptr<Sampler> new_sampler() const {
+    return std::make_unique<Sampler>(particle_count, cfg.output.profile_bins,
+                                     cfg.output.local_flow_bins, cfg.output.modes,
+                                     cfg.system.rough());
+  }
+
   void make_sampler() {
-    sampler = std::make_unique<Sampler>(particle_count, cfg.output.profile_bins,
-                                        cfg.output.local_flow_bins, cfg.output.modes);
+    sampler = new_sampler();
     progress = Progress(!opt.quiet);
   }
+
+  // Moment of inertia of a grain (m = sigma = 1): q / 4 for rough spheres, 0 for smooth ones.
+  double inertia() const { return cfg.system.rough() ? cfg.system.inertia_q / 4 : 0.0; }
+  // The tangential restitution of the current stage (NaN for smooth spheres).
+  double stage_beta() const { return cfg.system.rough() ? stage_cfg().beta : kNaN; }
 
   void build_initial_state() {
     if (cfg.system.init_file) {
@@ -212,12 +225,22 @@ struct Simulation::Impl {
       initial.time = 0;
       initial.collisions = 0;
       check_initial_state(*cfg.system.init_file);
+      // Rough spheres: the file's spins if it has them, else Maxwell spins.
+      if (cfg.system.rough() && initial.omega.empty()) {
+        maxwell_spins(initial, cfg.system.initial_rotational_temperature(), inertia(),
+                      cfg.system.seed);
+      }
+      if (!cfg.system.rough()) initial.omega.clear();
     } else {
       const std::int64_t N = *cfg.system.N;
       const double density =
           cfg.system.density ? *cfg.system.density : N / std::pow(*cfg.system.box, 3);
       initial = fcc_lattice(N, density);
       maxwell_velocities(initial, cfg.system.temperature, cfg.system.seed);
+      if (cfg.system.rough()) {
+        maxwell_spins(initial, cfg.system.initial_rotational_temperature(), inertia(),
+                      cfg.system.seed);
+      }
     }
     particle_count = initial.size();
     box = initial.L;
@@ -337,6 +360,7 @@ struct Simulation::Impl {
       meta.config_toml = config_toml;
       meta.seed = cfg.system.seed;
       meta.parameters = {{"version", std::string(kVersion) + " (" + kGitDescribe + ")"}};
+      meta.angular_velocity = cfg.system.rough();
       h5.emplace(dir / "trajectory.h5", particle_count, meta);
     }
   }
@@ -345,13 +369,19 @@ struct Simulation::Impl {
 
   const io::StageConfig& stage_cfg() const { return cfg.stages[ds.stage]; }
 
-  // The engine for `rule` from a state or an engine image.
+  // The engine for `rule` (and the grain model of the configuration, with the current stage's
+  // beta) from a state or an engine image.
   template <class From>
   void make_engine(const From& from, const AnyRule& rule) {
     std::visit(
         [&](const auto& r) {
           using R = std::decay_t<decltype(r)>;
-          engine.emplace(std::in_place_type<EventEngine<R>>, from, r, engine_options);
+          if (cfg.system.rough()) {
+            engine.emplace(std::in_place_type<EventEngine<R, RoughSpheres>>, from, r,
+                           io::stage_rough_model(cfg.system, stage_cfg()), engine_options);
+          } else {
+            engine.emplace(std::in_place_type<EventEngine<R>>, from, r, engine_options);
+          }
         },
         rule);
   }
@@ -553,7 +583,7 @@ struct Simulation::Impl {
     const Accumulators now = with_engine(engine, [](auto& e) { return e.accumulators(); });
     const Accumulators window = now - ds.window_start;
     const std::uint64_t events = ds.events_before + engine_events();
-    sampler->measure(snap, window, SampleContext{ds.stage, ds.alpha, events});
+    sampler->measure(snap, window, SampleContext{ds.stage, ds.alpha, events, stage_beta()});
     ds.window_start = now;
     ds.last_sample_collisions = c;
     ds.last_sample_time = t;
@@ -590,6 +620,7 @@ struct Simulation::Impl {
       for (const char* scalar : {"T", "T_local", "Z", "collision_rate", "dissipation_rate"}) {
         h5->append_observable(scalar, c, t, vals[find(scalar)]);
       }
+      if (cfg.system.rough()) h5->append_observable("T_rot", c, t, vals[find("T_rot")]);
       const std::size_t it = find("Txx"), ip = find("Pxx"), im = find("px");
       h5->append_observable("temperature_tensor", c, t, std::span<const double>(&vals[it], 6));
       h5->append_observable("pressure_tensor", c, t, std::span<const double>(&vals[ip], 6));
@@ -898,10 +929,8 @@ struct Simulation::Impl {
   void rewind_outputs(const LoadedCheckpoint& lc) {
     const io::CheckpointReader& r = *lc.reader;
     const std::size_t n = particle_count;
-    timeseries.emplace(io::CsvWriter::resume(
-        dir / "timeseries.csv",
-        Sampler(n, cfg.output.profile_bins, cfg.output.local_flow_bins, cfg.output.modes).columns(),
-        ds.timeseries_rows));
+    timeseries.emplace(io::CsvWriter::resume(dir / "timeseries.csv", new_sampler()->columns(),
+                                             ds.timeseries_rows));
     profiles.emplace(
         io::CsvWriter::resume(dir / "profiles.csv", profile_columns(), ds.profile_rows));
     if (cfg.output.h5md) {
@@ -1176,13 +1205,11 @@ struct Simulation::Impl {
     if (observe_stage != ds.stage || observe_events_before != ds.events_before) {
       observe_start = now;  // a new engine since the last call: the window starts now
     }
-    if (!observe_sampler) {
-      observe_sampler = std::make_unique<Sampler>(particle_count, cfg.output.profile_bins,
-                                                  cfg.output.local_flow_bins, cfg.output.modes);
-    }
+    if (!observe_sampler) observe_sampler = new_sampler();
     const Accumulators window = now - observe_start;
-    observe_sampler->measure(snap, window,
-                             SampleContext{ds.stage, ds.alpha, ds.events_before + engine_events()});
+    observe_sampler->measure(
+        snap, window,
+        SampleContext{ds.stage, ds.alpha, ds.events_before + engine_events(), stage_beta()});
     if (restart_window) observe_start = now;
     observe_stage = ds.stage;
     observe_events_before = ds.events_before;

@@ -265,6 +265,7 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
     js["name"] = cfg.stages[s].name;
     js["alpha"] = cfg.stages[s].alpha;
     js["tc"] = cfg.stages[s].tc;
+    if (cfg.system.rough()) js["beta"] = cfg.stages[s].beta;
     js["samples"] = rows.size();
     if (rows.empty()) {
       js["complete"] = false;
@@ -289,6 +290,15 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
       return v;
     };
     for (const char* name : kSeries) js[name] = stat(series(col(name)));
+    if (cfg.system.rough()) {
+      // Rough spheres: the rotational temperature and its ratio to T (translational), sample
+      // by sample (docs/output-formats.md, "Summary").
+      const std::vector<double> trot = col("T_rot");
+      std::vector<double> ratio;
+      for (std::size_t r : window) ratio.push_back(trot[r] / T[r]);
+      js["T_rot"] = stat(series(trot));
+      js["T_rot_over_T"] = stat(ratio);
+    }
     // Reduced quantities per sample, then averaged: a* = a / nu0(T), eta* = -P_xy / (eta0(T) a),
     // and the normal stress differences in units of n T.
     const double a = shear[rows.back()];

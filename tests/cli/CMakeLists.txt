@@ -35,6 +35,12 @@ add_test(NAME cli_modes COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR
 set_tests_properties(cli_modes PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 600)
 
+# Rough spheres (issue 18): a sheared rough run end to end, spins in every output, bad keys.
+add_test(NAME cli_rough_run
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_rough_run.py)
+set_tests_properties(cli_rough_run PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 300)
+
 # `granshear theory` (issue 19): JSON keys, --dimension 2, directions and box modes, --out files.
 add_test(NAME cli_theory COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_theory.py)
 set_tests_properties(cli_theory PROPERTIES LABELS cli

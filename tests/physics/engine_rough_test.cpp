@@ -43,9 +43,10 @@ TEST(RoughEngine, ElasticRoughConservesTotalEnergyAndMomentum) {
       const SystemState s1 = e.state();
       const double e1 = testing::peculiar_energy(s1) + rotational_energy(s1, I);
       const double loss = e.accumulators().energy_loss;
-      std::printf("a = %g, beta = %g: E_rot %g -> %g, relative total energy change %.2e, "
-                  "loss %.6g\n",
-                  shear, beta, r0, rotational_energy(s1, I), (e1 - e0) / e0, loss);
+      std::printf(
+          "a = %g, beta = %g: E_rot %g -> %g, relative total energy change %.2e, "
+          "loss %.6g\n",
+          shear, beta, r0, rotational_energy(s1, I), (e1 - e0) / e0, loss);
       if (beta == 1.0 && shear == 0.0) {
         EXPECT_GT(rotational_energy(s1, I), 2 * r0);
       }
@@ -155,12 +156,12 @@ TEST(RoughEngine, HomogeneousCoolingReachesThePredictedTemperatureRatio) {
     for (double x : means) m += x / kRuns;
     for (double x : means) v += (x - m) * (x - m) / (kRuns - 1);
     const double se = std::sqrt(v / kRuns);
-    std::printf("alpha = %g, beta = %g: T_rot/T_tr = %.4f +- %.4f (%d runs), predicted %.4f, "
-                "difference %.2f standard errors (%.2f %%)\n",
-                cs.alpha, cs.beta, m, se, kRuns, predicted, (m - predicted) / se,
-                100 * (m - predicted) / predicted);
-    EXPECT_LT(std::fabs(m - predicted), 4 * se)
-        << "alpha " << cs.alpha << ", beta " << cs.beta;
+    std::printf(
+        "alpha = %g, beta = %g: T_rot/T_tr = %.4f +- %.4f (%d runs), predicted %.4f, "
+        "difference %.2f standard errors (%.2f %%)\n",
+        cs.alpha, cs.beta, m, se, kRuns, predicted, (m - predicted) / se,
+        100 * (m - predicted) / predicted);
+    EXPECT_LT(std::fabs(m - predicted), 4 * se) << "alpha " << cs.alpha << ", beta " << cs.beta;
   }
 }
 

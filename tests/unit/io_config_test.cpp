@@ -523,3 +523,61 @@ TEST(IoConfigRules, BadRulesAndParametersAreRefused) {
 
 }  // namespace
 }  // namespace granshear::io
+
+namespace granshear::io {
+namespace {
+
+// Rough spheres (docs/configuration.md, "Rough spheres"): the keys, their defaults, the round
+// trip through the effective configuration, overrides, and every bad value refused naming the
+// key, the value and what is allowed.
+TEST(IoConfigRough, KeysDefaultsAndRoundTrip) {
+  const std::string rough = replace(kMinimal, "N = 500", "N = 500\nmodel = \"rough\"");
+  const auto c = parse_config(rough);
+  EXPECT_TRUE(c.system.rough());
+  EXPECT_EQ(c.system.inertia_q, 0.4);
+  EXPECT_EQ(c.system.initial_rotational_temperature(), c.system.temperature);
+  EXPECT_EQ(c.stages[0].beta, 1.0);
+  EXPECT_EQ(stage_rough_model(c.system, c.stages[0]), (RoughSpheres{1.0, 0.4}));
+  const std::string out = to_toml(c);
+  EXPECT_NE(out.find("model = \"rough\""), std::string::npos) << out;
+  EXPECT_NE(out.find("beta = 1.0"), std::string::npos) << out;
+  EXPECT_EQ(parse_config(out), c);
+  const auto o = parse_config(
+      rough, {"stage.0.beta=-0.25", "system.inertia_q=0.5", "system.rotational_temperature=0"});
+  EXPECT_EQ(stage_rough_model(o.system, o.stages[0]), (RoughSpheres{-0.25, 0.5}));
+  EXPECT_EQ(o.system.initial_rotational_temperature(), 0.0);
+  EXPECT_EQ(parse_config(to_toml(o)), o);
+  // A smooth configuration is written as before the keys existed.
+  const std::string smooth = to_toml(parse_config(kMinimal));
+  EXPECT_EQ(smooth.find("model"), std::string::npos) << smooth;
+  EXPECT_EQ(smooth.find("beta"), std::string::npos) << smooth;
+}
+
+TEST(IoConfigRough, BadValuesAreRefused) {
+  const std::string rough = replace(kMinimal, "N = 500", "N = 500\nmodel = \"rough\"");
+  expect_error(
+      rough,
+      {"stage[0].beta = 1.5 is out of range: must be in [-1, 1]", "(from --set stage.0.beta=1.5)"},
+      {"stage.0.beta=1.5"});
+  expect_error(replace(kMinimal, "collisions = 1000", "collisions = 1000\nbeta = 0.5"),
+               {"stage[0].beta = 0.5 is the tangential restitution of rough spheres, but "
+                "system.model = 'smooth'"});
+  expect_error(
+      replace(rough, "collisions = 1000", "collisions = 1000\nshear_rate = \"energy-balance\""),
+      {"stage[0].shear_rate = 'energy-balance' is not allowed with system.model = "
+       "'rough'"});
+  expect_error(replace(kMinimal, "N = 500", "N = 500\nmodel = \"rugged\""),
+               {"system.model = 'rugged' is not a grain model: allowed values: smooth, rough"});
+  expect_error(replace(kMinimal, "N = 500", "N = 500\ninertia_q = 0.3"),
+               {"system.inertia_q = 0.3 is a parameter of the rough-sphere model"});
+  expect_error(replace(rough, "model = \"rough\"", "model = \"rough\"\ninertia_q = 0"),
+               {"system.inertia_q = 0 is out of range: must be in (0, 2/3]"});
+  expect_error(replace(rough, "model = \"rough\"", "model = \"rough\"\ninertia_q = 0.7"),
+               {"system.inertia_q = 0.7 is out of range"});
+  expect_error(
+      replace(rough, "model = \"rough\"", "model = \"rough\"\nrotational_temperature = -1"),
+      {"system.rotational_temperature = -1 is out of range: must be >= 0"});
+}
+
+}  // namespace
+}  // namespace granshear::io
