@@ -23,6 +23,7 @@
 
 #include "engine/event_engine.hpp"
 #include "engine/initial_state.hpp"
+#include "engine/rough_engine.hpp"
 #include "rules/constant_alpha.hpp"
 
 using namespace granshear;
@@ -71,7 +72,11 @@ struct System {
   double shear_rate;
   double prepare_per_particle;  // collisions per particle before timing (melt / shear transient)
   double measure_per_particle;  // timed collisions per particle
+  double beta;                  // rough spheres (q = 2/5, spins at T = 1); < -1: smooth spheres
 };
+
+template <class Engine>
+void measure(Engine& e, const System& sys, const std::string& name, double scale);
 
 void run(System sys, double scale, std::int64_t n_override, double density_override) {
   std::string name = sys.name;
@@ -93,7 +98,18 @@ void run(System sys, double scale, std::int64_t n_override, double density_overr
     s = melt.state();
   }
   set_shear_rate(s, sys.shear_rate);
-  EventEngine<ConstantAlpha> e(s, ConstantAlpha{sys.alpha});
+  if (sys.beta < -1) {
+    EventEngine<ConstantAlpha> e(s, ConstantAlpha{sys.alpha});
+    measure(e, sys, name, scale);
+  } else {
+    maxwell_spins(s, 1.0, 0.1, 2);
+    RoughEngine<ConstantAlpha> e(s, ConstantAlpha{sys.alpha}, RoughSpheres{sys.beta, 0.4});
+    measure(e, sys, name, scale);
+  }
+}
+
+template <class Engine>
+void measure(Engine& e, const System& sys, const std::string& name, double scale) {
   if (sys.shear_rate != 0 || sys.alpha != 1) {
     // Reach the steady (or cooling) regime of the measured rule first.
     e.run(e.collisions() + static_cast<std::uint64_t>(sys.prepare_per_particle * scale * sys.n));
@@ -166,12 +182,14 @@ int main(int argc, char** argv) {
   }
   // N = 10976 = 4 * 14^3 stands for "N = 10^4" (FCC start); N = 1000188 = 4 * 63^3 for 10^6.
   const std::vector<System> systems = {
-      {"dilute_elastic", 3e6, 13500, 0.25, 1.0, 0.0, 20, 100},
-      {"dilute_sheared", 2e6, 13500, 0.25, 0.7, 1.0, 20, 100},
-      {"dense_elastic", 2.5e6, 13500, 0.85, 1.0, 0.0, 20, 100},
-      {"phi049_elastic", 2.5e6, 10976, 0.49 * 6 / M_PI, 1.0, 0.0, 50, 100},
-      {"large_dilute_elastic", 1.2e6, 256000, 0.25, 1.0, 0.0, 10, 20},
-      {"huge_dilute_sheared", 1e6, 1000188, 0.25, 0.7, 1.0, 5, 10},
+      {"dilute_elastic", 3e6, 13500, 0.25, 1.0, 0.0, 20, 100, -2},
+      {"dilute_sheared", 2e6, 13500, 0.25, 0.7, 1.0, 20, 100, -2},
+      {"dense_elastic", 2.5e6, 13500, 0.85, 1.0, 0.0, 20, 100, -2},
+      {"phi049_elastic", 2.5e6, 10976, 0.49 * 6 / M_PI, 1.0, 0.0, 50, 100, -2},
+      {"large_dilute_elastic", 1.2e6, 256000, 0.25, 1.0, 0.0, 10, 20, -2},
+      {"huge_dilute_sheared", 1e6, 1000188, 0.25, 0.7, 1.0, 5, 10, -2},
+      // Rough spheres (docs/rough-spheres.md): the study's sheared system with beta = 0.5.
+      {"rough_sheared", 2e6, 13500, 0.25, 0.7, 1.0, 20, 100, 0.5},
   };
   if (list) {
     for (const System& sys : systems) std::printf("%s\n", sys.name);

@@ -16,6 +16,7 @@
 
 #include "engine/event_engine.hpp"
 #include "engine/initial_state.hpp"
+#include "engine/rough_engine.hpp"
 #include "granshear/version.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint_file.hpp"
@@ -87,8 +88,7 @@ struct DriverState {
 // One engine type per collision rule (rules/registry.hpp) and grain model (rules/grain_model.hpp).
 template <class Rule>
 using Engine = EventEngine<Rule>;
-template <class Rule>
-using RoughEngine = EventEngine<Rule, RoughSpheres>;
+// The rough engines are compiled in their own unit (engine/rough_engine.hpp says why).
 using AnyEngine = Rules::Apply2<Engine, RoughEngine>;
 
 // Dispatch once per call on the rule type; the event loop itself is a template instance.
@@ -377,7 +377,7 @@ struct Simulation::Impl {
         [&](const auto& r) {
           using R = std::decay_t<decltype(r)>;
           if (cfg.system.rough()) {
-            engine.emplace(std::in_place_type<EventEngine<R, RoughSpheres>>, from, r,
+            engine.emplace(std::in_place_type<RoughEngine<R>>, from, r,
                            io::stage_rough_model(cfg.system, stage_cfg()), engine_options);
           } else {
             engine.emplace(std::in_place_type<EventEngine<R>>, from, r, engine_options);
