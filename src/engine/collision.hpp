@@ -18,21 +18,39 @@ struct CollisionOutcome {
   double alpha;  // restitution used
 };
 
+// The normal part of a contact, shared by both collision rules: the geometry at `at`, the unit
+// vector q from j to i, u = q.v_ij (< 0 for an approaching pair), the rule's restitution and the
+// normal impulse on i, -(1 + alpha)/2 u q.
+struct NormalContact {
+  PairGeometry g;
+  Vec3 q;
+  double u;
+  double alpha;
+  Vec3 dp;
+};
+
+template <class Rule>
+inline NormalContact normal_contact(const Particle& pi, const Particle& pj, double at,
+                                    const LeesEdwards& le, double inv_L, const Rule& rule,
+                                    double since_i, double since_j) {
+  const PairGeometry g = pair_geometry(pi, pj, at, le, inv_L);
+  const double inv_d = 1.0 / std::sqrt(norm2(g.dr));
+  const Vec3 q = g.dr * inv_d;
+  const double u = dot(q, g.dv);
+  const double alpha = rule.restitution(Contact{std::fabs(u), since_i, since_j});
+  return {g, q, u, alpha, q * (-0.5 * (1.0 + alpha) * u)};
+}
+
 // Both particles must already be at time `at`. Updates their velocities.
 template <class Rule>
 inline CollisionOutcome collide(Particle& pi, Particle& pj, double at, const LeesEdwards& le,
                                 double inv_L, const Rule& rule, double since_i, double since_j) {
-  const PairGeometry g = pair_geometry(pi, pj, at, le, inv_L);
-  const double inv_d = 1.0 / std::sqrt(norm2(g.dr));
-  const Vec3 q = g.dr * inv_d;
-  const double u = dot(q, g.dv);  // < 0 for an approaching pair
-  const double alpha = rule.restitution(Contact{std::fabs(u), since_i, since_j});
-  const Vec3 dp = q * (-0.5 * (1.0 + alpha) * u);
-  pi.v += dp;
-  pj.v -= dp;
+  const NormalContact c = normal_contact(pi, pj, at, le, inv_L, rule, since_i, since_j);
+  pi.v += c.dp;
+  pj.v -= c.dp;
   ++pi.count;
   ++pj.count;
-  return {dp, g.dr, 0.25 * (1.0 - alpha * alpha) * u * u, alpha};
+  return {c.dp, c.g.dr, 0.25 * (1.0 - c.alpha * c.alpha) * c.u * c.u, c.alpha};
 }
 
 // Rough spheres (docs/rough-spheres.md section 1; Lun, J. Fluid Mech. 233, 539 (1991);
@@ -45,19 +63,19 @@ inline CollisionOutcome collide(Particle& pi, Particle& pj, double at, const Lee
 //   v_i' = v_i + J,  v_j' = v_j - J,  w_i' = w_i - (2 / (q_I sigma)) n x J = w_j' - w_j + w_i,
 // and the kinetic energy (translational + rotational) falls by
 //   (1/4)(1 - alpha^2) |g_n|^2 + (1/4) q_I/(1 + q_I) (1 - beta^2) |g_t|^2.
-// The normal part is computed exactly as collide() computes it and the tangential part is added
-// to it, so beta = -1 (eta = 0) gives the smooth collision bit for bit (and leaves w unchanged).
+// The normal part is collide()'s own (normal_contact) and the tangential part is added to it,
+// so beta = -1 (eta = 0) gives the smooth collision bit for bit (and leaves w unchanged).
 template <class Rule>
 inline CollisionOutcome collide_rough(Particle& pi, Particle& pj, Vec3& wi, Vec3& wj, double at,
                                       const LeesEdwards& le, double inv_L, const Rule& rule,
                                       const RoughSpheres& m, double sigma, double since_i,
                                       double since_j) {
-  const PairGeometry g = pair_geometry(pi, pj, at, le, inv_L);
-  const double inv_d = 1.0 / std::sqrt(norm2(g.dr));
-  const Vec3 q = g.dr * inv_d;
-  const double u = dot(q, g.dv);  // < 0 for an approaching pair
-  const double alpha = rule.restitution(Contact{std::fabs(u), since_i, since_j});
-  const Vec3 dp_n = q * (-0.5 * (1.0 + alpha) * u);
+  const NormalContact c = normal_contact(pi, pj, at, le, inv_L, rule, since_i, since_j);
+  const PairGeometry& g = c.g;
+  const Vec3& q = c.q;
+  const double u = c.u;
+  const double alpha = c.alpha;
+  const Vec3& dp_n = c.dp;
   // Tangential relative velocity of the contact point: v_ij minus its normal part, plus the
   // surface velocities (sigma/2) q x (w_i + w_j).
   const Vec3 gt = g.dv - q * u + cross(q, wi + wj) * (0.5 * sigma);
