@@ -2,8 +2,9 @@
 # A sweep on a real Slurm: a one-node cluster on this machine (slurm-wlm 22.05 and munge from
 # Debian), the tiny sweep through the shipped Slurm profile (docs/cluster.md), checked against the
 # same sweep run locally:
-#   - every job runs with a job length of a few seconds, so runs checkpoint and continue in new
-#     jobs (slurm-status.py) with restart-times = 0: continuing spends no retry;
+#   - every job runs with a job length of a few seconds (a third of the fastest run's CPU time in
+#     the local sweep, so that every run is cut however fast the machine), so runs checkpoint and
+#     continue in new jobs (slurm-status.py) with restart-times = 0: continuing spends no retry;
 #   - Slurm forgets ended jobs after 2 s (MinJobAge) and has no accounting (no sacct): the
 #     status script must decide from the run directories;
 #   - one job is cancelled (scancel) mid-run: that run fails, the sweep says so, and the rerun of
@@ -124,10 +125,10 @@ done
 
 # The tiny sweep, with productions long enough to be cut into several job lengths.
 sed -e "s|^base = \"study_N500_alpha0.7.toml\"|base = \"$repo/examples/study_N500_alpha0.7.toml\"|" \
-  -e 's|"stage.production.collisions=2e5"|"stage.production.collisions=1.5e6"|' \
+  -e 's|"stage.production.collisions=2e5"|"stage.production.collisions=6e6"|' \
   -e 's|"output.checkpoint_every_collisions=5e4"|"output.checkpoint_every_collisions=1e5"|' \
   "$repo/examples/sweep_tiny.toml" >"$D/tiny.toml"
-grep -q 'collisions=1.5e6' "$D/tiny.toml" || fail "examples/sweep_tiny.toml changed: adapt this test"
+grep -q 'collisions=6e6' "$D/tiny.toml" || fail "examples/sweep_tiny.toml changed: adapt this test"
 cd "$D"
 export XDG_CACHE_HOME=$D/.cache
 # snakemake 7 polls its jobs every 10 s, every second with CI=true.
@@ -136,11 +137,16 @@ export CI=true
 step "reference: the same sweep locally"
 "$exe" sweep tiny.toml --out "$D/local" --cores 2 >local.out 2>&1 || { cat local.out; fail "local sweep failed"; }
 
-step "through Slurm: job length 3 s, restart-times 0, one job cancelled mid-run"
+# Each run must need several job lengths: a third of the fastest local run (whole seconds, 1 - 3).
+fastest=$(sort -g local/runs/*/cpu_seconds | head -n 1)
+job_seconds=$(awk -v t="$fastest" 'BEGIN { j = int(t / 3); print (j < 1 ? 1 : (j > 3 ? 3 : j)) }')
+((job_seconds * 2 <= ${fastest%.*})) || fail "the local runs took only $fastest CPU s: too short to cut into job lengths"
+
+step "through Slurm: job length $job_seconds s (fastest local run $fastest CPU s), restart-times 0, one job cancelled mid-run"
 cp -r "$repo/workflow/profiles/slurm" "$D/profile"
 sed -i 's/^restart-times: .*/restart-times: 0/' "$D/profile/config.yaml"
 run() {
-  GRANSHEAR_JOB_SECONDS=3 GRANSHEAR_STOP_MARGIN=0 \
+  GRANSHEAR_JOB_SECONDS=$job_seconds GRANSHEAR_STOP_MARGIN=0 \
     "$exe" sweep tiny.toml --out "$D/slurm" --profile "$D/profile" "$@"
 }
 run >first.out 2>&1 &
