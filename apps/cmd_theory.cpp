@@ -22,19 +22,13 @@
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
 #include "io/number_format.hpp"
+#include "python_runner.hpp"
 #include "theory/enskog.hpp"
 #include "theory/linear_operator.hpp"
 #include "theory/propagator.hpp"
 #include "theory/report.hpp"
 #include "theory/spectrum.hpp"
 #include "theory/stability.hpp"
-
-#ifndef GRANSHEAR_PYTHON_DIR
-#define GRANSHEAR_PYTHON_DIR "python"
-#endif
-#ifndef GRANSHEAR_PYTHON_EXECUTABLE
-#define GRANSHEAR_PYTHON_EXECUTABLE "/usr/bin/python3"
-#endif
 
 namespace granshear::apps {
 namespace {
@@ -284,18 +278,6 @@ void print_human(const Inputs& in, const th::StabilitySummary& s, const th::Coef
   print_directions(s, dr);
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char ch : s) {
-    if (ch == '\'') {
-      q += "'\\''";
-    } else {
-      q += ch;
-    }
-  }
-  return q + "'";
-}
-
 void write_outputs(const Inputs& in, const th::StabilitySummary& s, const nlohmann::ordered_json& j,
                    const th::LinearizedHydrodynamics& op, const fs::path& dir, bool quiet) {
   std::error_code ec;
@@ -337,14 +319,12 @@ void write_outputs(const Inputs& in, const th::StabilitySummary& s, const nlohma
   io::write_csv_atomic(dir / "growth_vs_k.csv", th::growth_vs_k_table(op, k_max, 400, thetas));
   io::write_file_atomic(dir / "theory.json", j.dump(2) + '\n');
 
-  const fs::path script = fs::path(GRANSHEAR_PYTHON_DIR) / "granshear" / "theory_plots.py";
-  std::string cmd = shell_quote(GRANSHEAR_PYTHON_EXECUTABLE) + " " + shell_quote(script.string()) +
-                    " " + shell_quote(dir.string());
-  if (quiet) cmd += " 1>&2";
-  std::cout.flush();  // the report before the plotting script's lines
-  const int rc = std::system(cmd.c_str());
+  std::vector<std::string> args{dir.string()};
+  if (quiet) args.emplace_back("--quiet");
+  std::cout.flush();  // the report before the plotting module's lines
+  const int rc = run_python_module("granshear.theory_plots", args);
   if (rc != 0) {
-    std::cerr << "granshear theory: plotting failed (" << cmd << " returned " << rc
+    std::cerr << "granshear theory: plotting failed (python -m granshear.theory_plots exited " << rc
               << "); the CSV and JSON files are in " << dir << '\n';
     throw CLI::RuntimeError(1);
   }

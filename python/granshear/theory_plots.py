@@ -17,7 +17,7 @@ growth_vs_k.csv, theory.json) and writes
 Units: lengths in sigma, rates in sqrt(T/m)/sigma at the state's temperature (T = 1 unless
 --temperature), the flow x, gradient y, vorticity z.
 
-Usage: /usr/bin/python3 theory_plots.py DIR
+Usage: /usr/bin/python3 -m granshear.theory_plots DIR [--quiet]   (--quiet: no 'wrote' lines)
 """
 import json
 import math
@@ -266,10 +266,13 @@ def plot_directions(d, theory, out):
 
 
 def main(argv):
-    if len(argv) != 2:
+    args = argv[1:]
+    quiet = "--quiet" in args
+    args = [a for a in args if a != "--quiet"]
+    if len(args) != 1:
         print(__doc__, file=sys.stderr)
         return 2
-    d = Path(argv[1])
+    d = Path(args[0])
     theory = json.loads((d / "theory.json").read_text())
     written = []
     if plot_dispersion(d, theory, d):
@@ -281,7 +284,8 @@ def main(argv):
     if plot_directions(d, theory, d):
         written.append("directions")
     for name in written:
-        print("wrote", d / (name + ".png"))
+        if not quiet:
+            print("wrote", d / (name + ".png"))
     return 0
 
 
