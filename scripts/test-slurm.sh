@@ -3,7 +3,7 @@
 # Debian), the tiny sweep through the shipped Slurm profile (docs/cluster.md), checked against the
 # same sweep run locally:
 #   - every job runs with a job length of a few seconds (a third of the fastest run's CPU time in
-#     the local sweep, so that every run is cut however fast the machine), so runs checkpoint and
+#     the local sweep, 3 - 5 s, so that every run is cut however fast the machine), so runs checkpoint and
 #     continue in new jobs (slurm-status.py) with restart-times = 0: continuing spends no retry;
 #   - Slurm forgets ended jobs after 2 s (MinJobAge) and has no accounting (no sacct): the
 #     status script must decide from the run directories;
@@ -127,8 +127,10 @@ done
 sed -e "s|^base = \"study_N500_alpha0.7.toml\"|base = \"$repo/examples/study_N500_alpha0.7.toml\"|" \
   -e 's|"stage.production.collisions=2e5"|"stage.production.collisions=6e6"|' \
   -e 's|"output.checkpoint_every_collisions=5e4"|"output.checkpoint_every_collisions=1e5"|' \
+  -e 's|"output.every_collisions=2000"|"output.every_collisions=20000"|' \
   "$repo/examples/sweep_tiny.toml" >"$D/tiny.toml"
-grep -q 'collisions=6e6' "$D/tiny.toml" || fail "examples/sweep_tiny.toml changed: adapt this test"
+grep -q 'collisions=6e6' "$D/tiny.toml" && grep -q 'every_collisions=20000' "$D/tiny.toml" ||
+  fail "examples/sweep_tiny.toml changed: adapt this test"
 cd "$D"
 export XDG_CACHE_HOME=$D/.cache
 # snakemake 7 polls its jobs every 10 s, every second with CI=true.
@@ -137,10 +139,13 @@ export CI=true
 step "reference: the same sweep locally"
 "$exe" sweep tiny.toml --out "$D/local" --cores 2 >local.out 2>&1 || { cat local.out; fail "local sweep failed"; }
 
-# Each run must need several job lengths: a third of the fastest local run (whole seconds, 1 - 3).
+# Each run must need several job lengths: a third of the fastest local run, in whole seconds, but
+# at least 3 s (a resumed run needs about 0.3 CPU s to start, and a job that ends before the run
+# has advanced is, rightly, not continued) and at most 5 s.
 fastest=$(sort -g local/runs/*/cpu_seconds | head -n 1)
-job_seconds=$(awk -v t="$fastest" 'BEGIN { j = int(t / 3); print (j < 1 ? 1 : (j > 3 ? 3 : j)) }')
-((job_seconds * 2 <= ${fastest%.*})) || fail "the local runs took only $fastest CPU s: too short to cut into job lengths"
+job_seconds=$(awk -v t="$fastest" 'BEGIN { j = int(t / 3); print (j < 3 ? 3 : (j > 5 ? 5 : j)) }')
+awk -v t="$fastest" -v j="$job_seconds" 'BEGIN { exit !(t > 1.5 * j) }' ||
+  fail "the fastest local run took only $fastest CPU s: too short to cut into jobs of $job_seconds s"
 
 step "through Slurm: job length $job_seconds s (fastest local run $fastest CPU s), restart-times 0, one job cancelled mid-run"
 cp -r "$repo/workflow/profiles/slurm" "$D/profile"
@@ -166,7 +171,7 @@ rc=0
 wait "$sweep_pid" || rc=$?
 [[ $rc -eq 1 ]] || { cat first.out; fail "the sweep with a cancelled job exited $rc, expected 1"; }
 [[ ! -e "slurm/runs/$victim/done" ]] || fail "the cancelled run has a done marker"
-finished=$(ls slurm/runs/*/done 2>/dev/null | wc -l)
+finished=$(find slurm/runs -name done | wc -l)
 [[ $finished -eq 3 ]] || { cat first.out; fail "$finished runs finished in the first invocation, expected 3"; }
 grep -q "continues from its checkpoint in job" first.out ||
   { cat first.out; fail "no run was continued in a new job"; }
