@@ -100,6 +100,16 @@ struct EngineImage {
   std::vector<Vec3> omega;  // angular velocities (rough spheres only; empty for smooth ones)
 };
 
+// The per-grain arrays of an EngineImage, as bits (EventEngine::image(begin, end, parts)).
+enum EngineImagePart : unsigned {
+  kImageParticles = 1,
+  kImageEvents = 2,
+  kImageImage = 4,
+  kImageLastCollision = 8,
+  kImageOrder = 16,
+  kImageOmega = 32,  // rough spheres only
+};
+
 template <class Rule, class Model = SmoothSpheres>
 class EventEngine {
  public:
@@ -239,6 +249,47 @@ class EventEngine {
     if constexpr (kRough) {
       img.omega.resize(n);
       for (std::size_t k = 0; k < n; ++k) img.omega[order_[k]] = omega_[k];
+    }
+    return img;
+  }
+
+  // A piece of image() without the whole copy (a streamed checkpoint writes it a piece at a
+  // time): the scalars, and rows [begin, end) (original ids) of the per-grain arrays whose bit
+  // is set in `parts` (EngineImagePart; the others left empty); `order` holds order[begin..end).
+  EngineImage image(std::size_t begin, std::size_t end, unsigned parts) const {
+    const std::size_t n = p_.size();
+    if (begin > end || end > n) throw std::out_of_range("engine: image rows out of range");
+    const std::size_t m = end - begin;
+    EngineImage img;
+    if (parts & kImageParticles) img.particles.resize(m);
+    if (parts & kImageEvents) img.events.resize(m);
+    if (parts & kImageImage) img.image.resize(m);
+    if (parts & kImageLastCollision) img.last_collision.resize(m);
+    if (parts & kImageOrder) img.order.assign(order_.begin() + begin, order_.begin() + end);
+    for (std::size_t j = 0; j < m; ++j) {
+      const Id k = rank_[begin + j];
+      if (parts & kImageParticles) img.particles[j] = p_[k];
+      if (parts & kImageEvents) {
+        EventSlot e = to_slot(ev_[k]);
+        if (e.partner >= 0) e.partner = order_[e.partner];
+        if (e.partner2 >= 0) e.partner2 = order_[e.partner2];
+        img.events[j] = e;
+      }
+      if (parts & kImageImage) img.image[j] = cold_[k].image;
+      if (parts & kImageLastCollision) img.last_collision[j] = cold_[k].last;
+    }
+    img.le = le_;
+    img.t_now = t_now_;
+    img.t_base = t_base_;
+    img.acc = acc_;
+    img.stats = stats_;
+    img.schedule = schedule_;
+    img.sigma = opt_.sigma;
+    if constexpr (kRough) {
+      if (parts & kImageOmega) {
+        img.omega.resize(m);
+        for (std::size_t j = 0; j < m; ++j) img.omega[j] = omega_[rank_[begin + j]];
+      }
     }
     return img;
   }

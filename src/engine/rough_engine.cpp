@@ -78,6 +78,10 @@ EngineImage RoughEngine<Rule>::image() const {
   return e_->image();
 }
 template <class Rule>
+EngineImage RoughEngine<Rule>::image(std::size_t begin, std::size_t end, unsigned parts) const {
+  return e_->image(begin, end, parts);
+}
+template <class Rule>
 Accumulators RoughEngine<Rule>::accumulators() const {
   return e_->accumulators();
 }

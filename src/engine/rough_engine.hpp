@@ -44,6 +44,7 @@ class RoughEngine {
   Snapshot snapshot() const;
   SystemState state() const;
   EngineImage image() const;
+  EngineImage image(std::size_t begin, std::size_t end, unsigned parts) const;
   Accumulators accumulators() const;
   double bytes_per_particle() const;
 

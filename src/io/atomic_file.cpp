@@ -146,6 +146,7 @@ void AtomicFileWriter::flush_buffer() {
 
 void AtomicFileWriter::write(std::string_view bytes) {
   if (fd_ < 0) throw IoError("cannot write " + target_.string() + ": writer already closed");
+  written_ += bytes.size();
   try {
     if (buffer_.size() + bytes.size() > kBufferSize) {
       flush_buffer();
@@ -155,6 +156,34 @@ void AtomicFileWriter::write(std::string_view bytes) {
       }
     }
     buffer_.append(bytes);
+  } catch (...) {
+    abort();
+    throw;
+  }
+}
+
+void AtomicFileWriter::overwrite(std::uint64_t offset, std::string_view bytes) {
+  if (fd_ < 0) throw IoError("cannot write " + target_.string() + ": writer already closed");
+  if (offset > written_ || bytes.size() > written_ - offset) {
+    throw IoError("cannot overwrite bytes " + std::to_string(offset) + " to " +
+                  std::to_string(offset + bytes.size()) + " of " + tmp_.string() + ": only " +
+                  std::to_string(written_) + " bytes are written");
+  }
+  try {
+    flush_buffer();
+    const char* p = bytes.data();
+    std::size_t left = bytes.size();
+    auto at = static_cast<off_t>(offset);
+    while (left > 0) {
+      const ssize_t n = ::pwrite(fd_, p, left, at);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        fail("write", tmp_, errno);
+      }
+      p += n;
+      at += n;
+      left -= static_cast<std::size_t>(n);
+    }
   } catch (...) {
     abort();
     throw;

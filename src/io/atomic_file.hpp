@@ -5,6 +5,7 @@
 //
 // The temporary is "<target>.tmp" in the same directory (rename is atomic only within one file
 // system). A temporary left behind by a killed process is simply overwritten by the next write.
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -39,6 +40,11 @@ class AtomicFileWriter {
   AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
 
   void write(std::string_view bytes);
+  // Replace bytes already written, at `offset` (a header whose checksum is known only once the
+  // rest is written); the written size stays. Throws IoError if the range was not written yet.
+  void overwrite(std::uint64_t offset, std::string_view bytes);
+  // Bytes written so far (buffered or not).
+  std::uint64_t size() const { return written_; }
   // Flush, fsync, close, rename over the target, fsync the directory.
   void commit();
   // Give up: close and remove the temporary (also done by the destructor).
@@ -54,6 +60,7 @@ class AtomicFileWriter {
   std::filesystem::path tmp_;
   int fd_ = -1;
   std::string buffer_;
+  std::uint64_t written_ = 0;
   bool committed_ = false;
 };
 

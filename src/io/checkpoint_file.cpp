@@ -65,6 +65,40 @@ bool host_is_little_endian() {
   return first == 0x04;
 }
 
+// The 48-byte header for a payload of `size` bytes with checksum `crc`.
+std::string file_header(std::uint64_t size, std::uint64_t crc) {
+  std::string out;
+  char magic[16] = {};
+  std::memcpy(magic, kCheckpointMagic, sizeof(kCheckpointMagic) - 1);
+  out.append(magic, 16);
+  put_u32(out, kCheckpointFormatVersion);
+  // The mark is written in host order: a reader on a host of the other byte order sees it
+  // reversed and refuses the file (section data are raw host-order bytes).
+  char mark[4];
+  const std::uint32_t bom = kByteOrderMark;
+  std::memcpy(mark, &bom, 4);
+  out.append(mark, 4);
+  put_u64(out, size);
+  put_u64(out, crc);
+  put_u64(out, crc64(std::string_view(out.data(), 40)));
+  return out;
+}
+
+void check_section_name(std::string_view name) {
+  if (name.empty()) throw CheckpointError("checkpoint: a section name must not be empty");
+  if (name.size() > 4096) throw CheckpointError("checkpoint: section name too long");
+}
+
+// A section's table entry: name length, name, kind, element size, count.
+void append_section_header(std::string& out, std::string_view name, std::uint32_t kind,
+                           std::uint64_t element_size, std::uint64_t count) {
+  put_u32(out, static_cast<std::uint32_t>(name.size()));
+  out.append(name);
+  put_u32(out, kind);
+  put_u64(out, element_size);
+  put_u64(out, count);
+}
+
 }  // namespace
 
 std::uint64_t crc64(std::string_view bytes, std::uint64_t crc) {
@@ -91,41 +125,81 @@ std::uint64_t crc64(std::string_view bytes, std::uint64_t crc) {
 
 void CheckpointBuilder::add(std::string_view name, Kind kind, std::uint64_t element_size,
                             std::uint64_t count, const void* data) {
-  if (name.empty()) throw CheckpointError("checkpoint: a section name must not be empty");
-  if (name.size() > 4096) throw CheckpointError("checkpoint: section name too long");
+  check_section_name(name);
   if (!names_.emplace(std::string(name), true).second) {
     throw CheckpointError("checkpoint: duplicate section '" + std::string(name) + "'");
   }
-  put_u32(payload_, static_cast<std::uint32_t>(name.size()));
-  payload_.append(name);
-  put_u32(payload_, kind);
-  put_u64(payload_, element_size);
-  put_u64(payload_, count);
+  append_section_header(payload_, name, kind, element_size, count);
   if (count > 0) payload_.append(static_cast<const char*>(data), element_size * count);
 }
 
 std::string CheckpointBuilder::bytes() const {
-  std::string out;
+  std::string out = file_header(payload_.size(), crc64(payload_));
   out.reserve(kCheckpointHeaderSize + payload_.size());
-  char magic[16] = {};
-  std::memcpy(magic, kCheckpointMagic, sizeof(kCheckpointMagic) - 1);
-  out.append(magic, 16);
-  put_u32(out, kCheckpointFormatVersion);
-  // The mark is written in host order: a reader on a host of the other byte order sees it
-  // reversed and refuses the file (section data are raw host-order bytes).
-  char mark[4];
-  const std::uint32_t bom = kByteOrderMark;
-  std::memcpy(mark, &bom, 4);
-  out.append(mark, 4);
-  put_u64(out, payload_.size());
-  put_u64(out, crc64(payload_));
-  put_u64(out, crc64(std::string_view(out.data(), 40)));
   out.append(payload_);
   return out;
 }
 
 void CheckpointBuilder::write(const std::filesystem::path& path) const {
   write_file_atomic(path, bytes());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Streaming writer
+
+CheckpointWriter::CheckpointWriter(std::filesystem::path target) : file_(std::move(target)) {
+  file_.write(std::string(kCheckpointHeaderSize, '\0'));  // filled in by finish()
+}
+
+void CheckpointWriter::check_complete() const {
+  if (pending_ != 0) {
+    throw CheckpointError("checkpoint " + file_.target().string() + ": section '" + current_ +
+                          "' is " + std::to_string(pending_) + " bytes short of its size");
+  }
+}
+
+void CheckpointWriter::section(std::string_view name, std::uint32_t kind,
+                               std::uint64_t element_size, std::uint64_t count) {
+  if (finished_) throw CheckpointError("checkpoint: section added after finish()");
+  check_complete();
+  check_section_name(name);
+  if (!names_.emplace(std::string(name), true).second) {
+    throw CheckpointError("checkpoint: duplicate section '" + std::string(name) + "'");
+  }
+  std::string h;
+  append_section_header(h, name, kind, element_size, count);
+  data(h.data(), h.size());
+  current_ = std::string(name);
+}
+
+void CheckpointWriter::data(const void* bytes, std::size_t size) {
+  if (size == 0) return;
+  const std::string_view v(static_cast<const char*>(bytes), size);
+  crc_ = crc64(v, crc_);
+  payload_size_ += size;
+  file_.write(v);
+}
+
+void CheckpointWriter::append_bytes(const void* bytes, std::size_t size) {
+  if (size > pending_) {
+    throw CheckpointError("checkpoint " + file_.target().string() + ": section '" + current_ +
+                          "' given " + std::to_string(size - pending_) +
+                          " bytes more than its size");
+  }
+  pending_ -= size;
+  data(bytes, size);
+}
+
+void CheckpointWriter::finish() {
+  if (finished_) return;
+  check_complete();
+  file_.overwrite(0, file_header(payload_size_, crc_));
+  finished_ = true;
+}
+
+void CheckpointWriter::commit() {
+  finish();
+  file_.commit();
 }
 
 // ---------------------------------------------------------------------------------------------

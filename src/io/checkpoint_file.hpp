@@ -33,6 +33,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "io/atomic_file.hpp"
 #include "io/error.hpp"
 
 namespace granshear::io {
@@ -89,6 +90,73 @@ class CheckpointBuilder {
            const void* data);
 
   std::string payload_;
+  std::map<std::string, bool, std::less<>> names_;
+};
+
+// Writes a checkpoint section by section straight into the temporary of an AtomicFileWriter, so
+// that no image of the file is held in memory (a checkpoint of 10^6 grains is ~136 MB): the same
+// bytes as CheckpointBuilder::bytes() for the same sections. The header, which holds the payload's
+// size and checksum, is written first as a placeholder and filled in by finish(). Crash safety is
+// the AtomicFileWriter's: the target is replaced only by commit(); a writer destroyed before
+// (an exception) removes the temporary and leaves the target untouched.
+class CheckpointWriter {
+ public:
+  explicit CheckpointWriter(std::filesystem::path target);
+
+  template <CheckpointPod T>
+  void put(std::string_view name, const T& value) {
+    section(name, CheckpointBuilder::kValue, sizeof(T), 1);
+    data(&value, sizeof(T));
+  }
+  template <CheckpointPod T>
+  void put(std::string_view name, std::span<const T> values) {
+    begin_array<T>(name, values.size());
+    append(values);
+  }
+  template <CheckpointPod T>
+  void put(std::string_view name, const std::vector<T>& values) {
+    put(name, std::span<const T>(values));
+  }
+  void put(std::string_view name, std::string_view text) {
+    section(name, CheckpointBuilder::kString, 1, text.size());
+    data(text.data(), text.size());
+  }
+  void put(std::string_view name, const std::string& text) { put(name, std::string_view(text)); }
+  void put(std::string_view name, const char* text) { put(name, std::string_view(text)); }
+
+  // An array section of `count` elements given in pieces: begin_array, then append until all
+  // `count` are given (a CheckpointError otherwise, at the next section or at finish()).
+  template <CheckpointPod T>
+  void begin_array(std::string_view name, std::uint64_t count) {
+    section(name, CheckpointBuilder::kArray, sizeof(T), count);
+    pending_ = count * sizeof(T);
+  }
+  template <CheckpointPod T>
+  void append(std::span<const T> values) {
+    append_bytes(values.data(), values.size_bytes());
+  }
+
+  bool has(std::string_view name) const { return names_.count(std::string(name)) != 0; }
+
+  // The file is complete in the temporary (header filled in); the target is still untouched.
+  void finish();
+  // Replace the target (finish() first if not yet done): fsync, rename, fsync the directory.
+  void commit();
+  const std::filesystem::path& target() const { return file_.target(); }
+
+ private:
+  void section(std::string_view name, std::uint32_t kind, std::uint64_t element_size,
+               std::uint64_t count);
+  void data(const void* bytes, std::size_t size);
+  void append_bytes(const void* bytes, std::size_t size);
+  void check_complete() const;
+
+  AtomicFileWriter file_;
+  std::uint64_t payload_size_ = 0;
+  std::uint64_t crc_ = 0;
+  std::uint64_t pending_ = 0;  // bytes the current array section still needs
+  std::string current_;        // its name (for messages)
+  bool finished_ = false;
   std::map<std::string, bool, std::less<>> names_;
 };
 

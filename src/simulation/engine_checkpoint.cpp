@@ -1,5 +1,6 @@
 #include "simulation/engine_checkpoint.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <stdexcept>
@@ -32,6 +33,29 @@ void put_engine_image(io::CheckpointBuilder& b, const EngineImage& img) {
   if (!img.omega.empty()) b.put("omega", img.omega);  // rough spheres: the spins
 }
 
+void put_engine_image(io::CheckpointWriter& w, std::size_t n, const EngineImagePiece& piece,
+                      std::size_t rows) {
+  if (rows == 0) rows = 1;
+  // The scalars, and whether the engine has spins (rough spheres), from a piece of one row.
+  const EngineImage head = piece(0, std::min<std::size_t>(n, 1), kImageOmega);
+  w.put("engine", EngineScalars{head.le, head.t_now, head.t_base, head.sigma, head.acc, head.stats,
+                                head.schedule});
+  const auto stream = [&]<class T>(const char* name, unsigned part,
+                                   std::vector<T> EngineImage::*member) {
+    w.begin_array<T>(name, n);
+    for (std::size_t b = 0; b < n; b += rows) {
+      const EngineImage img = piece(b, std::min(n, b + rows), part);
+      w.append(std::span<const T>(img.*member));
+    }
+  };
+  stream("particles", kImageParticles, &EngineImage::particles);
+  stream("events", kImageEvents, &EngineImage::events);
+  stream("image", kImageImage, &EngineImage::image);
+  stream("last_collision", kImageLastCollision, &EngineImage::last_collision);
+  stream("order", kImageOrder, &EngineImage::order);
+  if (!head.omega.empty()) stream("omega", kImageOmega, &EngineImage::omega);
+}
+
 EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& what) {
   const auto sc = r.get<EngineScalars>("engine");
   EngineImage img;
@@ -60,6 +84,11 @@ EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& w
 void put_rule(io::CheckpointBuilder& b, const AnyRule& rule) {
   b.put("rule", rule_name(rule));
   b.put("rule_parameters", rule_values(rule));
+}
+
+void put_rule(io::CheckpointWriter& w, const AnyRule& rule) {
+  w.put("rule", rule_name(rule));
+  w.put("rule_parameters", rule_values(rule));
 }
 
 AnyRule get_rule(const io::CheckpointReader& r, const std::string& what) {

@@ -7,6 +7,8 @@
 // numbering; empty if it keeps the input numbering).
 // The collision rule (put_rule, get_rule): "rule" (its name in rules/registry.hpp) and
 // "rule_parameters" (the values of its parameters(), in that order).
+#include <cstddef>
+#include <functional>
 #include <string>
 
 #include "engine/event_engine.hpp"
@@ -17,10 +19,23 @@ namespace granshear::simulation {
 
 void put_engine_image(io::CheckpointBuilder& b, const EngineImage& img);
 
+// A piece of an engine's image: EventEngine::image(begin, end, parts).
+using EngineImagePiece =
+    std::function<EngineImage(std::size_t begin, std::size_t end, unsigned parts)>;
+// Grains per piece when streaming (a piece of particles is 1 MiB).
+inline constexpr std::size_t kImagePieceRows = 16384;
+
+// The image of an engine of `n` grains streamed into `w` a piece at a time: the same sections
+// and bytes as put_engine_image(b, engine.image()), without the engine's state copied whole
+// (136 B a grain, more than half of what the engine itself holds).
+void put_engine_image(io::CheckpointWriter& w, std::size_t n, const EngineImagePiece& piece,
+                      std::size_t rows = kImagePieceRows);
+
 // Throws std::runtime_error naming `what` (the file) if the particle arrays differ in length.
 EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& what);
 
 void put_rule(io::CheckpointBuilder& b, const AnyRule& rule);
+void put_rule(io::CheckpointWriter& w, const AnyRule& rule);
 
 // Throws std::runtime_error naming `what` if the rule is unknown to this build or its parameters
 // do not match.

@@ -54,6 +54,14 @@ double cpu_seconds() {
          1e-6 * u.ru_stime.tv_usec;
 }
 
+// The peak resident memory of this process so far, in bytes (getrusage; Linux reports ru_maxrss
+// in KiB): what the run costs the machine, the engine and everything around it.
+double peak_resident_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return 1024.0 * static_cast<double>(u.ru_maxrss);
+}
+
 // Smallest multiple of `every` strictly above c (kNone if every == 0).
 std::uint64_t next_multiple(std::uint64_t c, std::uint64_t every) {
   return every == 0 ? kNone : (c / every + 1) * every;
@@ -392,44 +400,59 @@ struct Simulation::Impl {
   }
 
   void begin_stage() {
-    SystemState s = engine ? with_engine(engine, [](auto& e) { return e.state(); }) : initial;
-    ds.events_before += engine_events();
+    // Stage 0 starts from `initial`, which nothing needs afterwards: moved, not copied (10^6
+    // grains: 60 MB less for the whole run). Put back if the engine cannot be built, so that a
+    // second attempt (the Python interface) starts from the same state.
+    const bool from_initial = !engine;
+    SystemState s =
+        from_initial ? std::move(initial) : with_engine(engine, [](auto& e) { return e.state(); });
+    initial = SystemState{};
     const io::StageConfig& sc = stage_cfg();
     const double T = profile_temperature(s);
-    const double density = static_cast<double>(s.size()) / (s.L * s.L * s.L);
     double a = sc.shear_rate.value;
-    if (sc.shear_rate.energy_balance) {
-      a = theory::energy_balance_shear_rate(density, T, sc.alpha);
-      if (!std::isfinite(a)) {
-        throw std::runtime_error(
-            "stage '" + sc.name +
-            "': the energy-balance shear rate is not finite at T = " + std::to_string(T));
+    AnyRule rule;
+    try {
+      const double density = static_cast<double>(s.size()) / (s.L * s.L * s.L);
+      if (sc.shear_rate.energy_balance) {
+        a = theory::energy_balance_shear_rate(density, T, sc.alpha);
+        if (!std::isfinite(a)) {
+          throw std::runtime_error(
+              "stage '" + sc.name +
+              "': the energy-balance shear rate is not finite at T = " + std::to_string(T));
+        }
       }
+      set_shear_rate(s, a);
+      rule = io::stage_rule(sc);
+      ds.events_before += engine_events();
+      make_engine(s, rule);
+    } catch (...) {
+      if (from_initial && !engine) initial = std::move(s);
+      throw;
     }
-    set_shear_rate(s, a);
     ds.alpha = sc.alpha;
     ds.tc = sc.tc;
     ds.shear_rate = a;
-    const AnyRule rule = io::stage_rule(sc);
     ds.rule_kind = static_cast<std::int32_t>(rule.index());
-    make_engine(s, rule);
     ds.stage_start_collisions = s.collisions;
     ds.stage_start_time = s.time;
     ds.stage_start_temperature = T;
+    const double s_time = s.time, s_L = s.L;
+    const std::size_t s_size = s.size();
+    s = SystemState{};  // the engine holds the state now
     ds.window_start = with_engine(engine, [](auto& e) { return e.accumulators(); });
     ds.last_temperature = T;
     ds.stage_begun = 1;
     sample();  // the stage's starting point (windowed quantities are NaN: empty window)
     if (cfg.output.every_time) {
       // Time samples continue from the stage's start (sampled just above).
-      const auto k = static_cast<std::uint64_t>(std::floor(s.time / *cfg.output.every_time));
+      const auto k = static_cast<std::uint64_t>(std::floor(s_time / *cfg.output.every_time));
       ds.next_time_sample = std::max(ds.next_time_sample, k + 1);
     }
     if (!opt.quiet) {
       fmt::print(stderr,
                  "[{}] alpha = {:g}{}, shear rate a = {:.6g}{}, T = {:.6g}, N = {}, L = {:.6g}\n",
                  sc.name, sc.alpha, rule_note(rule), a,
-                 sc.shear_rate.energy_balance ? " (energy balance)" : "", T, s.size(), s.L);
+                 sc.shear_rate.energy_balance ? " (energy balance)" : "", T, s_size, s_L);
     }
   }
 
@@ -693,26 +716,30 @@ struct Simulation::Impl {
     if (!ds.stage_begun) return;
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
     sync_outputs();  // outputs on disk first, so they always hold what the checkpoint expects
-    io::CheckpointBuilder b;
-    b.put("config", config_toml);
-    b.put("driver", ds);
-    b.put("stage_orders", serialize_stage_orders(stage_orders));
+    // Streamed into checkpoint.bin.tmp section by section (io::CheckpointWriter): the file is
+    // never held in memory, nor is the engine's state copied whole (engine_checkpoint.hpp).
+    io::CheckpointWriter w(dir / "checkpoint.bin");
+    w.put("config", config_toml);
+    w.put("driver", ds);
+    w.put("stage_orders", serialize_stage_orders(stage_orders));
     if (h5) {
-      b.put("h5md_counts", h5->counts().serialize());
+      w.put("h5md_counts", h5->counts().serialize());
       // Its size now (after the fsync): a resume refuses a shorter file as damaged and tells
       // it from one cut off by a later failed write (H5mdWriter::resume).
       const std::uint64_t bytes = fs::file_size(h5->path());
-      b.put("h5md_bytes", bytes);
+      w.put("h5md_bytes", bytes);
     }
     with_engine(engine, [&](auto& e) {
-      put_engine_image(b, e.image());
-      put_rule(b, AnyRule(e.rule()));
+      put_engine_image(w, e.size(), [&e](std::size_t begin, std::size_t end, unsigned parts) {
+        return e.image(begin, end, parts);
+      });
+      put_rule(w, AnyRule(e.rule()));
     });
-    // The new checkpoint goes to checkpoint.bin.tmp (fsynced); the one it replaces becomes
-    // checkpoint.prev.bin before the rename, so that at every moment checkpoint.bin is complete
-    // and the previous one is kept in case the newest is found damaged (resume).
-    io::AtomicFileWriter w(dir / "checkpoint.bin");
-    w.write(b.bytes());
+    w.finish();
+    // The new checkpoint is in checkpoint.bin.tmp; the one it replaces becomes
+    // checkpoint.prev.bin before the rename (commit: fsync, rename, fsync the directory), so
+    // that at every moment checkpoint.bin is complete and the previous one is kept in case the
+    // newest is found damaged (resume).
     keep_previous_checkpoint();
     w.commit();
     ds.last_checkpoint_collisions = c;
@@ -794,6 +821,10 @@ struct Simulation::Impl {
       rate_collisions = c;
     }
     j["collisions_per_second"] = status_rate;
+    const double peak = peak_resident_bytes();
+    j["peak_resident_bytes"] = peak;
+    j["peak_resident_bytes_per_particle"] =
+        particle_count > 0 ? peak / static_cast<double>(particle_count) : kNaN;
     if (!checkpoint_info.empty()) j["checkpoint"] = checkpoint_info;
     if (!resumed_from.empty()) j["resumed_from"] = resumed_from;
     j["host"] = host_name();

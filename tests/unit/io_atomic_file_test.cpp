@@ -51,6 +51,37 @@ TEST(IoAtomicFile, UncommittedWriterLeavesTargetUntouched) {
   EXPECT_FALSE(std::filesystem::exists(temporary_path_for(p)));
 }
 
+TEST(IoAtomicFile, OverwriteReplacesWrittenBytesOnly) {
+  TempDir dir;
+  const auto p = dir / "h.bin";
+  {
+    AtomicFileWriter w(p);
+    w.write("HHHH");
+    w.write(std::string(2 << 20, 'b'));  // past the buffer: part of it is on disk already
+    w.write("tail");
+    EXPECT_EQ(w.size(), 8u + (2u << 20));
+    w.overwrite(0, "head");
+    w.overwrite(w.size() - 2, "IL");
+    try {
+      w.overwrite(w.size() - 1, "xy");
+      ADD_FAILURE() << "overwrote past the end";
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find("only " + std::to_string(w.size()) + " bytes"),
+                std::string::npos)
+          << e.what();
+    }
+  }  // destroyed uncommitted: the target was never created
+  EXPECT_FALSE(std::filesystem::exists(p));
+  AtomicFileWriter w(p);
+  w.write("HHHH");
+  w.write(std::string(2 << 20, 'b'));
+  w.write("tail");
+  w.overwrite(0, "head");
+  w.overwrite(w.size() - 2, "IL");
+  w.commit();
+  EXPECT_EQ(slurp(p), "head" + std::string(2 << 20, 'b') + "taIL");
+}
+
 TEST(IoAtomicFile, StaleTemporaryIsOverwritten) {
   TempDir dir;
   const auto p = dir / "f.bin";

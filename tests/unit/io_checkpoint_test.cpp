@@ -1,8 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <filesystem>
+#include <span>
 
 #include "core/vec.hpp"
+#include "io/atomic_file.hpp"
 #include "io/checkpoint_file.hpp"
 #include "io_test_support.hpp"
 
@@ -168,6 +172,81 @@ TEST(IoCheckpoint, DuplicateSectionIsAProgrammingError) {
   b.put("x", 1.0);
   EXPECT_THROW(b.put("x", 2.0), CheckpointError);
   EXPECT_THROW(b.put("", 2.0), CheckpointError);
+}
+
+// The streaming writer: the same bytes as the builder, whatever the pieces, and the target is
+// replaced only by commit().
+TEST(IoCheckpoint, StreamingWriterWritesTheBuildersBytes) {
+  TempDir dir;
+  const auto p = dir / "checkpoint.bin";
+  const std::vector<Vec3> r{{1, 2, 3}, {-0.0, 1e-300, 1e300}, {0.1, 0.2, 0.3}};
+  {
+    CheckpointWriter w(p);
+    w.put("schema", std::uint32_t{7});
+    w.put("counters", Counters{123456789012ull, 42, 3.25, -0.125});
+    w.begin_array<Vec3>("r", r.size());  // in pieces of 2 and 1
+    w.append(std::span<const Vec3>(r.data(), 2));
+    w.append(std::span<const Vec3>(r.data() + 2, 1));
+    w.put("empty", std::vector<double>{});
+    w.put("rng", std::vector<std::uint64_t>{1, 2, 3, 0xffffffffffffffffull});
+    w.put("config", std::string("[system]\nN = 500\n"));
+    w.put("note", "");
+    EXPECT_TRUE(w.has("rng"));
+    EXPECT_FALSE(w.has("nothing"));
+    w.finish();
+    EXPECT_FALSE(std::filesystem::exists(p));  // not before commit()
+    w.commit();
+  }
+  EXPECT_EQ(read_file(p), sample_builder().bytes());
+  const CheckpointReader back(p);
+  EXPECT_EQ(back.get_vector<Vec3>("r")[1].z, 1e300);
+}
+
+TEST(IoCheckpoint, StreamingWriterLargeSectionsMatchTheBuilder) {
+  // Sections larger than the file writer's buffer (1 MiB) go straight to the file.
+  TempDir dir;
+  std::vector<double> big(300000);
+  for (std::size_t i = 0; i < big.size(); ++i) big[i] = 0.5 * static_cast<double>(i) - 7;
+  CheckpointBuilder b;
+  b.put("head", 1.5);
+  b.put("big", big);
+  b.put("tail", "end");
+  CheckpointWriter w(dir / "c.bin");
+  w.put("head", 1.5);
+  w.begin_array<double>("big", big.size());
+  for (std::size_t i = 0; i < big.size(); i += 70000) {
+    w.append(std::span<const double>(big.data() + i, std::min<std::size_t>(70000, big.size() - i)));
+  }
+  w.put("tail", "end");
+  w.commit();
+  EXPECT_EQ(read_file(dir / "c.bin"), b.bytes());
+}
+
+TEST(IoCheckpoint, StreamingWriterRefusesWrongSizesAndKeepsTheTarget) {
+  TempDir dir;
+  const auto p = dir / "checkpoint.bin";
+  write_file_atomic(p, "old");
+  {
+    CheckpointWriter w(p);
+    w.begin_array<double>("v", 3);
+    const double two[2] = {1, 2};
+    w.append(std::span<const double>(two, 2));
+    try {
+      w.put("next", 1);
+      ADD_FAILURE() << "a short section was accepted";
+    } catch (const CheckpointError& e) {
+      EXPECT_NE(std::string(e.what()).find("section 'v' is 8 bytes short"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_THROW(w.append(std::span<const double>(two, 2)), CheckpointError);  // one too many
+    EXPECT_THROW(w.finish(), CheckpointError);
+    EXPECT_THROW(w.put("", 1), CheckpointError);
+  }  // destroyed uncommitted: the temporary goes, the target stays
+  EXPECT_EQ(read_file(p), "old");
+  EXPECT_FALSE(std::filesystem::exists(temporary_path_for(p)));
+  CheckpointWriter w(p);
+  w.put("a", 1);
+  EXPECT_THROW(w.put("a", 2), CheckpointError);
 }
 
 }  // namespace

@@ -1,0 +1,117 @@
+// The engine image streamed into a checkpoint a piece at a time (engine_checkpoint.hpp) gives the
+// file the whole image gives, byte for byte, for smooth and rough engines, renumbered or not; and
+// the engine's pieces are the rows of its whole image.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "engine/initial_state.hpp"
+#include "engine/rough_engine.hpp"
+#include "io/atomic_file.hpp"
+#include "io/checkpoint_file.hpp"
+#include "io_test_support.hpp"
+#include "simulation/engine_checkpoint.hpp"
+#include "support/engine_fixtures.hpp"
+
+namespace granshear::simulation {
+namespace {
+
+template <class Engine>
+std::string whole_image_bytes(const Engine& e) {
+  io::CheckpointBuilder b;
+  b.put("before", 1.25);
+  put_engine_image(b, e.image());
+  put_rule(b, AnyRule(e.rule()));
+  return b.bytes();
+}
+
+template <class Engine>
+std::string streamed_image_bytes(const Engine& e, const std::filesystem::path& p,
+                                 std::size_t rows) {
+  io::CheckpointWriter w(p);
+  w.put("before", 1.25);
+  put_engine_image(
+      w, e.size(),
+      [&e](std::size_t begin, std::size_t end, unsigned parts) {
+        return e.image(begin, end, parts);
+      },
+      rows);
+  put_rule(w, AnyRule(e.rule()));
+  w.commit();
+  return io::read_file(p);
+}
+
+template <class Engine>
+void expect_same_file(const Engine& e) {
+  io::test::TempDir dir;
+  const std::string whole = whole_image_bytes(e);
+  // Pieces that divide N, that do not, of one row, and larger than N.
+  for (std::size_t rows :
+       {std::size_t{1}, std::size_t{7}, std::size_t{100}, e.size(), std::size_t{kImagePieceRows}}) {
+    EXPECT_EQ(streamed_image_bytes(e, dir / "c.bin", rows), whole) << rows << " rows a piece";
+  }
+}
+
+template <class Engine>
+void expect_pieces_are_rows(const Engine& e) {
+  const EngineImage all = e.image();
+  const std::size_t n = e.size(), b = n / 3, end = n / 3 + 17;
+  const EngineImage part = e.image(b, end, ~0u);
+  ASSERT_EQ(part.particles.size(), end - b);
+  for (std::size_t j = 0; j < end - b; ++j) {
+    EXPECT_EQ(std::memcmp(&part.particles[j], &all.particles[b + j], sizeof(Particle)), 0) << j;
+    EXPECT_EQ(std::memcmp(&part.events[j], &all.events[b + j], sizeof(EventSlot)), 0) << j;
+    EXPECT_EQ(part.image[j], all.image[b + j]);
+    EXPECT_EQ(part.last_collision[j], all.last_collision[b + j]);
+    EXPECT_EQ(part.order[j], all.order[b + j]);
+  }
+  EXPECT_EQ(part.omega.size(), all.omega.empty() ? 0 : end - b);
+  // Only the parts asked for.
+  const EngineImage events = e.image(0, n, kImageEvents);
+  EXPECT_TRUE(events.particles.empty());
+  EXPECT_EQ(events.events.size(), n);
+  EXPECT_TRUE(e.image(n, n, ~0u).particles.empty());
+  EXPECT_THROW(e.image(2, 1, ~0u), std::out_of_range);
+  EXPECT_THROW(e.image(0, n + 1, ~0u), std::out_of_range);
+}
+
+TEST(CheckpointStream, SmoothShearedEngine) {
+  const SystemState s0 = testing::melted_fluid(500, 0.25, 0.8, 3, 2);
+  EventEngine<ConstantAlpha> e(s0, ConstantAlpha{0.8});
+  e.run(s0.collisions + 7000);
+  expect_same_file(e);
+  expect_pieces_are_rows(e);
+}
+
+TEST(CheckpointStream, RenumberedEngine) {
+  // Internal numbering != original ids: pieces are in original ids like the whole image.
+  EngineOptions opt;
+  opt.renumber = 1;
+  opt.rebase_every_collisions = 3000;
+  const SystemState s0 = testing::melted_fluid(500, 0.25, 0.8, 4, 2);
+  EventEngine<TCModel> e(s0, TCModel{0.7, 1e-3}, opt);
+  e.run(s0.collisions + 15000);
+  bool renumbered = false;
+  const EngineImage img = e.image();
+  for (std::size_t k = 0; k < img.order.size(); ++k)
+    renumbered |= img.order[k] != static_cast<std::int32_t>(k);
+  EXPECT_TRUE(renumbered);
+  expect_same_file(e);
+  expect_pieces_are_rows(e);
+}
+
+TEST(CheckpointStream, RoughEngineWithSpins) {
+  SystemState s0 = testing::melted_fluid(500, 0.25, 0.5, 5, 2);
+  maxwell_spins(s0, 1.0, 0.1, 5);
+  RoughEngine<ConstantAlpha> e(s0, ConstantAlpha{0.9}, RoughSpheres{0.5, 0.4});
+  e.run(s0.collisions + 5000);
+  ASSERT_EQ(e.image().omega.size(), e.size());
+  expect_same_file(e);
+  expect_pieces_are_rows(e);
+}
+
+}  // namespace
+}  // namespace granshear::simulation
