@@ -877,11 +877,26 @@ class EventEngine {
     for (std::size_t k = 0; k < n; ++k) rank_[order_[k]] = static_cast<Id>(k);
     // Events are recomputed by the caller.
   }
+  // v[to[i]] = v[i] for all i, in place, one cycle of the permutation at a time: no second copy
+  // of the array (a rebuild of 10^6 spheres would otherwise hold another 64 MB for a moment).
   template <class V>
   static void permute(V& v, const std::vector<Id>& to) {
-    V out(v.size());
-    for (std::size_t i = 0; i < v.size(); ++i) out[to[i]] = v[i];
-    v.swap(out);
+    const std::size_t n = v.size();
+    std::vector<bool> done(n, false);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (done[i]) continue;
+      auto carry = v[i];  // the element that goes to to[j] next
+      for (std::size_t j = i;;) {
+        done[j] = true;
+        const auto t = static_cast<std::size_t>(to[j]);
+        if (t == i) {
+          v[i] = carry;
+          break;
+        }
+        std::swap(carry, v[t]);
+        j = t;
+      }
+    }
   }
 
   // Queue sized from the current predictions: buckets holding ~events_per_bucket events, a year

@@ -167,7 +167,7 @@ struct Simulation::Impl {
   std::unique_ptr<Sampler> sampler;
   Progress progress{true};
   double stage_cpu_start = 0;
-  Snapshot snap;                             // scratch
+  Snapshot snap;                             // scratch (empty between uses)
   std::optional<CollapseDetector> collapse;  // watches the stage for inelastic collapse
   // The crystalline order at each finished stage's end (kept in the checkpoint).
   std::vector<StageOrder> stage_orders;
@@ -544,6 +544,7 @@ struct Simulation::Impl {
     frame();
     take_snapshot();
     record_stage_order(stage_orders, ds.stage, snap);
+    release_snapshot();
     checkpoint();
     write_summary();
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
@@ -556,7 +557,9 @@ struct Simulation::Impl {
 
   double current_temperature() {
     take_snapshot();
-    return observables::kinetic_temperature(snap).T;
+    const double T = observables::kinetic_temperature(snap).T;
+    release_snapshot();
+    return T;
   }
 
   void start_collapse_window() {
@@ -594,6 +597,9 @@ struct Simulation::Impl {
   void take_snapshot() {
     with_engine(engine, [&](auto& e) { e.snapshot(snap); });
   }
+  // The scratch is given back after each use: held between uses it would add its 60 B a grain
+  // to every moment of the run, the engine's rebuilds and the next stage's engine included.
+  void release_snapshot() { snap = Snapshot{}; }
 
   void sample() {
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
@@ -607,6 +613,7 @@ struct Simulation::Impl {
     const Accumulators window = now - ds.window_start;
     const std::uint64_t events = ds.events_before + engine_events();
     sampler->measure(snap, window, SampleContext{ds.stage, ds.alpha, events, stage_beta()});
+    release_snapshot();
     ds.window_start = now;
     ds.last_sample_collisions = c;
     ds.last_sample_time = t;
@@ -686,6 +693,7 @@ struct Simulation::Impl {
                         {"Seed", std::to_string(cfg.system.seed)},
                         {"Version", kVersion}};
     io::write_xyz(dir / "snapshots" / name, snap, info);
+    release_snapshot();
     ds.last_snapshot_collisions = c;
     ++ds.snapshots;
   }
@@ -696,6 +704,7 @@ struct Simulation::Impl {
     if (c == ds.last_frame_collisions) return;
     take_snapshot();
     h5->append_frame(snap, {ds.stage, ds.alpha});
+    release_snapshot();
     ds.last_frame_collisions = c;
   }
 
@@ -1241,6 +1250,7 @@ struct Simulation::Impl {
     observe_sampler->measure(
         snap, window,
         SampleContext{ds.stage, ds.alpha, ds.events_before + engine_events(), stage_beta()});
+    release_snapshot();
     if (restart_window) observe_start = now;
     observe_stage = ds.stage;
     observe_events_before = ds.events_before;

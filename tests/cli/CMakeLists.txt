@@ -67,3 +67,8 @@ set_tests_properties(cli_sweep_slurm_profile PROPERTIES LABELS cli TIMEOUT 120)
 add_test(NAME cli_run_one_lock
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_run_one.py)
 set_tests_properties(cli_run_one_lock PROPERTIES LABELS cli TIMEOUT 60)
+
+# The run's own report of its peak resident memory in status.json (issue 20).
+add_test(NAME cli_memory COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_memory.py)
+set_tests_properties(cli_memory PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 300)
