@@ -1,6 +1,12 @@
 #include "io/checkpoint_file.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <array>
+#include <cerrno>
 #include <limits>
 
 #include "io/atomic_file.hpp"
@@ -205,12 +211,31 @@ void CheckpointWriter::commit() {
 // ---------------------------------------------------------------------------------------------
 // Reader
 
-CheckpointReader::CheckpointReader(const std::filesystem::path& path) : source_(path.string()) {
-  try {
-    data_ = read_file(path);
-  } catch (const IoError& e) {
-    throw CheckpointError("checkpoint " + source_ + ": " + e.what());
+struct CheckpointReader::File {
+  int fd = -1;
+  explicit File(int f) : fd(f) {}
+  File(const File&) = delete;
+  File& operator=(const File&) = delete;
+  ~File() {
+    if (fd >= 0) ::close(fd);
   }
+};
+
+CheckpointReader::CheckpointReader(const std::filesystem::path& path) : source_(path.string()) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    const int err = errno;
+    refuse(std::string("cannot open ") + source_ + ": " + std::strerror(err));
+  }
+  file_ = std::make_shared<File>(fd);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int err = errno;
+    refuse(std::string("cannot read ") + source_ + ": " + std::strerror(err));
+  }
+  if (S_ISDIR(st.st_mode))
+    refuse(std::string("cannot read ") + source_ + ": " + std::strerror(EISDIR));
+  size_ = static_cast<std::uint64_t>(st.st_size);
   parse();
 }
 
@@ -218,6 +243,7 @@ CheckpointReader CheckpointReader::from_bytes(std::string bytes, std::string sou
   CheckpointReader r;
   r.source_ = std::move(source);
   r.data_ = std::move(bytes);
+  r.size_ = r.data_.size();
   r.parse();
   return r;
 }
@@ -226,11 +252,54 @@ void CheckpointReader::refuse(const std::string& problem) const {
   throw CheckpointError("checkpoint " + source_ + ": " + problem);
 }
 
+void CheckpointReader::read_at(std::uint64_t offset, std::size_t size, void* out) const {
+  if (size == 0) return;
+  if (!file_) {
+    std::memcpy(out, data_.data() + offset, size);
+    return;
+  }
+  auto* p = static_cast<char*>(out);
+  std::size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::pread(file_->fd, p + done, size - done, static_cast<off_t>(offset + done));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      refuse(std::string("cannot read ") + source_ + ": " + std::strerror(err));
+    }
+    if (n == 0) refuse("truncated while being read (the file changed)");
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+std::string CheckpointReader::bytes_at(std::uint64_t offset, std::size_t size) const {
+  std::string out(size, '\0');
+  read_at(offset, size, out.data());
+  return out;
+}
+
+std::uint64_t CheckpointReader::crc_of(std::uint64_t offset, std::uint64_t size) const {
+  if (!file_) return crc64(std::string_view(data_.data() + offset, size));
+  constexpr std::size_t kPiece = 1 << 20;
+  std::string buf(static_cast<std::size_t>(std::min<std::uint64_t>(size, kPiece)), '\0');
+  std::uint64_t crc = 0;
+  while (size > 0) {
+    const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(size, kPiece));
+    read_at(offset, n, buf.data());
+    crc = crc64(std::string_view(buf.data(), n), crc);
+    offset += n;
+    size -= n;
+  }
+  return crc;
+}
+
 void CheckpointReader::parse() {
-  const std::size_t size = data_.size();
+  const std::uint64_t size = size_;
   if (size == 0) refuse("empty file (truncated: expected at least the 48-byte header)");
   const std::size_t magic_len = sizeof(kCheckpointMagic) - 1;
-  if (size < magic_len || std::memcmp(data_.data(), kCheckpointMagic, magic_len) != 0) {
+  const std::string head =
+      bytes_at(0, static_cast<std::size_t>(std::min<std::uint64_t>(size, kCheckpointHeaderSize)));
+  if (size < magic_len || std::memcmp(head.data(), kCheckpointMagic, magic_len) != 0) {
     refuse("not a granshear checkpoint (bad magic: the file does not start with \"" +
            std::string(kCheckpointMagic) + "\")");
   }
@@ -238,7 +307,7 @@ void CheckpointReader::parse() {
     refuse("truncated: expected at least " + std::to_string(kCheckpointHeaderSize) +
            " bytes (the header), found " + std::to_string(size));
   }
-  const char* h = data_.data();
+  const char* h = head.data();
   version_ = get_u32(h + 16);
   if (version_ != kCheckpointFormatVersion) {
     refuse("format version " + std::to_string(version_) + ", this build reads " +
@@ -268,12 +337,13 @@ void CheckpointReader::parse() {
     refuse("has " + std::to_string(size) + " bytes, expected " + std::to_string(expected) +
            " (trailing data: file corrupted)");
   }
-  const std::string_view payload(data_.data() + kCheckpointHeaderSize, payload_size);
-  if (crc64(payload) != payload_crc) refuse("checksum mismatch (file corrupted)");
+  if (crc_of(kCheckpointHeaderSize, payload_size) != payload_crc) {
+    refuse("checksum mismatch (file corrupted)");
+  }
 
   // Section table. The checksum matched, so a malformed table means a writer bug, but it is
   // still checked so that no read goes out of bounds.
-  std::size_t pos = kCheckpointHeaderSize;
+  std::uint64_t pos = kCheckpointHeaderSize;
   auto need = [&](std::uint64_t n, const char* what) {
     if (n > size - pos) {
       refuse("malformed section table at byte " + std::to_string(pos) + ": " + what +
@@ -282,16 +352,17 @@ void CheckpointReader::parse() {
   };
   while (pos < size) {
     need(4, "a section name length");
-    const std::uint32_t name_len = get_u32(data_.data() + pos);
+    const std::uint32_t name_len = get_u32(bytes_at(pos, 4).data());
     pos += 4;
     need(name_len, "a section name");
-    std::string name(data_.data() + pos, name_len);
+    std::string name = bytes_at(pos, name_len);
     pos += name_len;
     need(20, "a section header");
+    const std::string sh = bytes_at(pos, 20);
     Section s;
-    s.kind = get_u32(data_.data() + pos);
-    s.element_size = get_u64(data_.data() + pos + 4);
-    s.count = get_u64(data_.data() + pos + 12);
+    s.kind = get_u32(sh.data());
+    s.element_size = get_u64(sh.data() + 4);
+    s.count = get_u64(sh.data() + 12);
     pos += 20;
     if (s.kind < CheckpointBuilder::kValue || s.kind > CheckpointBuilder::kString) {
       refuse("section '" + name + "' has unknown kind " + std::to_string(s.kind));
@@ -337,7 +408,7 @@ const CheckpointReader::Section& CheckpointReader::find(std::string_view name, s
 
 std::string CheckpointReader::get_string(std::string_view name) const {
   const Section& s = find(name, CheckpointBuilder::kString, 1);
-  return std::string(data_.data() + s.offset, s.count);
+  return bytes_at(s.offset, s.count);
 }
 
 }  // namespace granshear::io

@@ -27,6 +27,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -162,7 +163,9 @@ class CheckpointWriter {
 
 class CheckpointReader {
  public:
-  // Read and verify a checkpoint file. Throws CheckpointError (also for I/O errors).
+  // Verify a checkpoint file (its checksums, read through in pieces) and keep it open: sections
+  // are read from the file when asked for, so the reader holds no image of the file (a
+  // checkpoint of 10^6 grains is ~136 MB). Throws CheckpointError (also for I/O errors).
   explicit CheckpointReader(const std::filesystem::path& path);
   // Verify an in-memory file image; `source` names it in messages.
   static CheckpointReader from_bytes(std::string bytes, std::string source);
@@ -176,14 +179,14 @@ class CheckpointReader {
   T get(std::string_view name) const {
     const Section& s = find(name, CheckpointBuilder::kValue, sizeof(T));
     T value;
-    std::memcpy(&value, data_.data() + s.offset, sizeof(T));
+    read_at(s.offset, sizeof(T), &value);
     return value;
   }
   template <CheckpointPod T>
   std::vector<T> get_vector(std::string_view name) const {
     const Section& s = find(name, CheckpointBuilder::kArray, sizeof(T));
     std::vector<T> out(s.count);
-    if (s.count > 0) std::memcpy(out.data(), data_.data() + s.offset, s.count * sizeof(T));
+    if (s.count > 0) read_at(s.offset, s.count * sizeof(T), out.data());
     return out;
   }
   std::string get_string(std::string_view name) const;
@@ -197,11 +200,19 @@ class CheckpointReader {
   };
   CheckpointReader() = default;
   void parse();
+  // Bytes [offset, offset + size) of the file (from memory or the open file).
+  void read_at(std::uint64_t offset, std::size_t size, void* out) const;
+  std::string bytes_at(std::uint64_t offset, std::size_t size) const;
+  std::uint64_t crc_of(std::uint64_t offset, std::uint64_t size) const;
+
+  struct File;  // the open file (shared by copies of the reader)
   [[noreturn]] void refuse(const std::string& problem) const;
   const Section& find(std::string_view name, std::uint32_t kind, std::uint64_t element_size) const;
 
   std::string source_;
-  std::string data_;
+  std::string data_;            // from_bytes: the image; from a file: empty
+  std::shared_ptr<File> file_;  // from a file
+  std::uint64_t size_ = 0;      // of the file image
   std::uint32_t version_ = 0;
   std::map<std::string, Section, std::less<>> sections_;
 };

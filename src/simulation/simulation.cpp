@@ -1035,8 +1035,9 @@ struct Simulation::Impl {
             ? before["state"].get<std::string>()
             : "";
     started_with = original_command(before);
-    const LoadedCheckpoint lc = choose_checkpoint();
+    LoadedCheckpoint lc = choose_checkpoint();
     restore_engine(lc);
+    lc.img = EngineImage{};  // the engine holds it now (136 B a grain less while outputs rewind)
     const std::string file = lc.path.filename().string();
     checkpoint_info = checkpoint_json(file);
     resumed_from = checkpoint_info;

@@ -249,5 +249,28 @@ TEST(IoCheckpoint, StreamingWriterRefusesWrongSizesAndKeepsTheTarget) {
   EXPECT_THROW(w.put("a", 2), CheckpointError);
 }
 
+TEST(IoCheckpoint, FileReaderReadsSectionsFromTheOpenFile) {
+  // The reader keeps the file open and reads sections when asked: a checkpoint renamed over it
+  // afterwards (the next one) does not change what it reads.
+  TempDir dir;
+  const auto p = dir / "checkpoint.bin";
+  std::vector<double> big(200000);
+  for (std::size_t i = 0; i < big.size(); ++i) big[i] = static_cast<double>(i) / 3;
+  CheckpointBuilder a;
+  a.put("big", big);
+  a.put("text", "first");
+  a.write(p);
+  const CheckpointReader r(p);
+  CheckpointBuilder b;
+  b.put("text", "second");
+  b.write(p);
+  EXPECT_EQ(r.get_vector<double>("big"), big);
+  EXPECT_EQ(r.get_string("text"), "first");
+  EXPECT_EQ(CheckpointReader(p).get_string("text"), "second");
+  // A copy of the reader shares the open file.
+  const CheckpointReader copy = r;
+  EXPECT_EQ(copy.get_vector<double>("big")[199999], big[199999]);
+}
+
 }  // namespace
 }  // namespace granshear::io
