@@ -27,12 +27,14 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
 #include <type_traits>
 #include <vector>
 
+#include "io/atomic_file.hpp"
 #include "io/error.hpp"
 
 namespace granshear::io {
@@ -92,9 +94,78 @@ class CheckpointBuilder {
   std::map<std::string, bool, std::less<>> names_;
 };
 
+// Writes a checkpoint section by section straight into the temporary of an AtomicFileWriter, so
+// that no image of the file is held in memory (a checkpoint of 10^6 grains is ~136 MB): the same
+// bytes as CheckpointBuilder::bytes() for the same sections. The header, which holds the payload's
+// size and checksum, is written first as a placeholder and filled in by finish(). Crash safety is
+// the AtomicFileWriter's: the target is replaced only by commit(); a writer destroyed before
+// (an exception) removes the temporary and leaves the target untouched.
+class CheckpointWriter {
+ public:
+  explicit CheckpointWriter(std::filesystem::path target);
+
+  template <CheckpointPod T>
+  void put(std::string_view name, const T& value) {
+    section(name, CheckpointBuilder::kValue, sizeof(T), 1);
+    data(&value, sizeof(T));
+  }
+  template <CheckpointPod T>
+  void put(std::string_view name, std::span<const T> values) {
+    begin_array<T>(name, values.size());
+    append(values);
+  }
+  template <CheckpointPod T>
+  void put(std::string_view name, const std::vector<T>& values) {
+    put(name, std::span<const T>(values));
+  }
+  void put(std::string_view name, std::string_view text) {
+    section(name, CheckpointBuilder::kString, 1, text.size());
+    data(text.data(), text.size());
+  }
+  void put(std::string_view name, const std::string& text) { put(name, std::string_view(text)); }
+  void put(std::string_view name, const char* text) { put(name, std::string_view(text)); }
+
+  // An array section of `count` elements given in pieces: begin_array, then append until all
+  // `count` are given (a CheckpointError otherwise, at the next section or at finish()).
+  template <CheckpointPod T>
+  void begin_array(std::string_view name, std::uint64_t count) {
+    section(name, CheckpointBuilder::kArray, sizeof(T), count);
+    pending_ = count * sizeof(T);
+  }
+  template <CheckpointPod T>
+  void append(std::span<const T> values) {
+    append_bytes(values.data(), values.size_bytes());
+  }
+
+  bool has(std::string_view name) const { return names_.count(std::string(name)) != 0; }
+
+  // The file is complete in the temporary (header filled in); the target is still untouched.
+  void finish();
+  // Replace the target (finish() first if not yet done): fsync, rename, fsync the directory.
+  void commit();
+  const std::filesystem::path& target() const { return file_.target(); }
+
+ private:
+  void section(std::string_view name, std::uint32_t kind, std::uint64_t element_size,
+               std::uint64_t count);
+  void data(const void* bytes, std::size_t size);
+  void append_bytes(const void* bytes, std::size_t size);
+  void check_complete() const;
+
+  AtomicFileWriter file_;
+  std::uint64_t payload_size_ = 0;
+  std::uint64_t crc_ = 0;
+  std::uint64_t pending_ = 0;  // bytes the current array section still needs
+  std::string current_;        // its name (for messages)
+  bool finished_ = false;
+  std::map<std::string, bool, std::less<>> names_;
+};
+
 class CheckpointReader {
  public:
-  // Read and verify a checkpoint file. Throws CheckpointError (also for I/O errors).
+  // Verify a checkpoint file (its checksums, read through in pieces) and keep it open: sections
+  // are read from the file when asked for, so the reader holds no image of the file (a
+  // checkpoint of 10^6 grains is ~136 MB). Throws CheckpointError (also for I/O errors).
   explicit CheckpointReader(const std::filesystem::path& path);
   // Verify an in-memory file image; `source` names it in messages.
   static CheckpointReader from_bytes(std::string bytes, std::string source);
@@ -108,14 +179,14 @@ class CheckpointReader {
   T get(std::string_view name) const {
     const Section& s = find(name, CheckpointBuilder::kValue, sizeof(T));
     T value;
-    std::memcpy(&value, data_.data() + s.offset, sizeof(T));
+    read_at(s.offset, sizeof(T), &value);
     return value;
   }
   template <CheckpointPod T>
   std::vector<T> get_vector(std::string_view name) const {
     const Section& s = find(name, CheckpointBuilder::kArray, sizeof(T));
     std::vector<T> out(s.count);
-    if (s.count > 0) std::memcpy(out.data(), data_.data() + s.offset, s.count * sizeof(T));
+    if (s.count > 0) read_at(s.offset, s.count * sizeof(T), out.data());
     return out;
   }
   std::string get_string(std::string_view name) const;
@@ -129,11 +200,19 @@ class CheckpointReader {
   };
   CheckpointReader() = default;
   void parse();
+  // Bytes [offset, offset + size) of the file (from memory or the open file).
+  void read_at(std::uint64_t offset, std::size_t size, void* out) const;
+  std::string bytes_at(std::uint64_t offset, std::size_t size) const;
+  std::uint64_t crc_of(std::uint64_t offset, std::uint64_t size) const;
+
+  struct File;  // the open file (shared by copies of the reader)
   [[noreturn]] void refuse(const std::string& problem) const;
   const Section& find(std::string_view name, std::uint32_t kind, std::uint64_t element_size) const;
 
   std::string source_;
-  std::string data_;
+  std::string data_;            // from_bytes: the image; from a file: empty
+  std::shared_ptr<File> file_;  // from a file
+  std::uint64_t size_ = 0;      // of the file image
   std::uint32_t version_ = 0;
   std::map<std::string, Section, std::less<>> sections_;
 };
