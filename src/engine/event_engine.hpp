@@ -105,6 +105,9 @@ class EventEngine {
  public:
   using Id = std::int32_t;
   static constexpr bool kRough = Model::kRough;
+  // 3 for spheres, 2 for disks (rules/grain_model.hpp: z = 0 exactly, a grid without z axis).
+  static constexpr int kDim = model_dimension<Model>;
+  using Grid = ShearedCellGridD<kDim>;
 
   EventEngine(const SystemState& s, const Rule& rule, const EngineOptions& opt = {})
       : EventEngine(s, rule, Model{}, opt) {}
@@ -120,6 +123,9 @@ class EventEngine {
     if (n < 2) throw std::invalid_argument("engine: need at least 2 particles");
     if (s.v.size() != n)
       throw std::invalid_argument("engine: positions and velocities differ in count");
+    if constexpr (kDim == 2) {
+      for (std::size_t i = 0; i < n; ++i) check_planar(i, s.r[i], s.v[i]);
+    }
     setup_geometry(s.L, s.shear_rate, s.strain, n);
     t_base_ = s.time;
     t_now_ = 0;
@@ -184,6 +190,9 @@ class EventEngine {
         order_[k] = o;
         rank_[o] = static_cast<Id>(k);
       }
+    }
+    if constexpr (kDim == 2) {
+      for (std::size_t i = 0; i < n; ++i) check_planar(i, img.particles[i].r, img.particles[i].v);
     }
     p_.resize(n);
     ev_.resize(n);
@@ -270,7 +279,7 @@ class EventEngine {
       return 0;
     }
   }
-  const ShearedCellGrid& grid() const { return grid_; }
+  const Grid& grid() const { return grid_; }
 
   // All spheres at the current time, in the primary cell (indexed by original id).
   void snapshot(Snapshot& out) const {
@@ -367,6 +376,16 @@ class EventEngine {
         throw std::invalid_argument("engine: rough spheres: " + std::string(bad->first) + " " +
                                     bad->second);
       }
+    }
+  }
+
+  // d = 2: every position and velocity must lie in the x-y plane (z = 0 exactly).
+  static void check_planar(std::size_t i, const Vec3& r, const Vec3& v) {
+    if (r.z != 0 || v.z != 0) {
+      throw std::invalid_argument(
+          "engine: hard disks (d = 2) need z = 0 and v_z = 0 exactly; "
+          "grain " +
+          std::to_string(i) + " has z = " + std::to_string(r.z) + ", v_z = " + std::to_string(v.z));
     }
   }
 
@@ -523,7 +542,7 @@ class EventEngine {
   }
 
   // The members of a block of cells (in buf_; in big_ in the pathological case of more).
-  const Id* collect(const ShearedCellGrid::Block& blk, Id& n) {
+  const Id* collect(const typename Grid::Block& blk, Id& n) {
     n = grid_.gather(blk, buf_.data(), kBuf);
     if (n >= 0) return buf_.data();
     big_.resize(p_.size());
@@ -607,7 +626,7 @@ class EventEngine {
   // superset of the pairs needed is harmless: each test is an exact prediction).
   template <bool S>
   void predict_two(const PairKernel<S>& k, Id i, Id j) {
-    ShearedCellGrid::Block blk;
+    typename Grid::Block blk;
     if (!grid_.block_union(p_[i].cell, p_[j].cell, blk)) {
       predict_one(k, i);
       predict_one(k, j);
@@ -742,12 +761,12 @@ class EventEngine {
     for (int cz = 0; cz < dims[2]; ++cz) {
       for (int cy = 0; cy < dims[1]; ++cy) {
         for (int cx = 0; cx < dims[0]; ++cx) {
-          const Id c = ShearedCellGrid::pack(cx, cy, cz);
-          if (grid_.head(c) == ShearedCellGrid::kNone) continue;
+          const Id c = Grid::pack(cx, cy, cz);
+          if (grid_.head(c) == Grid::kNone) continue;
           // Members of the forward blocks after the cell's own members.
           std::vector<Id>& ids = rb_later_;
           Id nown = 0;
-          for (Id m = grid_.head(c); m != ShearedCellGrid::kNone; m = grid_.next(m)) {
+          for (Id m = grid_.head(c); m != Grid::kNone; m = grid_.next(m)) {
             if (static_cast<std::size_t>(nown) == ids.size()) ids.resize(2 * ids.size());
             ids[nown++] = m;
           }
@@ -873,7 +892,7 @@ class EventEngine {
   HugeVector<Cold> cold_;
   HugeVector<Vec3> omega_;  // angular velocities (rough spheres only; never touched otherwise)
   std::vector<Id> order_, rank_;  // internal -> original id, original -> internal
-  ShearedCellGrid grid_;
+  Grid grid_;
   CalendarCore<EventNode> queue_;
   Accumulators acc_;
   EngineStats stats_;

@@ -1,5 +1,6 @@
 #include "engine/initial_state.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -44,7 +45,70 @@ SystemState fcc_lattice(std::int64_t n, double density) {
   return s;
 }
 
-void maxwell_velocities(SystemState& s, double temperature, std::uint64_t seed) {
+SystemState hexagonal_lattice(std::int64_t n, double density) {
+  const auto m = hexagonal_cells(n);
+  if (!m) {
+    throw std::invalid_argument(
+        "hexagonal lattice needs N = M_x M_y with M_y even and M_x >= 2, "
+        "got N = " +
+        std::to_string(n));
+  }
+  if (!(density > 0)) {
+    throw std::invalid_argument("hexagonal lattice needs a density > 0, got " +
+                                std::to_string(density));
+  }
+  const auto [mx, my] = *m;
+  SystemState s;
+  s.L = std::sqrt(static_cast<double>(n) / density);
+  const double bx = s.L / mx, by = s.L / my;
+  const double nearest = hexagonal_nearest(mx, my, s.L);
+  if (!(nearest > 1.0)) {
+    throw std::invalid_argument("hexagonal lattice of N = " + std::to_string(n) + " (" +
+                                std::to_string(mx) + " x " + std::to_string(my) + ") at density " +
+                                std::to_string(density) + " would overlap (nearest distance " +
+                                std::to_string(nearest) + " sigma)");
+  }
+  s.r.reserve(n);
+  for (int iy = 0; iy < my; ++iy) {
+    for (int ix = 0; ix < mx; ++ix) {
+      const double shift = (iy % 2 == 1) ? 0.5 : 0.0;
+      s.r.push_back({-0.5 * s.L + bx * (ix + shift + 0.25), -0.5 * s.L + by * (iy + 0.25), 0.0});
+    }
+  }
+  s.v.assign(n, Vec3{});
+  s.image.assign(n, {0, 0, 0});
+  return s;
+}
+
+SystemState square_lattice(std::int64_t n, double density) {
+  const std::optional<int> m = square_cells(n);
+  if (!m) {
+    throw std::invalid_argument("square lattice needs N = M^2 (M >= 2), got N = " +
+                                std::to_string(n));
+  }
+  if (!(density > 0) || density >= 1.0) {
+    throw std::invalid_argument("square lattice needs 0 < density < 1 (disks touching), got " +
+                                std::to_string(density));
+  }
+  SystemState s;
+  s.L = std::sqrt(static_cast<double>(n) / density);
+  const double b = s.L / *m;
+  s.r.reserve(n);
+  for (int iy = 0; iy < *m; ++iy) {
+    for (int ix = 0; ix < *m; ++ix) {
+      s.r.push_back({-0.5 * s.L + b * (ix + 0.25), -0.5 * s.L + b * (iy + 0.25), 0.0});
+    }
+  }
+  s.v.assign(n, Vec3{});
+  s.image.assign(n, {0, 0, 0});
+  return s;
+}
+
+void maxwell_velocities(SystemState& s, double temperature, std::uint64_t seed, int dimension) {
+  if (dimension != 2 && dimension != 3) {
+    throw std::invalid_argument("maxwell_velocities: dimension must be 2 or 3, got " +
+                                std::to_string(dimension));
+  }
   const std::size_t n = s.size();
   if (n < 2) throw std::invalid_argument("maxwell_velocities: need at least 2 particles");
   if (!(temperature > 0))
@@ -53,7 +117,12 @@ void maxwell_velocities(SystemState& s, double temperature, std::uint64_t seed) 
   std::vector<Vec3> V(n);
   Vec3 mean;
   for (auto& u : V) {
-    u = {rng.normal(), rng.normal(), rng.normal()};
+    if (dimension == 2) {
+      const double ux = rng.normal();
+      u = {ux, rng.normal(), 0.0};
+    } else {
+      u = {rng.normal(), rng.normal(), rng.normal()};
+    }
     mean += u;
   }
   mean *= 1.0 / static_cast<double>(n);
@@ -62,7 +131,8 @@ void maxwell_velocities(SystemState& s, double temperature, std::uint64_t seed) 
     u -= mean;
     sum2 += norm2(u);
   }
-  const double scale = std::sqrt(3.0 * (n - 1) * temperature / sum2);
+  const double dof = dimension == 2 ? 2.0 : 3.0;  // directions
+  const double scale = std::sqrt(dof * (n - 1) * temperature / sum2);
   s.v.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     s.v[i] = V[i] * scale;
@@ -103,13 +173,14 @@ void set_shear_rate(SystemState& s, double a) {
   s.shear_rate = a;
 }
 
-double profile_temperature(const SystemState& s) {
+double profile_temperature(const SystemState& s, int dimension) {
   double sum2 = 0;
   for (std::size_t i = 0; i < s.size(); ++i) {
     const Vec3 V{s.v[i].x - s.shear_rate * s.r[i].y, s.v[i].y, s.v[i].z};
     sum2 += norm2(V);
   }
-  return sum2 / (3.0 * (static_cast<double>(s.size()) - 1));
+  const double dof = dimension == 2 ? 2.0 : 3.0;  // directions
+  return sum2 / (dof * (static_cast<double>(s.size()) - 1));
 }
 
 }  // namespace granshear

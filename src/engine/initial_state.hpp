@@ -3,7 +3,9 @@
 // momentum and exactly the requested temperature, and the imposed shear profile.
 #include <cstdint>
 #include <optional>
+#include <utility>
 
+#include "core/disk_lattice.hpp"
 #include "engine/system_state.hpp"
 
 namespace granshear {
@@ -16,10 +18,20 @@ std::optional<int> fcc_cells(std::int64_t n);
 // exceeds FCC close packing (sqrt(2)).
 SystemState fcc_lattice(std::int64_t n, double density);
 
+// Hard disks (d = 2, docs/two-dimensions.md): N disks in a square box of side L = sqrt(N / n)
+// (n the number density, disks per sigma^2), z = 0 exactly.
+// Hexagonal: the M_x x M_y lattice of hexagonal_cells(N) (core/disk_lattice.hpp); throws if N has
+// none or its disks would overlap. Square: N = M^2; throws unless N is a square and n < 1. Both
+// are offset from the edges by a quarter cell.
+SystemState hexagonal_lattice(std::int64_t n, double density);
+SystemState square_lattice(std::int64_t n, double density);
+
 // Gaussian velocities from the seed, total momentum removed, rescaled so that
 // sum |V|^2 = 3 (N - 1) T exactly (N - 1 degrees of freedom per direction). Any existing shear
 // profile is kept (velocities are peculiar velocities about v_x = a y).
-void maxwell_velocities(SystemState& s, double temperature, std::uint64_t seed);
+// In d = 2 (dimension 2) only v_x and v_y are drawn (v_z = 0 exactly) and
+// sum |V|^2 = 2 (N - 1) T.
+void maxwell_velocities(SystemState& s, double temperature, std::uint64_t seed, int dimension = 3);
 
 // Rough spheres: Gaussian angular velocities from the seed (a stream of its own, so the
 // translational velocities of the same seed are unchanged), rescaled so that
@@ -35,7 +47,8 @@ double spin_temperature(const SystemState& s, double inertia);
 // v_x += (a - a_old) y.
 void set_shear_rate(SystemState& s, double a);
 
-// Temperature relative to the imposed profile, with N - 1 degrees of freedom per direction.
-double profile_temperature(const SystemState& s);
+// Temperature relative to the imposed profile, with N - 1 degrees of freedom per direction
+// (d directions: 3 for spheres, 2 for disks).
+double profile_temperature(const SystemState& s, int dimension = 3);
 
 }  // namespace granshear

@@ -11,6 +11,11 @@
 // - Membership is an intrusive singly-linked list per cell (removal walks a few links at most).
 // - Scans gather the member ids of a block of cells into a buffer (no work between the dependent
 //   loads), so the pair tests that follow can overlap their record loads.
+//
+// Dimension (a compile-time parameter; ShearedCellGrid is the 3-D grid): in d = 2 (hard disks,
+// docs/two-dimensions.md) every z is 0 exactly and the grid has no z axis: one z layer, 3 x 3
+// neighbourhoods, 3 x 4 and 4 x 4 union blocks, 4 forward neighbours; a z velocity is 0, so no
+// z face is ever crossed.
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -25,7 +30,10 @@
 
 namespace granshear {
 
-class ShearedCellGrid {
+template <int Dim = 3>
+class ShearedCellGridD {
+  static_assert(Dim == 2 || Dim == 3, "the cell grid is 2- or 3-dimensional");
+
  public:
   using Id = std::int32_t;
   static constexpr Id kNone = -1;
@@ -42,6 +50,12 @@ class ShearedCellGrid {
         sigma * slack * (sheared ? std::sqrt(1 + kMaxStrain * kMaxStrain) : 1.0), sigma * slack,
         sigma * slack};
     for (int a = 0; a < 3; ++a) {
+      if (Dim == 2 && a == 2) {  // no z axis: one layer holding z = 0
+        n_[a] = 1;
+        w_[a] = L;
+        lo_[a] = -0.5 * L;
+        continue;
+      }
       const double cells = std::floor(L / min_w[a]);
       if (cells < 4) {
         throw std::invalid_argument(
@@ -128,7 +142,7 @@ class ShearedCellGrid {
       const __m128d dt = linear_dt2(_mm_set_pd(r.y, sx), _mm_set_pd(v.y, bx), 0, ic[0], ic[1], up);
       keep_earlier(best, _mm_cvtsd_f64(dt), up & 1);
       keep_earlier(best, _mm_cvtsd_f64(_mm_unpackhi_pd(dt, dt)), 2 + (up >> 1));
-      linear_exit(2, r.z, v.z, ic[2], best);
+      if constexpr (Dim == 3) linear_exit(2, r.z, v.z, ic[2], best);
     }
     return best;
 #else
@@ -153,7 +167,7 @@ class ShearedCellGrid {
       linear_exit(0, sx, bx, ic[0], best);
     }
     linear_exit(1, r.y, v.y, ic[1], best);
-    linear_exit(2, r.z, v.z, ic[2], best);
+    if constexpr (Dim == 3) linear_exit(2, r.z, v.z, ic[2], best);
     return best;
   }
 
@@ -200,6 +214,10 @@ class ShearedCellGrid {
       b.y[k] = wrap(ic[1] + k - 1, n_[1]);
       b.z[k] = wrap(ic[2] + k - 1, n_[2]);
     }
+    if constexpr (Dim == 2) {  // the 9 cells around c
+      b.nz = 1;
+      b.z[0] = 0;
+    }
     return b;
   }
   // The 9 cells that entered the neighbourhood when a particle moved into c through `face`
@@ -236,6 +254,7 @@ class ShearedCellGrid {
     f[2].y[0] = a.y[1];
     f[2].x0 = a.x0 + 2;
     f[2].nx = 1;
+    if constexpr (Dim == 2) f[0].nz = 0;  // no layer above: the 4 forward neighbours
     return f;
   }
 
@@ -278,6 +297,10 @@ class ShearedCellGrid {
     b.nz = cnt[2];
     for (int k = 0; k < cnt[1]; ++k) b.y[k] = wrap(lo[1] + k, n_[1]);
     for (int k = 0; k < cnt[2]; ++k) b.z[k] = wrap(lo[2] + k, n_[2]);
+    if constexpr (Dim == 2) {
+      b.nz = 1;
+      b.z[0] = 0;
+    }
     return true;
   }
 
@@ -291,6 +314,10 @@ class ShearedCellGrid {
   Id gather(const Block& b, Id* out, Id cap) const {
     if (cap < 3 * 64) return gather_checked(b, out, cap);
     const int shape = (b.nx - 1) * 16 + (b.ny - 1) * 4 + (b.nz - 1);
+    if constexpr (Dim == 2) {
+      return dense_ ? gather_shape_2d<3>(shape, b, out, cap)
+                    : gather_shape_2d<1>(shape, b, out, cap);
+    }
     return dense_ ? gather_shape<3>(shape, b, out, cap) : gather_shape<1>(shape, b, out, cap);
   }
 
@@ -320,6 +347,29 @@ class ShearedCellGrid {
       case 2 * 16 + 2 * 4 + 0:
         return gather_of<M, 3, 3, 1>(b, out, cap);
       case 2 * 16 + 0 * 4 + 0:
+        return gather_of<M, 3, 1, 1>(b, out, cap);
+      case 0:
+        return gather_of<M, 1, 1, 1>(b, out, cap);
+      default:
+        return gather_checked(b, out, cap);
+    }
+  }
+
+  // The block shapes of d = 2 (one z layer).
+  template <int M>
+  Id gather_shape_2d(int shape, const Block& b, Id* out, Id cap) const {
+    switch (shape) {
+      case 2 * 16 + 2 * 4:
+        return gather_of<M, 3, 3, 1>(b, out, cap);
+      case 2 * 16 + 3 * 4:
+        return gather_of<M, 3, 4, 1>(b, out, cap);
+      case 3 * 16 + 2 * 4:
+        return gather_of<M, 4, 3, 1>(b, out, cap);
+      case 3 * 16 + 3 * 4:
+        return gather_of<M, 4, 4, 1>(b, out, cap);
+      case 0 * 16 + 2 * 4:
+        return gather_of<M, 1, 3, 1>(b, out, cap);
+      case 2 * 16 + 0 * 4:
         return gather_of<M, 3, 1, 1>(b, out, cap);
       case 0:
         return gather_of<M, 1, 1, 1>(b, out, cap);
@@ -396,8 +446,10 @@ class ShearedCellGrid {
       }
       return true;
     };
+    // d = 2: no layer above in z, only the 3 cells ahead in y and the one ahead in x.
+    constexpr int first_row = Dim == 2 ? 3 : 0;
 #pragma GCC unroll 4
-    for (int r = 0; r < 4; ++r) {
+    for (int r = first_row; r < 4; ++r) {
       const Id* heads = head_.data() + row[r];
 #pragma GCC unroll 3
       for (int ix = 0; ix < 3; ++ix) {
@@ -421,6 +473,9 @@ class ShearedCellGrid {
       for (int k = 0; k < 3; ++k) off[a][k] = wrap(ic[a] + k - 1, n_[a]) * stride[a];
     }
     // The entered layer along axis a; the other two axes run as in gather_of() (higher outer).
+    // In d = 2 the face is an x or y face, the higher other axis z, of which only the middle
+    // (the one layer) is taken.
+    constexpr int i_first = Dim == 2 ? 1 : 0, i_end = Dim == 2 ? 2 : 3;
     const int a = face >> 1;
     const int lo = a == 0 ? 1 : 0, hi = a == 2 ? 1 : 2;
     const std::ptrdiff_t base = off[a][(face & 1) ? 2 : 0];
@@ -428,7 +483,7 @@ class ShearedCellGrid {
     const std::ptrdiff_t lim =
         static_cast<std::ptrdiff_t>(cap) - 9 * M;  // as in gather_forward_of()
 #pragma GCC unroll 3
-    for (int i = 0; i < 3; ++i) {
+    for (int i = i_first; i < i_end; ++i) {
 #pragma GCC unroll 3
       for (int j = 0; j < 3; ++j) {
         Id m = head_[static_cast<std::size_t>(base + off[hi][i] + off[lo][j])];
@@ -585,5 +640,8 @@ class ShearedCellGrid {
   HugeVector<Id> head_, link_;
   bool dense_ = false;
 };
+
+// The 3-D grid (spheres).
+using ShearedCellGrid = ShearedCellGridD<3>;
 
 }  // namespace granshear

@@ -20,6 +20,9 @@
 //   contact point, v + w x arm, give the sliding velocity; its tangential part is reversed and
 //   scaled by beta by a tangential impulse, and the spins change by the torques arm x impulse / I
 //   (derived again in perform(); docs/rough-spheres.md).
+// Hard disks (dimension 2, docs/two-dimensions.md): the same plain physics in the x-y plane.
+// Every z and v_z must be 0 (checked at the start); the box has no z images (n_z = 0 only, 9
+// images per pair) and a collision's normal has no z component, so z and v_z stay 0.
 // Cost O(27 N^2) per collision: for tests only. Comparison with the engine is done modulo the
 // periodic images (difference_modulo_images); nothing is wrapped during the run.
 #include <cmath>
@@ -151,7 +154,7 @@ struct PairContact {
 };
 
 inline PairContact earliest_contact(const Vec3& ri, const Vec3& vi, const Vec3& rj, const Vec3& vj,
-                                    const Box& box, double t, double sigma) {
+                                    const Box& box, double t, double sigma, int dimension = 3) {
   const double L = box.L;
   PairContact best;
   double vmax = std::fmax(std::fabs(vi.y - vj.y), std::fabs(vi.z - vj.z));
@@ -161,7 +164,8 @@ inline PairContact earliest_contact(const Vec3& ri, const Vec3& vi, const Vec3& 
     const int nx0 = static_cast<int>(std::lround((ri.x - rj.x - ny * box.offset(t)) / L));
     vmax = std::fmax(vmax, std::fabs(vi.x - vj.x - ny * box.a * L));
     for (int nx = nx0 - 1; nx <= nx0 + 1; ++nx) {
-      for (int nz = nz0 - 1; nz <= nz0 + 1; ++nz) {
+      const int nz_lo = dimension == 2 ? 0 : nz0 - 1, nz_hi = dimension == 2 ? 0 : nz0 + 1;
+      for (int nz = nz_lo; nz <= nz_hi; ++nz) {
         const Image n{nx, ny, nz};
         Vec3 dr, dv;
         relative_to_image(ri, vi, rj, vj, box, t, n, dr, dv);
@@ -216,8 +220,15 @@ class BruteForceOracle {
   // Starts from s as given: positions are taken as unfolded coordinates at s.time, the offset
   // is delta0 = s.strain L (any value), and s.last_collision (if present) feeds the TC rule.
   BruteForceOracle(const SystemState& s, const Restitution& rule, double sigma = 1.0,
-                   const Roughness& rough = {})
-      : rule_(rule), sigma_(sigma), rough_(rough) {
+                   const Roughness& rough = {}, int dimension = 3)
+      : rule_(rule), sigma_(sigma), rough_(rough), dimension_(dimension) {
+    if (dimension != 2 && dimension != 3) {
+      throw std::invalid_argument("oracle: dimension must be 2 or 3, got " +
+                                  std::to_string(dimension));
+    }
+    if (dimension == 2 && rough.enabled) {
+      throw std::invalid_argument("oracle: rough grains are spheres (dimension 3)");
+    }
     const std::size_t n = s.size();
     if (n < 2)
       throw std::invalid_argument("oracle: need at least 2 spheres, got " + std::to_string(n));
@@ -231,6 +242,14 @@ class BruteForceOracle {
     t_ = s.time;
     r_ = s.r;
     v_ = s.v;
+    if (dimension == 2) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (s.r[i].z != 0 || s.v[i].z != 0) {
+          throw std::invalid_argument("oracle: disk " + std::to_string(i) +
+                                      " is not in the plane z = 0");
+        }
+      }
+    }
     t_ref_.assign(n, s.time);
     last_.assign(n, -kNone);
     if (s.last_collision.size() == n) last_ = s.last_collision;
@@ -253,7 +272,8 @@ class BruteForceOracle {
       Image bimg;
       for (std::int32_t i = 0; i < n; ++i) {
         for (std::int32_t j = i + 1; j < n; ++j) {
-          const PairContact pc = earliest_contact(now_[i], v_[i], now_[j], v_[j], box_, t_, sigma_);
+          const PairContact pc =
+              earliest_contact(now_[i], v_[i], now_[j], v_[j], box_, t_, sigma_, dimension_);
           if (pc.horizon < horizon) horizon = pc.horizon;
           if (pc.tau < best) {  // strict: ties keep the lexicographically first pair
             best = pc.tau;
@@ -291,6 +311,7 @@ class BruteForceOracle {
   // Angular velocity (rough spheres; zero for smooth ones) and the moment of inertia.
   Vec3 spin(std::size_t i) const { return rough_.enabled ? w_[i] : Vec3{}; }
   double inertia() const { return rough_.q * sigma_ * sigma_ / 4; }
+  int dimension() const { return dimension_; }
   double rotational_energy() const {
     double e = 0;
     for (const Vec3& w : w_) e += 0.5 * inertia() * dot(w, w);
@@ -361,6 +382,7 @@ class BruteForceOracle {
   Restitution rule_;
   double sigma_ = 1;
   Roughness rough_;
+  int dimension_ = 3;
   std::vector<Vec3> w_;  // angular velocities (rough only)
   Box box_;
   double t_ = 0, energy_loss_ = 0;

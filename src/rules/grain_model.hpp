@@ -12,6 +12,10 @@
 //                  surfaces at the contact point (docs/rough-spheres.md):
 //                    n.g' = -alpha n.g,   n x g' = -beta n x g,
 //                  beta = -1 is smooth (the spins never change), beta = +1 perfectly rough.
+//   SmoothDisks    identical smooth hard disks in d = 2 (docs/two-dimensions.md): the smooth rule
+//                  in the x-y plane. Positions and velocities stay 3-vectors with z = 0 exactly
+//                  (a contact normal then has n_z = 0, so v_z stays 0 exactly); the engine's cell
+//                  grid has no z axis. The dimension is a compile-time constant, kDimension.
 #include <optional>
 #include <string>
 #include <string_view>
@@ -24,6 +28,23 @@ struct SmoothSpheres {
   static constexpr std::string_view name = "smooth";
   friend bool operator==(const SmoothSpheres&, const SmoothSpheres&) = default;
 };
+
+// Smooth hard disks, d = 2.
+struct SmoothDisks {
+  static constexpr bool kRough = false;
+  static constexpr int kDimension = 2;
+  static constexpr std::string_view name = "smooth disks";
+  friend bool operator==(const SmoothDisks&, const SmoothDisks&) = default;
+};
+
+// The dimension of a grain model: its kDimension, 3 for a model without one (spheres).
+template <class Model>
+inline constexpr int model_dimension = 3;
+template <class Model>
+requires requires {
+  Model::kDimension;
+}
+inline constexpr int model_dimension<Model> = Model::kDimension;
 
 struct RoughSpheres {
   static constexpr bool kRough = true;

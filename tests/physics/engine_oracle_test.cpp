@@ -59,6 +59,9 @@ int wraps_between(double g0, double g1) {
 inline oracle::Roughness roughness_of(const SmoothSpheres&) {
   return {};
 }
+inline oracle::Roughness roughness_of(const SmoothDisks&) {
+  return {};
+}
 inline oracle::Roughness roughness_of(const RoughSpheres& m) {
   return {true, m.beta, m.inertia_q};
 }
@@ -78,7 +81,8 @@ Summary compare_with_oracle(const SystemState& s0, const Rule& rule, int events,
     for (std::size_t i = 0; i < n; ++i) base[i] = fast.collision_count(static_cast<int>(i));
     const std::uint64_t rebuilds0 = fast.stats().rebuilds;
     const double loss0 = fast.accumulators().energy_loss;
-    oracle::BruteForceOracle slow(start, restitution, opt.sigma, roughness_of(model));
+    oracle::BruteForceOracle slow(start, restitution, opt.sigma, roughness_of(model),
+                                  model_dimension<Model>);
     for (int k = 0; k < segment && sum.events < events; ++k, ++sum.events) {
       oracle::Collision c;
       EXPECT_TRUE(slow.next_collision(c)) << "event " << sum.events;
@@ -121,6 +125,11 @@ Summary compare_with_oracle(const SystemState& s0, const Rule& rule, int events,
       }
       EXPECT_EQ(d.ny, end.image[i][1] - start.image[i][1]) << "sphere " << i;
       EXPECT_EQ(d.nz, end.image[i][2] - start.image[i][2]) << "sphere " << i;
+      if constexpr (model_dimension<Model> == 2) {  // disks: exactly in the plane, always
+        EXPECT_EQ(end.r[i].z, 0.0) << "disk " << i;
+        EXPECT_EQ(end.v[i].z, 0.0) << "disk " << i;
+        EXPECT_EQ(end.image[i][2], 0) << "disk " << i;
+      }
     }
     const double loss = fast.accumulators().energy_loss - loss0;
     EXPECT_NEAR(loss, slow.energy_loss(), kStateTol * std::max(1.0, slow.energy_loss()));
@@ -247,6 +256,56 @@ TEST(Oracle, RoughDiluteSheared) {
       compare_with_oracle(with_spins(testing::melted_fluid(32, 0.05, 0.5, 34), 1.0, 0.4, 4),
                           ConstantAlpha{0.9}, 3000, rebasing(40), 1, RoughSpheres{0.6, 0.4});
   EXPECT_GE(s.wraps, 2);
+}
+
+}  // namespace
+}  // namespace granshear
+
+namespace granshear {
+namespace {
+
+// Hard disks (d = 2, docs/two-dimensions.md): the engine's disk model (a grid without z axis)
+// against the oracle's own 2-D physics (9 images per pair, no z), sheared and unsheared, elastic
+// and inelastic, from hexagonal and square starts. N = 64 or 100 at area fractions 0.2-0.55
+// (n = 0.25-0.7): L = 9.5-16, 7-13 cells per side. The dense runs (many collisions per sphere
+// per unit time) cross rebases; the sheared ones several strain wraps.
+TEST(Oracle, DisksElasticUnsheared) {
+  const Summary s =
+      compare_with_oracle(testing::melted_disks(100, 0.5, 0.0, 41), ConstantAlpha{1.0}, 3000,
+                          rebasing(700), kSegment, SmoothDisks{});
+  EXPECT_EQ(s.wraps, 0);
+  EXPECT_GE(s.rebases(), 3u);
+}
+TEST(Oracle, DisksInelasticUnshearedSquare) {
+  const Summary s =
+      compare_with_oracle(testing::melted_disks(64, 0.4, 0.0, 42, 20, true), ConstantAlpha{0.8},
+                          3000, rebasing(500), kSegment, SmoothDisks{});
+  EXPECT_GE(s.rebases(), 4u);
+}
+TEST(Oracle, DisksElasticSheared) {
+  const Summary s =
+      compare_with_oracle(testing::melted_disks(100, 0.5, 1.0, 43), ConstantAlpha{1.0}, 3000,
+                          rebasing(150), kSegment, SmoothDisks{});
+  EXPECT_GE(s.wraps, 2);
+  EXPECT_GE(s.rebases(), 2u);
+}
+TEST(Oracle, DisksInelasticSheared) {
+  const Summary s = compare_with_oracle(testing::melted_disks(64, 0.7, 1.0, 44), ConstantAlpha{0.7},
+                                        4000, rebasing(30), kSegment, SmoothDisks{});
+  EXPECT_GE(s.wraps, 2);
+  EXPECT_GE(s.rebases(), 2u);
+}
+TEST(Oracle, DisksTcShearedRenumbered) {
+  EngineOptions opt = rebasing(40);
+  opt.renumber = 1;
+  const Summary s = compare_with_oracle(testing::melted_disks(64, 0.5, 2.0, 45), TCModel{0.6, 0.01},
+                                        4000, opt, kSegment, SmoothDisks{});
+  EXPECT_GE(s.wraps, 4);
+}
+TEST(Oracle, DisksDiluteInelasticSheared) {
+  const Summary s = compare_with_oracle(testing::melted_disks(64, 0.1, 0.5, 46), ConstantAlpha{0.9},
+                                        2000, rebasing(40), 1, SmoothDisks{});
+  EXPECT_GE(s.wraps, 1);
 }
 
 }  // namespace

@@ -26,6 +26,24 @@ inline SystemState melted_fluid(std::int64_t n_particles, double density, double
   return s;
 }
 
+// Hard disks (d = 2): a hexagonal lattice (N = M_x M_y) or, if `square`, a square one (N = M^2)
+// at number density n (disks per sigma^2), Maxwell velocities in the plane at T = 1, melted
+// elastically, then given the shear profile a y.
+inline SystemState melted_disks(std::int64_t n_particles, double density, double shear_rate,
+                                std::uint64_t seed, double melt_per_particle = 20,
+                                bool square = false) {
+  SystemState s =
+      square ? square_lattice(n_particles, density) : hexagonal_lattice(n_particles, density);
+  maxwell_velocities(s, 1.0, seed, 2);
+  if (melt_per_particle > 0) {
+    EventEngine<ConstantAlpha, SmoothDisks> e(s, ConstantAlpha{1.0});
+    e.run(static_cast<std::uint64_t>(melt_per_particle * n_particles));
+    s = e.state();
+  }
+  set_shear_rate(s, shear_rate);
+  return s;
+}
+
 // Smallest pair distance (Lees-Edwards minimum image) of a synchronized state, O(N^2).
 inline double min_pair_distance(const SystemState& s) {
   const LeesEdwards le{s.L, s.shear_rate, s.strain};
