@@ -23,6 +23,9 @@
 //   virtual calls, no allocation). Rough spheres keep their angular velocities in an array of
 //   their own that only a collision touches (spins are constant in free flight and do not change
 //   a contact time); the smooth model has no such array and no branch for it.
+// - Hard disks (SmoothDisks, d = 2, docs/two-dimensions.md) are the smooth model with the
+//   dimension 2 as a compile-time constant: positions and velocities keep their z lanes, exactly
+//   0 (a contact normal has n_z = 0), and the cell grid has no z axis (ShearedCellGridD<2>).
 // - Pieces in their own headers: the per-sphere event records (event_record.hpp), the best-pair
 //   tracker (best_pair.hpp) and the SSE2 first passes of the scans (simd_scan.hpp; the scalar
 //   forms, selected by GRANSHEAR_NO_SIMD, give the same results bit for bit).

@@ -198,3 +198,70 @@ TEST(ShearedCellGrid, EnteringGatherEqualsEnteringBlock) {
 
 }  // namespace
 }  // namespace granshear
+
+// The grid of hard disks (d = 2, docs/two-dimensions.md): one z layer; every neighbourhood is the
+// 3 x 3 cells around (no cell listed twice), the forward half is 4 cells, the entered layer 3,
+// the union of two neighbouring cells' blocks 3 or 4 cells per axis in x and y; every gather lists
+// each member once, and the fast gathers equal the block gathers exactly.
+namespace granshear {
+namespace {
+
+TEST(ShearedCellGrid2D, NeighbourhoodsHaveNoZAxis) {
+  const double L = 12.0;
+  for (const double density : {0.3, 0.9, 3.0}) {
+    const int n = static_cast<int>(density * L * L);
+    ShearedCellGridD<2> g;
+    g.init(L, true, 1.0, n);
+    ASSERT_EQ(g.dims()[2], 1);
+    Rng rng(31);
+    std::vector<int> cell(n);
+    for (int i = 0; i < n; ++i) {
+      const Vec3 r{(rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L, 0.0};
+      cell[i] = g.cell_of(r, 0.2);
+      g.insert(i, cell[i]);
+    }
+    // A z velocity of 0 never leaves through a z face.
+    const auto ex = g.exit(cell[0], Vec3{0, 0, 0}, Vec3{0, 0, 0}, 0.2, 0.0);
+    EXPECT_EQ(ex.dt, kNever);
+    const auto& d = g.dims();
+    std::vector<ShearedCellGridD<2>::Id> a(4096), b(4096);
+    long around = 0, forward = 0, entering = 0, unions = 0;
+    for (int y = 0; y < d[1]; ++y) {
+      for (int x = 0; x < d[0]; ++x) {
+        const auto c = ShearedCellGridD<2>::pack(x, y, 0);
+        const auto blk = g.block_around(c);
+        EXPECT_EQ(blk.nx * blk.ny * blk.nz, 9);
+        around += g.gather(blk, a.data(), 4096);
+        const auto nf = g.gather_forward(c, a.data(), 4096);
+        int nb = 0;
+        for (const auto& f : g.forward_half(c)) nb += g.gather(f, b.data() + nb, 4096 - nb);
+        ASSERT_EQ(nf, nb);
+        for (int k = 0; k < nf; ++k) ASSERT_EQ(a[k], b[k]);
+        forward += nf;
+        for (int face = 0; face < 4; ++face) {
+          const auto ne = g.gather_entering(c, face, a.data(), 4096);
+          const auto nbe = g.gather(g.block_entering(c, face), b.data(), 4096);
+          ASSERT_EQ(ne, nbe) << "face " << face;
+          for (int k = 0; k < ne; ++k) ASSERT_EQ(a[k], b[k]);
+          entering += ne;
+        }
+        // The union with the cell diagonally ahead: 4 x 4 cells, each member once.
+        typename ShearedCellGridD<2>::Block u;
+        ASSERT_TRUE(
+            g.block_union(c, ShearedCellGridD<2>::pack((x + 1) % d[0], (y + 1) % d[1], 0), u));
+        EXPECT_EQ(u.nx * u.ny * u.nz, 16);
+        const auto nu = g.gather(u, a.data(), 4096);
+        std::vector<int> seen(n, 0);
+        for (int k = 0; k < nu; ++k) ASSERT_EQ(++seen[a[k]], 1) << "listed twice";
+        unions += nu;
+      }
+    }
+    EXPECT_EQ(around, 9L * n);
+    EXPECT_EQ(forward, 4L * n);
+    EXPECT_EQ(entering, 4L * 3L * n);
+    EXPECT_EQ(unions, 16L * n);
+  }
+}
+
+}  // namespace
+}  // namespace granshear
