@@ -5,9 +5,11 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <set>
 #include <sstream>
 
+#include "core/disk_lattice.hpp"
 #include "granshear/version.hpp"
 #include "io/atomic_file.hpp"
 #include "io/number_format.hpp"
@@ -19,8 +21,9 @@ using namespace std::string_literals;
 
 const std::vector<std::string> kTopKeys = {"system", "stage", "output", "engine", "meta"};
 const std::vector<std::string> kSystemKeys = {
-    "N",           "density",   "box",   "lattice",   "seed",
-    "temperature", "init_file", "model", "inertia_q", "rotational_temperature"};
+    "N",           "density",      "box",   "lattice",   "seed",
+    "temperature", "init_file",    "model", "inertia_q", "rotational_temperature",
+    "dimension",   "area_fraction"};
 // The stage keys: the fixed ones, `rule`, and the parameters of every collision rule
 // (rules/registry.hpp).
 std::vector<std::string> stage_keys() {
@@ -306,6 +309,142 @@ std::string density_limit_note(double n) {
          "; random close packing is phi = 0.64)";
 }
 
+// [system] with dimension = 2 (hard disks, docs/two-dimensions.md): the keys of read_system()
+// with their 2-D meaning (density n sigma^2, box the side of the square), area_fraction as
+// another way to give the density, the 2-D lattices, and the 3-D-only keys refused by name.
+SystemConfig read_disk_system(const Section& s, const toml::table* t, SystemConfig c) {
+  c.dimension = 2;
+  c.lattice = "hexagonal";
+  const std::string only_smooth = " (dimension = 2 has smooth hard disks only)";
+  for (const char* k : {"inertia_q", "rotational_temperature"}) {
+    if (s.has(k)) {
+      s.value_error(k, "is a parameter of rough spheres, which are not available in 2-D: remove " +
+                           std::string(k) + only_smooth);
+    }
+  }
+  if (auto m = s.string("model")) {
+    if (*m != "smooth") {
+      s.value_error("model", "is not available in 2-D: allowed value with dimension = 2: smooth" +
+                                 only_smooth);
+    }
+  }
+  if (c.init_file) {
+    s.value_error("init_file",
+                  "is not available with dimension = 2: a 2-D run starts from a lattice "
+                  "(remove init_file, or use dimension = 3)");
+  }
+  if (auto n = s.integer("N")) {
+    if (*n <= 0) s.range_error("N", "must be > 0 (the number of disks)");
+    if (*n > kMaxParticles) s.range_error("N", "must be at most " + std::to_string(kMaxParticles));
+    c.N = *n;
+  } else {
+    throw ConfigError("system.N",
+                      "config: system.N is required (the number of disks; with lattice "
+                      "'hexagonal' N = M_x M_y with M_y even, e.g. 780 = 26 x 30)" +
+                          location(t));
+  }
+  if (auto l = s.string("lattice")) {
+    if (*l != "hexagonal" && *l != "square") {
+      s.value_error("lattice",
+                    "is not a 2-D lattice: allowed values with dimension = 2: "
+                    "hexagonal, square" +
+                        (*l == "fcc" ? std::string(" ('fcc' is the 3-D lattice)")
+                                     : suggestion(*l, {"hexagonal", "square"})));
+    }
+    c.lattice = *l;
+  }
+  const int given = s.has("density") + s.has("box") + s.has("area_fraction");
+  if (given != 1) {
+    throw ConfigError(
+        "system.density",
+        "config: " +
+            std::string(given == 0 ? "none of system.density, system.area_fraction and "
+                                     "system.box is given"
+                                   : "more than one of system.density, system.area_fraction "
+                                     "and system.box is given") +
+            "; give exactly one (dimension = 2: density = N / L^2, area_fraction = pi n / 4, box "
+            "= L the side of the square)" +
+            location(t));
+  }
+  const double n_max = 4 * kMaxAreaFraction / std::numbers::pi;
+  const std::string range = "must be in (0, " + format_shortest(n_max) +
+                            "] (area fraction pi n / 4 up to " + format_shortest(kMaxAreaFraction) +
+                            ", below random close packing " + "of disks, 0.82)";
+  if (auto phi = s.number("area_fraction")) {
+    if (!(*phi > 0 && *phi <= kMaxAreaFraction)) {
+      s.range_error("area_fraction", "must be in (0, " + format_shortest(kMaxAreaFraction) +
+                                         "] (random close packing of disks is 0.82)");
+    }
+    c.density = 4 * *phi / std::numbers::pi;
+  }
+  if (auto n = s.number("density")) {
+    if (!(*n > 0 && *n <= n_max)) s.range_error("density", range);
+    c.density = *n;
+  }
+  if (auto L = s.number("box")) {
+    if (*L <= 0) s.range_error("box", "must be > 0 (the side L of the square, in units of sigma)");
+    const double n = static_cast<double>(*c.N) / (*L * *L);
+    if (!(n <= n_max)) {
+      throw ConfigError("system.box", "config: system.box = " + show(*s.node("box")) +
+                                          " with N = " + std::to_string(*c.N) + " gives density " +
+                                          format_shortest(n) + " = N / L^2, which " + range +
+                                          location(s.node("box")));
+    }
+    c.box = *L;
+  }
+  const double density = c.density ? *c.density : static_cast<double>(*c.N) / (*c.box * *c.box);
+  const double L = std::sqrt(static_cast<double>(*c.N) / density);
+  if (c.lattice == "hexagonal") {
+    const auto m = hexagonal_cells(*c.N);
+    if (!m) {
+      throw ConfigError("system.N", "config: system.N = " + std::to_string(*c.N) +
+                                        " is not valid for lattice 'hexagonal': it holds N = M_x "
+                                        "M_y disks with M_y even and M_x >= 2 (an even N >= 4)" +
+                                        location(s.node("N")));
+    }
+    if (!(hexagonal_nearest(m->first, m->second, L) > 1.0)) {
+      throw ConfigError(
+          "system.N",
+          "config: system.N = " + std::to_string(*c.N) + " makes a " + std::to_string(m->first) +
+              " x " + std::to_string(m->second) +
+              " hexagonal lattice whose disks overlap at density " + format_shortest(density) +
+              " (nearest distance " + format_shortest(hexagonal_nearest(m->first, m->second, L)) +
+              " sigma): choose N = M_x M_y with M_y / M_x near 2 / sqrt(3) (e.g. 780 = 26 x 30), "
+              "a lower density or lattice = \"square\"" +
+              location(s.node("N")));
+    }
+  } else if (const auto m = square_cells(*c.N); !m || !(L / *m > 1.0)) {
+    throw ConfigError("system.N",
+                      "config: system.N = " + std::to_string(*c.N) +
+                          (!m ? " is not valid for lattice 'square': it holds N = M^2 disks "
+                                "(M >= 2), e.g. 400 or 900"
+                              : " on a square lattice overlaps at density " +
+                                    format_shortest(density) + " (a square lattice needs n < 1)") +
+                          location(s.node("N")));
+  }
+  if (auto seed = s.integer("seed")) {
+    if (*seed < 0) s.range_error("seed", "must be >= 0");
+    c.seed = static_cast<std::uint64_t>(*seed);
+  }
+  if (auto T = s.number("temperature")) {
+    if (*T <= 0) s.range_error("temperature", "must be > 0");
+    c.temperature = *T;
+  }
+  return c;
+}
+
+// The outputs of a 2-D run: no H5MD trajectory yet (docs/two-dimensions.md); off by default,
+// refused when asked for.
+void check_disk_output(const toml::table& root, OutputConfig& out) {
+  Section s(sub_table(root, "output"), "output");
+  if (s.boolean("h5md").value_or(false)) {
+    s.value_error("h5md",
+                  "is not available with dimension = 2 (hard disks have the extended XYZ "
+                  "snapshots, timeseries.csv and profiles.csv): set h5md = false");
+  }
+  out.h5md = false;
+}
+
 // ---------------------------------------------------------------------------------------------
 
 SystemConfig read_system(const toml::table& root, const std::filesystem::path& base_dir) {
@@ -320,6 +459,19 @@ SystemConfig read_system(const toml::table& root, const std::filesystem::path& b
     c.init_file = p.string();
   }
   const bool from_file = c.init_file.has_value();
+  if (auto d = s.integer("dimension")) {
+    if (*d != 2 && *d != 3) {
+      s.value_error("dimension",
+                    "is not supported: allowed values: 2 (hard disks), 3 (hard spheres, the "
+                    "default)");
+    }
+    if (*d == 2) return read_disk_system(s, t, c);
+  }
+  if (s.has("area_fraction")) {
+    s.value_error("area_fraction",
+                  "is a key of 2-D runs (hard disks): set dimension = 2, or give the 3-D number "
+                  "density with density = N / L^3");
+  }
 
   if (auto n = s.integer("N")) {
     if (*n <= 0) s.range_error("N", "must be > 0 (the number of grains)");
@@ -332,6 +484,12 @@ SystemConfig read_system(const toml::table& root, const std::filesystem::path& b
                           location(t));
   }
   if (auto l = s.string("lattice")) {
+    if (*l == "hexagonal" || *l == "square") {
+      s.value_error("lattice",
+                    "is a 2-D lattice: allowed values with dimension = 3: 'fcc' (set "
+                    "dimension = 2 for hard disks on a " +
+                        *l + " lattice)");
+    }
     if (*l != "fcc") s.value_error("lattice", "is not supported: allowed values: 'fcc'");
     c.lattice = *l;
   }
@@ -716,6 +874,9 @@ std::map<std::string, std::string> read_meta(const toml::table& root) {
 
 double RunConfig::box_length() const {
   if (system.box) return *system.box;
+  if (system.density && system.N && system.dimension == 2) {
+    return std::sqrt(static_cast<double>(*system.N) / *system.density);
+  }
   if (system.density && system.N) {
     return std::cbrt(static_cast<double>(*system.N) / *system.density);
   }
@@ -902,6 +1063,7 @@ RunConfig config_from_table(const toml::table& root, std::string_view source_nam
   c.system = read_system(root, base_dir);
   c.stages = read_stages(root, c.system);
   c.output = read_output(root);
+  if (c.system.dimension == 2) check_disk_output(root, c.output);
   c.engine = read_engine(root);
   c.meta = read_meta(root);
   return c;
@@ -990,6 +1152,7 @@ std::string to_toml(const RunConfig& c, const std::map<std::string, std::string>
   }
 
   o += "\n[system]\n";
+  if (c.system.dimension != 3) o += toml_line("dimension", std::int64_t{c.system.dimension});
   if (c.system.N) o += toml_line("N", std::int64_t{*c.system.N});
   if (c.system.density) o += toml_line("density", *c.system.density);
   if (c.system.box) o += toml_line("box", *c.system.box);

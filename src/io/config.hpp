@@ -51,7 +51,14 @@ struct ShearRate {
   friend bool operator==(const ShearRate&, const ShearRate&) = default;
 };
 
+// Hard disks (system.dimension = 2, docs/two-dimensions.md): the largest area fraction accepted,
+// phi = pi n sigma^2 / 4 = 0.8 (n = 1.0186), just below random close packing of disks (0.82).
+inline constexpr double kMaxAreaFraction = 0.8;
+
 struct SystemConfig {
+  // 3: hard spheres (the default); 2: hard disks in the x-y plane (density is then n sigma^2,
+  // box the square's side, lattice "hexagonal" or "square", model "smooth" only).
+  int dimension = 3;
   std::optional<std::int64_t> N;  // required unless init_file gives it
   std::optional<double> density;  // n sigma^3; exactly one of density and box
   std::optional<double> box;      // L / sigma

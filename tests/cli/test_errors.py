@@ -59,6 +59,21 @@ CASES = [
      GOOD_STAGE.replace("collisions", "shear_rate = 1.0\ncollisions"), {}, [], 2, ["system"]),
     ("lattice not supported", GOOD_SYSTEM + "lattice = 'bcc'\n" + GOOD_STAGE, {}, [], 2,
      ["lattice", "fcc"]),
+    # --- hard disks (system.dimension = 2, docs/two-dimensions.md) ---
+    ("dimension not 2 or 3", GOOD_SYSTEM + "dimension = 4\n" + GOOD_STAGE, {}, [], 2,
+     ["system.dimension = 4", "allowed values: 2 (hard disks), 3"]),
+    ("3-D lattice in 2-D", "[system]\ndimension = 2\nN = 780\narea_fraction = 0.4\n"
+     "lattice = 'fcc'\n" + GOOD_STAGE, {}, [], 2,
+     ["system.lattice = 'fcc'", "hexagonal, square"]),
+    ("2-D lattice in 3-D", GOOD_SYSTEM + "lattice = 'square'\n" + GOOD_STAGE, {}, [], 2,
+     ["system.lattice = 'square'", "2-D lattice", "dimension = 2"]),
+    ("rough-sphere key in 2-D", "[system]\ndimension = 2\nN = 780\narea_fraction = 0.4\n"
+     "inertia_q = 0.4\n" + GOOD_STAGE, {}, [], 2,
+     ["system.inertia_q = 0.4", "not available in 2-D"]),
+    ("rough model in 2-D", "[system]\ndimension = 2\nN = 780\narea_fraction = 0.4\n"
+     "model = 'rough'\n" + GOOD_STAGE, {}, [], 2, ["system.model = 'rough'", "2-D"]),
+    ("N not a hexagonal lattice", "[system]\ndimension = 2\nN = 781\narea_fraction = 0.4\n" +
+     GOOD_STAGE, {}, [], 2, ["system.N = 781", "hexagonal"]),
     ("negative seed", GOOD_SYSTEM + "seed = -1\n" + GOOD_STAGE, {}, [], 2, ["seed", ">= 0"]),
     ("temperature <= 0", GOOD_SYSTEM + "temperature = 0\n" + GOOD_STAGE, {}, [], 2,
      ["temperature", "> 0"]),

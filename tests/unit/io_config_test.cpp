@@ -581,3 +581,102 @@ TEST(IoConfigRough, BadValuesAreRefused) {
 
 }  // namespace
 }  // namespace granshear::io
+
+// Hard disks (system.dimension = 2, docs/two-dimensions.md).
+namespace granshear::io {
+namespace {
+
+const std::string kDisks = R"(
+[system]
+dimension = 2
+N = 780
+area_fraction = 0.4
+[[stage]]
+alpha = 0.9
+shear_rate = "energy-balance"
+collisions = 1000
+)";
+
+TEST(IoConfigDisks, AreaFractionDensityAndBox) {
+  const RunConfig c = parse_config(kDisks);
+  EXPECT_EQ(c.system.dimension, 2);
+  EXPECT_EQ(c.system.lattice, "hexagonal");
+  ASSERT_TRUE(c.system.density);
+  EXPECT_DOUBLE_EQ(*c.system.density, 4 * 0.4 / M_PI);
+  EXPECT_DOUBLE_EQ(c.box_length(), std::sqrt(780 / *c.system.density));
+  // The written configuration reads back equal, and says dimension = 2.
+  const std::string again = to_toml(c);
+  EXPECT_NE(again.find("dimension = 2"), std::string::npos) << again;
+  EXPECT_EQ(parse_config(again), c);
+  const RunConfig sq =
+      parse_config(replace(replace(kDisks, "N = 780", "N = 400\nlattice = \"square\""),
+                           "area_fraction = 0.4", "box = 25"));
+  EXPECT_EQ(sq.system.lattice, "square");
+  EXPECT_DOUBLE_EQ(sq.box_length(), 25.0);
+  // Spheres are unchanged: no dimension key written.
+  EXPECT_EQ(to_toml(parse_config(kMinimal)).find("dimension"), std::string::npos);
+}
+
+TEST(IoConfigDisksErrors, BadDimension) {
+  expect_error(replace(kMinimal, "N = 500", "N = 500\ndimension = 4"),
+               {"system.dimension = 4", "allowed values: 2 (hard disks), 3"});
+  expect_error(replace(kMinimal, "N = 500", "N = 500\ndimension = 1"), {"system.dimension = 1"});
+  expect_error(replace(kMinimal, "N = 500", "N = 500\ndimension = \"2\""),
+               {"system.dimension must be an integer"});
+}
+
+TEST(IoConfigDisksErrors, LatticeThatDoesNotFitTheDimension) {
+  expect_error(replace(kDisks, "N = 780", "N = 780\nlattice = \"fcc\""),
+               {"system.lattice = 'fcc'", "allowed values with dimension = 2: hexagonal, square",
+                "3-D lattice"});
+  expect_error(replace(kMinimal, "N = 500", "N = 500\nlattice = \"hexagonal\""),
+               {"system.lattice = 'hexagonal'", "2-D lattice", "'fcc'", "dimension = 2"});
+  expect_error(replace(kDisks, "N = 780", "N = 780\nlattice = \"hexagnal\""),
+               {"system.lattice = 'hexagnal'", "did you mean 'hexagonal'"});
+  expect_error(replace(kDisks, "N = 780", "N = 781"),
+               {"system.N = 781", "lattice 'hexagonal'", "M_y even"});
+  expect_error(replace(kDisks, "N = 780", "N = 780\nlattice = \"square\""),
+               {"system.N = 780", "lattice 'square'", "M^2"});
+  // 2 x 13 rows far apart: the disks of a row overlap.
+  expect_error(replace(kDisks, "N = 780", "N = 26"), {"system.N = 26", "overlap"});
+}
+
+TEST(IoConfigDisksErrors, ThreeDimensionalKeysInATwoDimensionalRun) {
+  expect_error(replace(kDisks, "N = 780", "N = 780\nmodel = \"rough\""),
+               {"system.model = 'rough'", "not available in 2-D", "smooth"});
+  expect_error(replace(kDisks, "N = 780", "N = 780\ninertia_q = 0.4"),
+               {"system.inertia_q = 0.4", "rough spheres", "not available in 2-D"});
+  expect_error(replace(kDisks, "N = 780", "N = 780\nrotational_temperature = 1"),
+               {"system.rotational_temperature", "not available in 2-D"});
+  expect_error(kDisks + "beta = 0.5\n", {"beta", "rough spheres"});
+  expect_error(replace(kDisks, "N = 780", "N = 780\ninit_file = \"s.xyz\""),
+               {"system.init_file", "dimension = 2"});
+  // And the 2-D key in a 3-D run.
+  expect_error(replace(kMinimal, "density = 0.25", "area_fraction = 0.3"),
+               {"system.area_fraction = 0.3", "2-D", "dimension = 2"});
+}
+
+TEST(IoConfigDisksErrors, DensityRange) {
+  expect_error(replace(kDisks, "area_fraction = 0.4", "area_fraction = 0.9"),
+               {"system.area_fraction = 0.9", "(0, 0.8]"});
+  expect_error(replace(kDisks, "area_fraction = 0.4", "density = 1.2"),
+               {"system.density = 1.2", "area fraction"});
+  expect_error(replace(kDisks, "area_fraction = 0.4", "box = 10"), {"system.box = 10", "N / L^2"});
+  expect_error(replace(kDisks, "area_fraction = 0.4", "area_fraction = 0.4\ndensity = 0.5"),
+               {"more than one of system.density"});
+  expect_error(replace(kDisks, "area_fraction = 0.4", ""), {"none of system.density"});
+}
+
+}  // namespace
+}  // namespace granshear::io
+
+namespace granshear::io {
+namespace {
+TEST(IoConfigDisksErrors, NoH5mdIn2D) {
+  EXPECT_FALSE(parse_config(kDisks).output.h5md);
+  expect_error(kDisks + "[output]\nh5md = true\n",
+               {"output.h5md = true", "not available with dimension = 2", "h5md = false"});
+  EXPECT_FALSE(parse_config(kDisks + "[output]\nh5md = false\n").output.h5md);
+}
+}  // namespace
+}  // namespace granshear::io
