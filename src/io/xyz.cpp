@@ -55,7 +55,7 @@ void check_snapshot(const Snapshot& s) {
   }
 }
 
-std::string header(const Snapshot& s, const XyzInfo& extra) {
+std::string header(const Snapshot& s, const XyzInfo& extra, int dimension = 3) {
   const double L = s.L, d = s.offset;
   const Vec3 a1{L, 0, 0}, a2{d, L, 0}, a3{0, 0, L};
   // Cell centred on 0; the reader recomputes the centre with the same expression.
@@ -84,7 +84,7 @@ std::string header(const Snapshot& s, const XyzInfo& extra) {
   append_g17(h, s.shear_rate);
   h += " LeesEdwardsOffset=";
   append_g17(h, s.offset);
-  h += " pbc=\"T T T\"";
+  h += dimension == 2 ? " pbc=\"T T F\"" : " pbc=\"T T T\"";
   for (const auto& [k, v] : extra) {
     if (!valid_key(k)) throw XyzError("xyz: invalid comment-line key '" + k + "'");
     if (kReservedKeys.count(k)) {
@@ -121,6 +121,9 @@ void append_particle(std::string& out, const Snapshot& s, std::size_t i, const s
 void check_options(const XyzOptions& opt) {
   if (opt.species.empty() || opt.species.find_first_of(" \t\n\r") != std::string::npos) {
     throw XyzError("xyz: species name '" + opt.species + "' must be one word");
+  }
+  if (opt.dimension != 2 && opt.dimension != 3) {
+    throw XyzError("xyz: dimension must be 2 or 3, got " + std::to_string(opt.dimension));
   }
 }
 
@@ -286,7 +289,7 @@ double parse_number(const std::string& value, const std::string& key, const Read
 std::string format_xyz(const Snapshot& s, const XyzInfo& extra, const XyzOptions& opt) {
   check_snapshot(s);
   check_options(opt);
-  std::string out = header(s, extra);
+  std::string out = header(s, extra, opt.dimension);
   out.reserve(out.size() + s.size() * 150);
   for (std::size_t i = 0; i < s.size(); ++i) append_particle(out, s, i, opt.species, opt.radius);
   return out;
@@ -297,7 +300,7 @@ void write_xyz(const std::filesystem::path& path, const Snapshot& s, const XyzIn
   check_snapshot(s);
   check_options(opt);
   AtomicFileWriter w(path);
-  w.write(header(s, extra));
+  w.write(header(s, extra, opt.dimension));
   std::string chunk;
   chunk.reserve(1 << 20);
   for (std::size_t i = 0; i < s.size(); ++i) {

@@ -37,6 +37,9 @@ struct XyzOptions {
   // Species name of every grain. ASE needs a chemical symbol; OVITO takes any name.
   std::string species = "Ar";
   double radius = 0.5;  // sigma / 2
+  // 2: hard disks (docs/two-dimensions.md): pbc="T T F", so that ASE and OVITO take the
+  // snapshot as a 2-D cell periodic in x and y (z = 0 for every disk; a3 stays (0, 0, L)).
+  int dimension = 3;
 };
 
 // The file text.

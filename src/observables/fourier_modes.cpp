@@ -28,12 +28,17 @@ double density_mode_floor(std::size_t N) {
 double velocity_mode_floor(double T, std::size_t N) {
   return 2.0 * std::sqrt(T / static_cast<double>(N));
 }
-double temperature_mode_floor(double T, std::size_t N) {
-  return 2.0 * std::sqrt(2.0 / 3.0) * T / std::sqrt(static_cast<double>(N));
+double temperature_mode_floor(double T, std::size_t N, int dimension) {
+  // |V|^2 / d of a Maxwellian in d dimensions has variance 2 T^2 / d.
+  const double d = dimension == 2 ? 2.0 : 3.0;
+  return 2.0 * std::sqrt(2.0 / d) * T / std::sqrt(static_cast<double>(N));
 }
 
-FourierModes::FourierModes(std::vector<int> m_list, ModeAxis axis)
-    : m_(std::move(m_list)), axis_(axis) {
+FourierModes::FourierModes(std::vector<int> m_list, ModeAxis axis, int dimension)
+    : m_(std::move(m_list)), axis_(axis), dimension_(dimension) {
+  if (dimension != 2 && dimension != 3) {
+    throw std::invalid_argument("FourierModes: dimension must be 2 or 3");
+  }
   if (m_.empty()) throw std::invalid_argument("FourierModes: empty list of mode numbers");
   for (int m : m_) {
     if (m <= 0) throw std::invalid_argument("FourierModes: mode numbers must be positive");
@@ -49,9 +54,10 @@ const std::vector<ModeSet>& FourierModes::measure(const Snapshot& s) {
   double sq = 0;
   const double k1 = 2.0 * std::numbers::pi / s.L;
   const bool along_y = axis_ == ModeAxis::y;
+  const double dof = dimension_ == 2 ? 2.0 : 3.0;
   for (std::size_t j = 0; j < n; ++j) {
     const Vec3 V = s.peculiar(j);
-    const double e = norm2(V) / 3.0;
+    const double e = norm2(V) / dof;
     sq += e;
     const double x = along_y ? s.r[j].y : s.r[j].z;
     for (std::size_t q = 0; q < nm; ++q) {
@@ -79,7 +85,8 @@ const std::vector<ModeSet>& FourierModes::measure(const Snapshot& s) {
     };
     const double fv = n > 0 ? velocity_mode_floor(Tbar, n) : 0.0;
     set(ModeField::density, a[0], n > 0 ? density_mode_floor(n) : 0.0);
-    set(ModeField::temperature, a[1] - Tbar * a[0], n > 0 ? temperature_mode_floor(Tbar, n) : 0.0);
+    set(ModeField::temperature, a[1] - Tbar * a[0],
+        n > 0 ? temperature_mode_floor(Tbar, n, dimension_) : 0.0);
     set(ModeField::ux, a[2], fv);
     set(ModeField::uy, a[3], fv);
     set(ModeField::uz, a[4], fv);

@@ -42,7 +42,7 @@ const char* mode_field_name(ModeField f);  // "n", "T", "ux", "uy", "uz"
 
 double density_mode_floor(std::size_t N);
 double velocity_mode_floor(double T, std::size_t N);
-double temperature_mode_floor(double T, std::size_t N);
+double temperature_mode_floor(double T, std::size_t N, int dimension = 3);
 
 struct ModeAmplitude {
   std::complex<double> value;
@@ -64,7 +64,8 @@ struct ModeSet {
 class FourierModes {
  public:
   // m_list: positive integers (e.g. {1, 2, 3}); throws std::invalid_argument otherwise.
-  explicit FourierModes(std::vector<int> m_list, ModeAxis axis = ModeAxis::z);
+  // dimension 2 (hard disks): the energy field is |V|^2 / 2 and Tbar sum |V|^2 / (2 N).
+  explicit FourierModes(std::vector<int> m_list, ModeAxis axis = ModeAxis::z, int dimension = 3);
   // One pass over the particles; no allocation. Results in the order of m_list.
   const std::vector<ModeSet>& measure(const Snapshot& s);
   const std::vector<ModeSet>& modes() const { return modes_; }
@@ -74,6 +75,7 @@ class FourierModes {
  private:
   std::vector<int> m_;
   ModeAxis axis_;
+  int dimension_ = 3;
   std::vector<ModeSet> modes_;
   // Per m: sums of e^{ikz}, |V|^2/3 e^{ikz}, V_a e^{ikz}.
   std::vector<std::array<std::complex<double>, kNumModeFields>> acc_;

@@ -8,8 +8,12 @@
 
 namespace granshear::observables {
 
-LocalFlowTemperature::LocalFlowTemperature(int bins_per_axis) : bins_(bins_per_axis) {
+LocalFlowTemperature::LocalFlowTemperature(int bins_per_axis, int dimension)
+    : bins_(bins_per_axis), dimension_(dimension) {
   if (bins_per_axis < 1) throw std::invalid_argument("local_flow_bins must be >= 1");
+  if (dimension != 2 && dimension != 3) {
+    throw std::invalid_argument("local temperature: dimension must be 2 or 3");
+  }
   const std::size_t nb = static_cast<std::size_t>(bins_) * static_cast<std::size_t>(bins_);
   count_.assign(nb, 0);
   sum_.assign(nb, Vec3{});
@@ -42,7 +46,7 @@ LocalTemperatureResult LocalFlowTemperature::measure(const Snapshot& s) {
     out.T = std::numeric_limits<double>::quiet_NaN();
     return out;
   }
-  out.degrees_of_freedom = 3 * (n - out.nonempty_bins);
+  out.degrees_of_freedom = static_cast<std::size_t>(dimension_) * (n - out.nonempty_bins);
   out.T = sq / static_cast<double>(out.degrees_of_freedom);
   return out;
 }

@@ -23,18 +23,20 @@ namespace granshear::observables {
 struct LocalTemperatureResult {
   double T = 0;  // NaN when N <= B_nonempty
   std::size_t nonempty_bins = 0;
-  std::size_t degrees_of_freedom = 0;  // 3 (N - B_nonempty)
+  std::size_t degrees_of_freedom = 0;  // d (N - B_nonempty), d = 3 (2 for disks)
 };
 
 class LocalFlowTemperature {
  public:
-  explicit LocalFlowTemperature(int bins_per_axis);
+  // dimension 2 (hard disks): 2 degrees of freedom per disk (the bins are then rows in y).
+  explicit LocalFlowTemperature(int bins_per_axis, int dimension = 3);
   int bins_per_axis() const { return bins_; }
   // Two passes over the particles; no allocation.
   LocalTemperatureResult measure(const Snapshot& s);
 
  private:
   int bins_;
+  int dimension_ = 3;
   std::vector<std::size_t> count_;
   std::vector<Vec3> sum_;
 };

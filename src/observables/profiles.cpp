@@ -25,8 +25,11 @@ void reset(Profile& p) {
 
 }  // namespace
 
-Profiles::Profiles(int bins) {
+Profiles::Profiles(int bins, int dimension) : dimension_(dimension) {
   if (bins < 1) throw std::invalid_argument("profile_bins must be >= 1");
+  if (dimension != 2 && dimension != 3) {
+    throw std::invalid_argument("profiles: dimension must be 2 or 3");
+  }
   init(y_, 1, bins);
   init(z_, 2, bins);
   sq_y_.assign(static_cast<std::size_t>(bins), 0.0);
@@ -53,7 +56,8 @@ void Profiles::measure(const Snapshot& s) {
     }
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const double slab = L * L * L / nb;
+  const double slab = (dimension_ == 2 ? L * L : L * L * L) / nb;
+  const double dof = dimension_ == 2 ? 2.0 : 3.0;
   for (Profile* p : {&y_, &z_}) {
     p->L = L;
     for (int b = 0; b < nb; ++b) {
@@ -80,8 +84,8 @@ void Profiles::measure(const Snapshot& s) {
   }
   for (int b = 0; b < nb; ++b) {
     const auto ub = static_cast<std::size_t>(b);
-    y_.T[ub] = y_.count[ub] >= 2 ? sq_y_[ub] / (3.0 * (y_.count[ub] - 1)) : nan;
-    z_.T[ub] = z_.count[ub] >= 2 ? sq_z_[ub] / (3.0 * (z_.count[ub] - 1)) : nan;
+    y_.T[ub] = y_.count[ub] >= 2 ? sq_y_[ub] / (dof * (y_.count[ub] - 1)) : nan;
+    z_.T[ub] = z_.count[ub] >= 2 ? sq_z_[ub] / (dof * (z_.count[ub] - 1)) : nan;
   }
 }
 

@@ -27,7 +27,9 @@ struct Profile {
 
 class Profiles {
  public:
-  explicit Profiles(int bins);  // bins >= 1
+  // bins >= 1; dimension 2 (hard disks): densities per area (L^2 / bins), T with 2 degrees of
+  // freedom (the z profile then has one occupied bin and no meaning).
+  explicit Profiles(int bins, int dimension = 3);
   // Two passes over the particles; no allocation.
   void measure(const Snapshot& s);
   const Profile& along_y() const { return y_; }
@@ -36,6 +38,7 @@ class Profiles {
  private:
   Profile y_, z_;
   std::vector<double> sq_y_, sq_z_;  // scratch: sum |V - Vbar|^2 per bin
+  int dimension_ = 3;
 };
 
 }  // namespace granshear::observables

@@ -4,7 +4,7 @@
 
 namespace granshear::observables {
 
-KineticTemperature kinetic_temperature(const Snapshot& s) {
+KineticTemperature kinetic_temperature(const Snapshot& s, int dimension) {
   KineticTemperature out;
   const std::size_t n = s.size();
   out.N = n;
@@ -28,7 +28,7 @@ KineticTemperature kinetic_temperature(const Snapshot& s) {
   Sym3 centred = second - (1.0 / static_cast<double>(n)) * Sym3::outer(P, P);
   centred *= 1.0 / static_cast<double>(n - 1);
   out.tensor = centred;
-  out.T = centred.trace() / 3.0;
+  out.T = centred.trace() / (dimension == 2 ? 2.0 : 3.0);
   return out;
 }
 

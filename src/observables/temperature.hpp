@@ -24,7 +24,7 @@ struct KineticTemperature {
   double kinetic_energy_peculiar = 0;  // sum_i |V_i|^2 / 2 (mean not removed)
 };
 
-// One pass over the particles; no allocation.
-KineticTemperature kinetic_temperature(const Snapshot& s);
+// One pass over the particles; no allocation. dimension 2 (hard disks): T = trace(tensor) / 2.
+KineticTemperature kinetic_temperature(const Snapshot& s, int dimension = 3);
 
 }  // namespace granshear::observables

@@ -42,6 +42,9 @@ struct RuleList {
   // Two engine families as one variant (e.g. smooth and rough spheres for every rule).
   template <template <class> class E1, template <class> class E2>
   using Apply2 = std::variant<E1<R>..., E2<R>...>;
+  // Three (smooth spheres, rough spheres and hard disks).
+  template <template <class> class E1, template <class> class E2, template <class> class E3>
+  using Apply3 = std::variant<E1<R>..., E2<R>..., E3<R>...>;
 
   static constexpr std::array<std::string_view, size> names() { return {R::name...}; }
 

@@ -48,15 +48,22 @@ bool simple_name(const std::string& s) {
 
 }  // namespace
 
-double enskog_collision_frequency(double density, double temperature) {
+double enskog_collision_frequency(double density, double temperature, int dimension) {
+  if (dimension == 2) {
+    const double phi = std::numbers::pi * density / 4.0;
+    const double chi = (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi));
+    return 2.0 * std::sqrt(std::numbers::pi) * density * chi *
+           std::sqrt(std::max(temperature, 0.0));
+  }
   const double phi = std::numbers::pi * density / 6.0;
   const double chi = (1.0 - 0.5 * phi) / std::pow(1.0 - phi, 3);
   return 4.0 * std::sqrt(std::numbers::pi) * density * chi * std::sqrt(std::max(temperature, 0.0));
 }
 
-CollapseDetector::CollapseDetector(std::size_t n, double density)
+CollapseDetector::CollapseDetector(std::size_t n, double density, int dimension)
     : n_(n),
       density_(density),
+      dimension_(dimension),
       window_(std::max<std::uint64_t>(kCollapseMinWindow, kCollapseWindowPerGrain * n)) {}
 
 void CollapseDetector::start(std::uint64_t collisions, double time,
@@ -87,7 +94,7 @@ std::optional<CollapseReport> CollapseDetector::check(std::uint64_t collisions, 
   double T = std::max(temperature0_, temperature);
   if (!std::isfinite(T)) T = std::isfinite(temperature0_) ? temperature0_ : temperature;
   const double T_eff = T + shear_rate * shear_rate;  // (a sigma)^2, sigma = 1
-  const double omega = enskog_collision_frequency(density_, T_eff);
+  const double omega = enskog_collision_frequency(density_, T_eff, dimension_);
   // Collisions per unit time of the whole gas: N omega / 2.
   const double expected = 2.0 * static_cast<double>(dc) / (static_cast<double>(n_) * omega);
   const bool time_frozen = std::isfinite(expected) && expected > 0 && std::isfinite(dt) &&
@@ -120,7 +127,7 @@ std::optional<CollapseReport> CollapseDetector::check(std::uint64_t collisions, 
       r.window_time = dt;
       r.expected_time = expected;
       r.temperature = T;
-      r.mean_free_time = 1.0 / enskog_collision_frequency(density_, T_eff);
+      r.mean_free_time = 1.0 / enskog_collision_frequency(density_, T_eff, dimension_);
       r.share = static_cast<double>(carried) / static_cast<double>(total);
       r.grain_count = k;
       for (std::size_t j = 0; j < std::min(k, kCollapseGrainsListed); ++j) {

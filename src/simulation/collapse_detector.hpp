@@ -62,7 +62,9 @@ inline constexpr std::size_t kCollapseGrainsListed = 8;
 
 // Enskog collision frequency per grain, omega = 4 sqrt(pi) n chi(phi) sqrt(T)  (m = sigma = 1;
 // chi the Carnahan-Starling contact value; phi = pi n / 6). Mean free time = 1 / omega.
-double enskog_collision_frequency(double density, double temperature);
+// Disks (dimension 2, n = N / L^2): omega = 2 sqrt(pi) n chi(phi) sqrt(T), chi Henderson's
+// (1 - 7 phi / 16) / (1 - phi)^2, phi = pi n / 4.
+double enskog_collision_frequency(double density, double temperature, int dimension = 3);
 
 struct CollapseGrain {
   std::size_t id = 0;            // grain index (row in snapshots and trajectory frames)
@@ -86,7 +88,7 @@ struct CollapseReport {
 class CollapseDetector {
  public:
   // n grains at number density `density` (constant: the box never changes).
-  CollapseDetector(std::size_t n, double density);
+  CollapseDetector(std::size_t n, double density, int dimension = 3);
 
   // Start a window (at a stage's start, or after a resume).
   void start(std::uint64_t collisions, double time, std::vector<std::uint32_t> counts,
@@ -106,6 +108,7 @@ class CollapseDetector {
  private:
   std::size_t n_;
   double density_;
+  int dimension_ = 3;
   std::uint64_t window_;
   bool started_ = false;
   std::uint64_t c0_ = 0;

@@ -37,12 +37,15 @@ std::string mode_stem(const char* field, int m) {
 }  // namespace
 
 Sampler::Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins,
-                 std::vector<int> modes, bool rough)
+                 std::vector<int> modes, bool rough, int dimension)
     : n_(n_particles),
       rough_(rough),
-      local_(local_flow_bins),
-      modes_(modes),
-      profiles_(profile_bins) {
+      dimension_(dimension),
+      local_(local_flow_bins, dimension),
+      modes_(modes, dimension == 2 ? observables::ModeAxis::y : observables::ModeAxis::z,
+             dimension),
+      modes_y_({1}, observables::ModeAxis::y, dimension),
+      profiles_(profile_bins, dimension) {
   names_ = {"T", "T_local"};
   for (const char* c : kTensor) names_.push_back(std::string("T") + c);
   for (const char* c : kTensor) names_.push_back(std::string("P") + c);
@@ -87,12 +90,12 @@ double Sampler::value(const std::string& name) const {
 }
 
 void Sampler::measure(const Snapshot& s, const Accumulators& window, const SampleContext& ctx) {
-  const observables::KineticTemperature kt = observables::kinetic_temperature(s);
+  const observables::KineticTemperature kt = observables::kinetic_temperature(s, dimension_);
   const observables::LocalTemperatureResult lt = local_.measure(s);
   const auto& modes = modes_.measure(s);
   const observables::ModeSet& along_y = modes_y_.measure(s).front();
   profiles_.measure(s);
-  const double volume = s.L * s.L * s.L;
+  const double volume = dimension_ == 2 ? s.L * s.L : s.L * s.L * s.L;  // area for disks
   const double n = static_cast<double>(s.size()) / volume;
   const double dt = window.time;
 
@@ -104,7 +107,7 @@ void Sampler::measure(const Snapshot& s, const Accumulators& window, const Sampl
   bool have_window = dt > 0;
   if (have_window) P = observables::pressure_tensor(window.kinetic, window.virial, volume, dt);
   for (int c = 0; c < 6; ++c) values_[k++] = have_window ? component(P, c) : kNaN;
-  values_[k++] = have_window ? (P.trace() / 3) / (n * kt.T) : kNaN;
+  values_[k++] = have_window ? (P.trace() / dimension_) / (n * kt.T) : kNaN;
   // Collisions per particle per unit time (each collision involves two spheres), and energy
   // dissipated per particle per unit time.
   values_[k++] = have_window ? 2.0 * static_cast<double>(window.collisions) / (n_ * dt) : kNaN;

@@ -25,8 +25,10 @@ struct SampleContext {
 class Sampler {
  public:
   // rough: rough spheres (snapshots carry spins): the columns T_rot and beta follow the others.
+  // dimension 2 (hard disks, docs/two-dimensions.md): T with 2 degrees of freedom, the pressure
+  // tensor per area, Z = (P_xx + P_yy) / (2 n T), and the mode_* columns along y (there is no z).
   Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins, std::vector<int> modes,
-          bool rough = false);
+          bool rough = false, int dimension = 3);
 
   // Column names of timeseries.csv: collisions, events, time, stage, then values().
   std::vector<std::string> columns() const;
@@ -49,6 +51,7 @@ class Sampler {
  private:
   std::size_t n_;
   bool rough_ = false;
+  int dimension_ = 3;
   std::vector<std::string> names_;
   std::vector<double> values_;
   observables::LocalFlowTemperature local_;

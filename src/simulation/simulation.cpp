@@ -14,6 +14,7 @@
 #include <variant>
 #include <vector>
 
+#include "engine/disk_engine.hpp"
 #include "engine/event_engine.hpp"
 #include "engine/initial_state.hpp"
 #include "engine/rough_engine.hpp"
@@ -88,8 +89,9 @@ struct DriverState {
 // One engine type per collision rule (rules/registry.hpp) and grain model (rules/grain_model.hpp).
 template <class Rule>
 using Engine = EventEngine<Rule>;
-// The rough engines are compiled in their own unit (engine/rough_engine.hpp says why).
-using AnyEngine = Rules::Apply2<Engine, RoughEngine>;
+// The rough and the disk engines are compiled in their own units (engine/rough_engine.hpp says
+// why).
+using AnyEngine = Rules::Apply3<Engine, RoughEngine, DiskEngine>;
 
 // Dispatch once per call on the rule type; the event loop itself is a template instance.
 template <class F>
@@ -204,7 +206,7 @@ struct Simulation::Impl {
   std::unique_ptr<Sampler> new_sampler() const {
     return std::make_unique<Sampler>(particle_count, cfg.output.profile_bins,
                                      cfg.output.local_flow_bins, cfg.output.modes,
-                                     cfg.system.rough());
+                                     cfg.system.rough(), cfg.system.dimension);
   }
 
   void make_sampler() {
@@ -231,6 +233,13 @@ struct Simulation::Impl {
                       cfg.system.seed);
       }
       if (!cfg.system.rough()) initial.omega.clear();
+    } else if (cfg.system.dimension == 2) {  // hard disks (docs/two-dimensions.md)
+      const std::int64_t N = *cfg.system.N;
+      const double density =
+          cfg.system.density ? *cfg.system.density : N / (*cfg.system.box * *cfg.system.box);
+      initial = cfg.system.lattice == "square" ? square_lattice(N, density)
+                                               : hexagonal_lattice(N, density);
+      maxwell_velocities(initial, cfg.system.temperature, cfg.system.seed, 2);
     } else {
       const std::int64_t N = *cfg.system.N;
       const double density =
@@ -376,7 +385,10 @@ struct Simulation::Impl {
     std::visit(
         [&](const auto& r) {
           using R = std::decay_t<decltype(r)>;
-          if (cfg.system.rough()) {
+          if (cfg.system.dimension == 2) {
+            engine.emplace(std::in_place_type<DiskEngine<R>>, from, r, SmoothDisks{},
+                           engine_options);
+          } else if (cfg.system.rough()) {
             engine.emplace(std::in_place_type<RoughEngine<R>>, from, r,
                            io::stage_rough_model(cfg.system, stage_cfg()), engine_options);
           } else {
@@ -395,11 +407,12 @@ struct Simulation::Impl {
     SystemState s = engine ? with_engine(engine, [](auto& e) { return e.state(); }) : initial;
     ds.events_before += engine_events();
     const io::StageConfig& sc = stage_cfg();
-    const double T = profile_temperature(s);
-    const double density = static_cast<double>(s.size()) / (s.L * s.L * s.L);
+    const int d = cfg.system.dimension;
+    const double T = profile_temperature(s, d);
+    const double density = static_cast<double>(s.size()) / (d == 2 ? s.L * s.L : s.L * s.L * s.L);
     double a = sc.shear_rate.value;
     if (sc.shear_rate.energy_balance) {
-      a = theory::energy_balance_shear_rate(density, T, sc.alpha);
+      a = theory::energy_balance_shear_rate(density, T, sc.alpha, d);
       if (!std::isfinite(a)) {
         throw std::runtime_error(
             "stage '" + sc.name +
@@ -533,12 +546,16 @@ struct Simulation::Impl {
 
   double current_temperature() {
     take_snapshot();
-    return observables::kinetic_temperature(snap).T;
+    return observables::kinetic_temperature(snap, cfg.system.dimension).T;
   }
 
   void start_collapse_window() {
     if (ds.alpha >= 1.0) return;  // elastic collisions cannot collapse
-    if (!collapse) collapse.emplace(particle_count, particle_count / (box * box * box));
+    if (!collapse) {
+      const bool disks = cfg.system.dimension == 2;
+      collapse.emplace(particle_count, particle_count / (disks ? box * box : box * box * box),
+                       cfg.system.dimension);
+    }
     const double T = current_temperature();
     with_engine(engine, [&](auto& e) {
       collapse->start(e.collisions(), e.time(), collision_counts(e), T);
@@ -601,6 +618,7 @@ struct Simulation::Impl {
     ds.timeseries_rows = timeseries->rows();
 
     for (const observables::Profile* p : {&sampler->profile_y(), &sampler->profile_z()}) {
+      if (p->axis == 2 && cfg.system.dimension == 2) continue;  // disks: no z
       const char* axis = p->axis == 1 ? "y" : "z";
       for (std::size_t b = 0; b < p->bins(); ++b) {
         profiles->write_row({c, t, static_cast<std::int64_t>(ds.stage), std::string(axis),
@@ -644,6 +662,7 @@ struct Simulation::Impl {
             c, t, std::span<const double>(re_im, 2));
       }
       for (const observables::Profile* p : {&sampler->profile_y(), &sampler->profile_z()}) {
+        if (p->axis == 2 && cfg.system.dimension == 2) continue;  // disks: no z
         const std::string stem = std::string("profile_") + (p->axis == 1 ? "y" : "z") + "_";
         h5->append_observable(stem + "density", c, t, p->density);
         h5->append_observable(stem + "ux", c, t, p->ux_lab);
@@ -662,7 +681,9 @@ struct Simulation::Impl {
                         {"Alpha", io::format_g17(ds.alpha)},
                         {"Seed", std::to_string(cfg.system.seed)},
                         {"Version", kVersion}};
-    io::write_xyz(dir / "snapshots" / name, snap, info);
+    io::XyzOptions xyz_options;
+    xyz_options.dimension = cfg.system.dimension;
+    io::write_xyz(dir / "snapshots" / name, snap, info, xyz_options);
     ds.last_snapshot_collisions = c;
     ++ds.snapshots;
   }
@@ -1156,8 +1177,10 @@ struct Simulation::Impl {
     if (rate) {
       a = rate->value;
       if (rate->energy_balance) {
-        const double density = static_cast<double>(s.size()) / (s.L * s.L * s.L);
-        a = theory::energy_balance_shear_rate(density, profile_temperature(s), new_alpha);
+        const int d = cfg.system.dimension;
+        const double density =
+            static_cast<double>(s.size()) / (d == 2 ? s.L * s.L : s.L * s.L * s.L);
+        a = theory::energy_balance_shear_rate(density, profile_temperature(s, d), new_alpha, d);
       }
       if (!std::isfinite(a)) {
         throw io::ConfigError("shear_rate", "shear_rate = " + std::to_string(a) +

@@ -19,6 +19,7 @@
 #include "observables/blocking.hpp"
 #include "observables/pressure.hpp"
 #include "observables/verdict.hpp"
+#include "theory/enskog.hpp"
 
 namespace granshear::simulation {
 
@@ -219,7 +220,9 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
                         std::size_t n_particles, double box,
                         const std::vector<StageOrder>& orders) {
   const io::CsvTable table = io::read_csv(dir / "timeseries.csv");
-  const double density = static_cast<double>(n_particles) / (box * box * box);
+  // Disks (system.dimension = 2): number density per area, N / L^2.
+  const double density =
+      static_cast<double>(n_particles) / (cfg.system.dimension == 2 ? box * box : box * box * box);
   auto col = [&](const char* name) { return table.column_as_double(name); };
   const std::vector<double> stage = col("stage"), collisions = col("collisions"),
                             time = col("time"), T = col("T");
@@ -244,6 +247,7 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
   out["version"] = std::string(kVersion) + " (" + kGitDescribe + ")";
   out["seed"] = cfg.system.seed;
   out["N"] = n_particles;
+  if (cfg.system.dimension != 3) out["dimension"] = cfg.system.dimension;
   out["density"] = density;
   out["box"] = box;
   out["averaging"] =
@@ -305,7 +309,19 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
     const std::vector<double> pxy = col("Pxy"), pxx = col("Pxx"), pyy = col("Pyy"),
                               pzz = col("Pzz");
     std::vector<double> a_star, eta_star, n1, n2, t_over_a2;
+    // Disks (d = 2): the 2-D reference scales eta0 = sqrt(T / pi) / 2, nu0 = n T / eta0, and no
+    // second normal stress difference (there is no z).
+    const bool disks = cfg.system.dimension == 2;
     for (std::size_t r : window) {
+      if (disks) {
+        const double e0 = theory::eta0(T[r], 2);
+        a_star.push_back(a / (density * T[r] / e0));
+        eta_star.push_back(a != 0 ? -pxy[r] / (e0 * a) : NAN);
+        n1.push_back((pxx[r] - pyy[r]) / (density * T[r]));
+        n2.push_back(NAN);
+        t_over_a2.push_back(a != 0 ? T[r] / (a * a) : NAN);
+        continue;
+      }
       a_star.push_back(a / observables::nu0(density, T[r]));
       eta_star.push_back(a != 0 ? -pxy[r] / (observables::eta0(T[r]) * a) : NAN);
       n1.push_back((pxx[r] - pyy[r]) / (density * T[r]));

@@ -67,3 +67,10 @@ set_tests_properties(cli_sweep_slurm_profile PROPERTIES LABELS cli TIMEOUT 120)
 add_test(NAME cli_run_one_lock
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_run_one.py)
 set_tests_properties(cli_run_one_lock PROPERTIES LABELS cli TIMEOUT 60)
+
+# Hard disks (issue 19): a 2-D run end to end, its outputs in d = 2, ASE reading the snapshots,
+# stop and --resume bit for bit.
+add_test(NAME cli_two_dimensions
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_two_dimensions.py)
+set_tests_properties(cli_two_dimensions PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 600)

@@ -1,0 +1,115 @@
+"""Hard disks (system.dimension = 2, docs/two-dimensions.md) through the command line: a melted,
+then sheared 2-D run; its time series in d = 2 (Tzz, Pzz, pz exactly 0, T from two degrees of
+freedom, the steady T near the d = 2 energy balance); the XYZ snapshots as ASE reads them (a cell
+periodic in x and y only, every z = 0); profiles along y only; a stop and --resume that
+continues bit for bit.
+
+usage: test_two_dimensions.py   with GRANSHEAR_EXECUTABLE=path/to/granshear
+"""
+import json
+import os
+import signal
+import subprocess
+import unittest
+from pathlib import Path
+
+from cli_support import RunDirTestCase
+
+import numpy as np
+
+EXE = os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear")
+
+CONFIG = """
+[system]
+dimension = 2
+N = 224                    # 14 x 16 hexagonal
+area_fraction = 0.236      # n = 0.3
+seed = 5
+
+[[stage]]
+name = "melt"
+alpha = 1.0
+collisions = 20000
+
+[[stage]]
+name = "sheared"
+alpha = 0.9
+shear_rate = "energy-balance"
+collisions = 120000
+
+[output]
+every_collisions = 2000
+snapshot_every_collisions = 40000
+checkpoint_every_collisions = 30000
+"""
+
+
+def run(args):
+    return subprocess.run([EXE] + args, capture_output=True, text=True, timeout=300)
+
+
+def read_csv(path):
+    return np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")
+
+
+class TwoDimensions(RunDirTestCase):
+    prefix = "granshear-2d-"
+
+    def test_run_outputs_and_resume(self):
+        cfg = self.config(CONFIG)
+        a, b = self.dir / "a", self.dir / "b"
+        r = run(["run", str(cfg), "--out", str(a), "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("dimension = 2", (a / "config.toml").read_text())
+        self.assertFalse((a / "trajectory.h5").exists())
+
+        ts = read_csv(a / "timeseries.csv")
+        for col in ("Tzz", "Txz", "Tyz", "Pzz", "Pxz", "Pyz", "pz"):
+            v = ts[col][~np.isnan(ts[col])]  # (the pressure of a zero-length window is nan)
+            self.assertGreater(len(v), 60, col)
+            self.assertTrue(np.all(v == 0.0), col)
+        # T has two degrees of freedom: T = (Txx + Tyy) / 2.
+        np.testing.assert_allclose(ts["T"], (ts["Txx"] + ts["Tyy"]) / 2, rtol=1e-12)
+        self.assertTrue(np.all(ts["T"][ts["stage"] == 0] > 0.99))  # elastic: T stays 1
+        # The sheared stage settles near the d = 2 Navier-Stokes balance at the start's T.
+        sheared = ts["stage"] == 1
+        a_rate = ts["shear_rate"][sheared][0]
+        self.assertGreater(a_rate, 0.0)
+        late = ts["T"][sheared][-30:]
+        self.assertGreater(late.mean(), 0.7)
+        self.assertLess(late.mean(), 1.3)
+
+        prof = read_csv(a / "profiles.csv")
+        self.assertEqual(set(prof["axis"]), {"y"})
+
+        summary = json.loads((a / "summary.json").read_text())
+        self.assertEqual(summary["dimension"], 2)
+        self.assertAlmostEqual(summary["density"], 4 * 0.236 / np.pi, places=12)
+
+        snaps = sorted((a / "snapshots").iterdir())
+        self.assertTrue(snaps)
+        text = snaps[-1].read_text().splitlines()
+        self.assertIn('pbc="T T F"', text[1])
+        import ase.io
+        atoms = ase.io.read(str(snaps[-1]))
+        self.assertEqual(list(atoms.pbc), [True, True, False])
+        self.assertEqual(len(atoms), 224)
+        self.assertTrue(np.all(atoms.positions[:, 2] - atoms.positions[0, 2] == 0.0))
+        self.assertTrue(np.all(atoms.arrays["velo"][:, 2] == 0.0))
+
+        # Stop inside the sheared stage and resume: the same files, byte for byte.
+        r = run(["run", str(cfg), "--out", str(b), "--quiet", "--stop-at-collisions", "70000"])
+        self.assertEqual(r.returncode, 128 + signal.SIGTERM, r.stderr)
+        r = run(["run", "--resume", str(b), "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for f in ("timeseries.csv", "profiles.csv", "summary.json"):
+            self.assertEqual((a / f).read_bytes(), (b / f).read_bytes(), f)
+        sa = sorted(p.name for p in (a / "snapshots").iterdir())
+        self.assertEqual(sa, sorted(p.name for p in (b / "snapshots").iterdir()))
+        for name in sa:
+            self.assertEqual((a / "snapshots" / name).read_bytes(),
+                             (b / "snapshots" / name).read_bytes(), name)
+
+
+if __name__ == "__main__":
+    unittest.main()
