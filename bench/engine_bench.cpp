@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/disk_engine.hpp"
 #include "engine/event_engine.hpp"
 #include "engine/initial_state.hpp"
 #include "engine/rough_engine.hpp"
@@ -73,6 +74,7 @@ struct System {
   double prepare_per_particle;  // collisions per particle before timing (melt / shear transient)
   double measure_per_particle;  // timed collisions per particle
   double beta;                  // rough spheres (q = 2/5, spins at T = 1); < -1: smooth spheres
+  int dimension = 3;            // 2: hard disks (hexagonal start; density n sigma^2)
 };
 
 template <class Engine>
@@ -89,6 +91,19 @@ void run(System sys, double scale, std::int64_t n_override, double density_overr
     char suffix[32];
     std::snprintf(suffix, sizeof suffix, "_d%g", density_override);
     name += suffix;
+  }
+  if (sys.dimension == 2) {  // hard disks (docs/two-dimensions.md), behind their compiled wall
+    SystemState d = hexagonal_lattice(sys.n, sys.density);
+    maxwell_velocities(d, 1.0, 1, 2);
+    {
+      DiskEngine<ConstantAlpha> melt(d, ConstantAlpha{1.0}, SmoothDisks{});
+      melt.run(static_cast<std::uint64_t>(sys.prepare_per_particle * scale * sys.n));
+      d = melt.state();
+    }
+    set_shear_rate(d, sys.shear_rate);
+    DiskEngine<ConstantAlpha> e(d, ConstantAlpha{sys.alpha}, SmoothDisks{});
+    measure(e, sys, name, scale);
+    return;
   }
   SystemState s = fcc_lattice(sys.n, sys.density);
   maxwell_velocities(s, 1.0, 1);
@@ -133,13 +148,14 @@ void measure(Engine& e, const System& sys, const std::string& name, double scale
       "\"bytes_per_particle\": %.1f, \"peak_resident_bytes_per_particle\": %.1f, "
       "\"temperature\": %.4f, \"target_collisions_per_cpu_second\": %.3g, "
       "\"state_hash\": \"%016llx\"}\n",
-      name.c_str(), static_cast<long long>(sys.n), sys.density, M_PI * sys.density / 6, sys.alpha,
-      sys.shear_rate, coll, cpu, coll / cpu, 1e9 * cpu / coll, events / coll,
-      (st.collisions - st0.collisions) / coll, (st.stale - st0.stale) / coll,
-      (st.crossings - st0.crossings) / coll, (st.rebuilds - st0.rebuilds) / coll,
-      (st.stale - st0.stale) / events, (st.pair_tests - st0.pair_tests) / coll,
-      (st.promoted - st0.promoted) / coll, e.bytes_per_particle(),
-      peak_resident_bytes() / static_cast<double>(sys.n), profile_temperature(out), sys.target,
+      name.c_str(), static_cast<long long>(sys.n), sys.density,
+      M_PI * sys.density / (sys.dimension == 2 ? 4 : 6), sys.alpha, sys.shear_rate, coll, cpu,
+      coll / cpu, 1e9 * cpu / coll, events / coll, (st.collisions - st0.collisions) / coll,
+      (st.stale - st0.stale) / coll, (st.crossings - st0.crossings) / coll,
+      (st.rebuilds - st0.rebuilds) / coll, (st.stale - st0.stale) / events,
+      (st.pair_tests - st0.pair_tests) / coll, (st.promoted - st0.promoted) / coll,
+      e.bytes_per_particle(), peak_resident_bytes() / static_cast<double>(sys.n),
+      profile_temperature(out, sys.dimension), sys.target,
       static_cast<unsigned long long>(state_hash(out)));
   std::fflush(stdout);
 }
@@ -190,6 +206,10 @@ int main(int argc, char** argv) {
       {"huge_dilute_sheared", 1e6, 1000188, 0.25, 0.7, 1.0, 5, 10, -2},
       // Rough spheres (docs/rough-spheres.md): the study's sheared system with beta = 0.5.
       {"rough_sheared", 2e6, 13500, 0.25, 0.7, 1.0, 20, 100, 0.5},
+      // Hard disks (docs/two-dimensions.md): N = 12480 (104 x 120 hexagonal) at area fraction
+      // 0.4 (n = 0.509), elastic and sheared at alpha = 0.7 (a = 1, as the 3-D systems).
+      {"disks_elastic", 3e6, 12480, 1.6 / M_PI, 1.0, 0.0, 20, 100, -2, 2},
+      {"disks_sheared", 2e6, 12480, 1.6 / M_PI, 0.7, 1.0, 20, 100, -2, 2},
   };
   if (list) {
     for (const System& sys : systems) std::printf("%s\n", sys.name);
