@@ -327,26 +327,28 @@ class Simulation:
 
     def temperature(self) -> float:
         """Granular temperature relative to the imposed profile a y, the T of timeseries.csv:
-        sum_i |V_i - Vbar|^2 / (3 (N - 1)) with V = v - a y x (docs/observables.md)."""
+        sum_i |V_i - Vbar|^2 / (3 (N - 1)) with V = v - a y x (docs/observables.md); for hard disks
+        (dimension 2) / (2 (N - 1))."""
         V = self.peculiar_velocities
         V = V - V.mean(axis=0)
-        return float(np.einsum("ij,ij->", V, V) / (3 * (len(V) - 1)))
+        return float(np.einsum("ij,ij->", V, V) / (self.dimension * (len(V) - 1)))
 
     def local_temperature(self) -> float:
         """Temperature relative to the local mean flow (T_local of timeseries.csv)."""
         return self.observe(False)["values"]["T_local"]
 
     def kinetic_pressure_tensor(self) -> np.ndarray:
-        """Instantaneous kinetic pressure tensor sum_i V_i V_i^T / L^3, (3, 3)."""
+        """Instantaneous kinetic pressure tensor sum_i V_i V_i^T / L^3, (3, 3) (hard disks: / L^2,
+        the z row and column 0)."""
         V = self.peculiar_velocities
-        return V.T @ V / self.box ** 3
+        return V.T @ V / self.box ** self.dimension
 
     def pressure_tensors(self) -> dict:
         """The pressure tensor averaged over the window (see observe), which then starts again:
         {"kinetic", "collisional", "total"} (3, 3) arrays, "duration" of the window. NaN for an
-        empty window."""
+        empty window. Hard disks: per unit area, L^2."""
         w = self.observe()["window"]
-        vol = self.box ** 3
+        vol = self.box ** self.dimension
         dt = w["duration"]
         if not dt > 0:
             nan = np.full((3, 3), np.nan)
@@ -356,8 +358,9 @@ class Simulation:
         return {"kinetic": k, "collisional": c, "total": k + c, "duration": dt}
 
     def fourier_modes(self) -> dict:
-        """Fourier modes along z at the configured output.modes: {m: {"k": k, "n": A, "T": A,
-        "ux": A, "uy": A, "uz": A}} with A the complex amplitude (docs/modes.md)."""
+        """Fourier modes along z (hard disks: along y) at the configured output.modes:
+        {m: {"k": k, "n": A, "T": A, "ux": A, "uy": A, "uz": A}} with A the complex amplitude
+        (docs/modes.md)."""
         out = {}
         for md in self.observe(False)["modes"]:
             out[md["m"]] = {"k": md["k"], **{f: md[f][0] for f in ("n", "T", "ux", "uy", "uz")}}
@@ -386,6 +389,15 @@ class Simulation:
             raise ValueError(f"save: '{dst}' exists; choose a new directory")
         shutil.copytree(src, dst)
         return dst
+
+    @property
+    def dimension(self) -> int:
+        """3 for spheres, 2 for hard disks ([system] dimension = 2, docs/two-dimensions.md)."""
+        if getattr(self, "_dimension", None) is None:
+            import tomllib
+            system = tomllib.loads(self.config_toml).get("system", {})
+            self._dimension = int(system.get("dimension", 3))
+        return self._dimension
 
     @property
     def config_toml(self) -> str:

@@ -11,7 +11,6 @@ import os
 import signal
 import subprocess
 import unittest
-from pathlib import Path
 
 from cli_support import RunDirTestCase
 
