@@ -386,9 +386,8 @@ class EventEngine {
   static void check_planar(std::size_t i, const Vec3& r, const Vec3& v) {
     if (r.z != 0 || v.z != 0) {
       throw std::invalid_argument(
-          "engine: hard disks (d = 2) need z = 0 and v_z = 0 exactly; "
-          "grain " +
-          std::to_string(i) + " has z = " + std::to_string(r.z) + ", v_z = " + std::to_string(v.z));
+          "engine: hard disks (d = 2) need z = 0 and v_z = 0 exactly; grain " + std::to_string(i) +
+          " has z = " + std::to_string(r.z) + ", v_z = " + std::to_string(v.z));
     }
   }
 

@@ -116,3 +116,24 @@ TEST(InitialState2D, PlanarMaxwellVelocities) {
 
 }  // namespace
 }  // namespace granshear
+
+namespace granshear {
+namespace {
+
+// The disk engine refuses a state that is not in the plane.
+TEST(InitialState2D, DiskEngineRefusesGrainsOutOfThePlane) {
+  SystemState s = square_lattice(64, 0.3);
+  maxwell_velocities(s, 1.0, 2, 2);
+  EXPECT_NO_THROW((EventEngine<ConstantAlpha, SmoothDisks>(s, ConstantAlpha{1.0})));
+  SystemState bad = s;
+  bad.v[5].z = 1e-3;
+  EXPECT_THROW((EventEngine<ConstantAlpha, SmoothDisks>(bad, ConstantAlpha{1.0})),
+               std::invalid_argument);
+  bad = s;
+  bad.r[7].z = 0.25;
+  EXPECT_THROW((EventEngine<ConstantAlpha, SmoothDisks>(bad, ConstantAlpha{1.0})),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace granshear
