@@ -72,3 +72,10 @@ set_tests_properties(cli_run_one_lock PROPERTIES LABELS cli TIMEOUT 60)
 add_test(NAME cli_memory COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_memory.py)
 set_tests_properties(cli_memory PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 300)
+
+# Hard disks (issue 19): a 2-D run end to end, its outputs in d = 2, ASE reading the snapshots,
+# stop and --resume bit for bit.
+add_test(NAME cli_two_dimensions
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_two_dimensions.py)
+set_tests_properties(cli_two_dimensions PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 600)
