@@ -21,6 +21,10 @@ struct Snapshot {
       image;                // periodic image counters (unwrapped = r + image L, ignoring offsets)
   std::vector<Vec3> omega;  // angular velocities (rough spheres only; empty for smooth ones)
   double inertia = 0;       // moment of inertia of one grain, q m sigma^2 / 4 (0: smooth)
+  // Mixtures only (empty otherwise): per-grain diameter, mass and species label (-1: none).
+  std::vector<double> diameter;
+  std::vector<double> mass;
+  std::vector<std::int32_t> species;
 
   std::size_t size() const { return r.size(); }
   double density() const { return static_cast<double>(r.size()) / (L * L * L); }

@@ -95,4 +95,33 @@ inline CollisionOutcome collide_rough(Particle& pi, Particle& pj, Vec3& wi, Vec3
   return {dp, g.dr, loss, alpha};
 }
 
+// Mixtures (docs/mixtures.md): spheres of masses m_i, m_j touching at the contact distance
+// sigma_ij (q = r_ij / sigma_ij), which may grow at the rate ds (Lubachevsky-Stillinger growth;
+// 0 otherwise). With u = q.v_ij and w = u - ds the rate at which the gap closes (< 0), the normal
+// impulse on i, J = -(1 + alpha) mu w q with the reduced mass mu = m_i m_j / (m_i + m_j), gives
+// w' = -alpha w and conserves momentum:
+//   v_i' = v_i + J / m_i,  v_j' = v_j - J / m_j.
+// Without growth the kinetic energy falls by (1/2) mu (1 - alpha^2) u^2 (the loss reported is
+// (1/2) mu (u^2 - u'^2) in general: growth collisions can add energy).
+template <class Rule>
+inline CollisionOutcome collide_mixture(Particle& pi, Particle& pj, double mi, double mj, double ds,
+                                        double at, const LeesEdwards& le, double inv_L,
+                                        const Rule& rule, double since_i, double since_j) {
+  const PairGeometry g = pair_geometry(pi, pj, at, le, inv_L);
+  const double inv_d = 1.0 / std::sqrt(norm2(g.dr));
+  const Vec3 q = g.dr * inv_d;
+  const double u = dot(q, g.dv);
+  const double w = u - ds;
+  const double alpha = rule.restitution(Contact{std::fabs(w), since_i, since_j});
+  const double mu = mi * mj / (mi + mj);
+  const double du = -(1.0 + alpha) * w;  // change of u
+  const Vec3 J = q * (mu * du);
+  pi.v += J * (1.0 / mi);
+  pj.v -= J * (1.0 / mj);
+  ++pi.count;
+  ++pj.count;
+  const double u2 = u + du;
+  return {J, g.dr, 0.5 * mu * (u * u - u2 * u2), alpha};
+}
+
 }  // namespace granshear

@@ -22,7 +22,9 @@
 //   (rules/grain_model.hpp: smooth or rough spheres) and on whether the box is sheared (no
 //   virtual calls, no allocation). Rough spheres keep their angular velocities in an array of
 //   their own that only a collision touches (spins are constant in free flight and do not change
-//   a contact time); the smooth model has no such array and no branch for it.
+//   a contact time); the smooth model has no such array and no branch for it. Mixtures keep
+//   diameters and masses in arrays of their own and scan with a scalar per-pair kernel
+//   (mixture_kernel.hpp), chosen at compile time: the identical-sphere loops are unchanged.
 // - Pieces in their own headers: the per-sphere event records (event_record.hpp), the best-pair
 //   tracker (best_pair.hpp) and the SSE2 first passes of the scans (simd_scan.hpp; the scalar
 //   forms, selected by GRANSHEAR_NO_SIMD, give the same results bit for bit).
@@ -53,6 +55,7 @@
 #include "engine/event_record.hpp"
 #include "engine/huge_page_allocator.hpp"
 #include "engine/kinetic_integral.hpp"
+#include "engine/mixture_kernel.hpp"
 #include "engine/pair_kernel.hpp"
 #include "engine/pair_prediction.hpp"
 #include "engine/rebuild_schedule.hpp"
@@ -98,6 +101,11 @@ struct EngineImage {
   RebuildSchedule schedule;
   double sigma = 1;
   std::vector<Vec3> omega;  // angular velocities (rough spheres only; empty for smooth ones)
+  // Mixtures only (empty otherwise): diameters at local time 0, masses, species labels, and
+  // the growth rate relative to the diameters at local time 0.
+  std::vector<double> diameter, mass;
+  std::vector<std::int32_t> species;
+  double growth = 0;
 };
 
 template <class Rule, class Model = SmoothSpheres>
@@ -105,6 +113,7 @@ class EventEngine {
  public:
   using Id = std::int32_t;
   static constexpr bool kRough = Model::kRough;
+  static constexpr bool kMix = Model::kMixture;
 
   EventEngine(const SystemState& s, const Rule& rule, const EngineOptions& opt = {})
       : EventEngine(s, rule, Model{}, opt) {}
@@ -120,6 +129,7 @@ class EventEngine {
     if (n < 2) throw std::invalid_argument("engine: need at least 2 particles");
     if (s.v.size() != n)
       throw std::invalid_argument("engine: positions and velocities differ in count");
+    if constexpr (kMix) load_sizes(s.diameter, s.mass, s.species, n, model_.growth);
     setup_geometry(s.L, s.shear_rate, s.strain, n);
     t_base_ = s.time;
     t_now_ = 0;
@@ -170,6 +180,7 @@ class EventEngine {
                                   " angular velocities, the image has " +
                                   std::to_string(img.omega.size()));
     }
+    if constexpr (kMix) load_sizes(img.diameter, img.mass, img.species, n, img.growth);
     setup_geometry(img.le.L, img.le.shear_rate, img.le.gamma0, n);
     le_ = img.le;
     identity_order(n);
@@ -191,6 +202,12 @@ class EventEngine {
     if constexpr (kRough) {
       omega_.resize(n);
       for (std::size_t k = 0; k < n; ++k) omega_[k] = img.omega[order_[k]];
+    }
+    if constexpr (kMix) {
+      for (std::size_t k = 0; k < n; ++k) {
+        diam_[k] = img.diameter[order_[k]];
+        mass_[k] = img.mass[order_[k]];
+      }
     }
     for (std::size_t k = 0; k < n; ++k) {
       const Id o = order_[k];
@@ -239,6 +256,16 @@ class EventEngine {
     if constexpr (kRough) {
       img.omega.resize(n);
       for (std::size_t k = 0; k < n; ++k) img.omega[order_[k]] = omega_[k];
+    }
+    if constexpr (kMix) {
+      img.diameter.resize(n);
+      img.mass.resize(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        img.diameter[order_[k]] = diam_[k];
+        img.mass[order_[k]] = mass_[k];
+      }
+      img.species = species_;
+      img.growth = growth_;
     }
     return img;
   }
@@ -298,6 +325,20 @@ class EventEngine {
     } else {
       out.omega.clear();
     }
+    if constexpr (kMix) {
+      out.diameter.resize(n);
+      out.mass.resize(n);
+      const double scale = 1.0 + growth_ * t_now_;
+      for (std::size_t k = 0; k < n; ++k) {
+        out.diameter[order_[k]] = diam_[k] * scale;
+        out.mass[order_[k]] = mass_[k];
+      }
+      out.species = species_;
+    } else {
+      out.diameter.clear();
+      out.mass.clear();
+      out.species.clear();
+    }
   }
   Snapshot snapshot() const {
     Snapshot s;
@@ -317,6 +358,9 @@ class EventEngine {
     st.v = std::move(s.v);
     st.image = std::move(s.image);
     st.omega = std::move(s.omega);
+    st.diameter = std::move(s.diameter);
+    st.mass = std::move(s.mass);
+    st.species = std::move(s.species);
     st.last_collision.resize(p_.size());
     for (std::size_t k = 0; k < p_.size(); ++k)
       st.last_collision[order_[k]] = cold_[k].last + t_base_;
@@ -326,7 +370,13 @@ class EventEngine {
   // Running sums brought up to the current time (the open free flights included).
   Accumulators accumulators() const {
     Accumulators a = acc_;
-    for (const Particle& p : p_) a.kinetic += kinetic_integral(p, t_now_ - p.t, le_.shear_rate);
+    if constexpr (kMix) {
+      for (std::size_t k = 0; k < p_.size(); ++k) {
+        a.kinetic += mass_[k] * kinetic_integral(p_[k], t_now_ - p_[k].t, le_.shear_rate);
+      }
+    } else {
+      for (const Particle& p : p_) a.kinetic += kinetic_integral(p, t_now_ - p.t, le_.shear_rate);
+    }
     a.time = time();
     return a;
   }
@@ -335,9 +385,28 @@ class EventEngine {
     return p_.capacity() * sizeof(Particle) + ev_.capacity() * sizeof(EventNode) +
            cold_.capacity() * sizeof(Cold) + (order_.capacity() + rank_.capacity()) * sizeof(Id) +
            grid_.bytes() + queue_.bytes() + sizeof(buf_) + res_.capacity() * sizeof(double) +
-           hits_.capacity() * sizeof(Id) + omega_.capacity() * sizeof(Vec3);
+           hits_.capacity() * sizeof(Id) + omega_.capacity() * sizeof(Vec3) +
+           (diam_.capacity() + mass_.capacity()) * sizeof(double) +
+           species_.capacity() * sizeof(std::int32_t);
   }
   double bytes_per_particle() const { return static_cast<double>(bytes()) / p_.size(); }
+
+  // Mixtures: the present diameter of sphere i (original id) and its mass (sigma and 1 for
+  // identical spheres).
+  double diameter(Id i) const {
+    if constexpr (kMix) {
+      return diam_[rank_[i]] * (1.0 + growth_ * t_now_);
+    } else {
+      return opt_.sigma;
+    }
+  }
+  double mass(Id i) const {
+    if constexpr (kMix) {
+      return mass_[rank_[i]];
+    } else {
+      return 1.0;
+    }
+  }
 
  private:
   // Upper bound on the members of one cell (hard spheres: 8 in a cell of side < 1.155 sigma;
@@ -355,7 +424,7 @@ class EventEngine {
     sigma2_ = opt_.sigma * opt_.sigma;
     // A static offset (a = 0, strain != 0) needs the sheared cell widths too.
     sheared_ = shear_rate != 0 || le_.gamma0 != 0;
-    grid_.init(L, sheared_, opt_.sigma, static_cast<Id>(n));
+    grid_.init(L, sheared_, kMix ? grid_sigma_ : opt_.sigma, static_cast<Id>(n));
     renumber_ = opt_.renumber > 0 || (opt_.renumber < 0 && n >= EngineOptions::kRenumberAuto);
     // Beyond the caches, fetching ahead for the next events pays; within them it only costs.
     prefetch_level_ = opt_.prefetch >= 0 ? opt_.prefetch : 3;
@@ -368,6 +437,41 @@ class EventEngine {
                                     bad->second);
       }
     }
+    if constexpr (kMix) {
+      if (const auto bad = model_.problem()) {
+        throw std::invalid_argument("engine: mixture: " + std::string(bad->first) + " " +
+                                    bad->second);
+      }
+    }
+  }
+
+  // Mixtures: the per-grain sizes (original order = internal order before any renumbering) and
+  // the cell grid's contact distance, the largest diameter the run reaches.
+  void load_sizes(const std::vector<double>& d, const std::vector<double>& m,
+                  const std::vector<std::int32_t>& species, std::size_t n, double growth) {
+    if (d.size() != n || m.size() != n) {
+      throw std::invalid_argument("engine: a mixture needs a diameter and a mass for each of the " +
+                                  std::to_string(n) + " spheres (got " + std::to_string(d.size()) +
+                                  " diameters, " + std::to_string(m.size()) + " masses)");
+    }
+    if (!species.empty() && species.size() != n)
+      throw std::invalid_argument("engine: mixture: species labels differ in count");
+    diam_.resize(n);
+    mass_.resize(n);
+    double dmax = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(d[i] > 0) || !(m[i] > 0) || !std::isfinite(d[i]) || !std::isfinite(m[i])) {
+        throw std::invalid_argument("engine: mixture: sphere " + std::to_string(i) +
+                                    " has diameter " + std::to_string(d[i]) + " and mass " +
+                                    std::to_string(m[i]) + " (both must be positive)");
+      }
+      diam_[i] = d[i];
+      mass_[i] = m[i];
+      dmax = std::max(dmax, d[i]);
+    }
+    species_ = species;
+    growth_ = growth;
+    grid_sigma_ = std::max(dmax, model_.grid_diameter);
   }
 
   void identity_order(std::size_t n) {
@@ -490,7 +594,11 @@ class EventEngine {
     Particle& p = p_[i];
     const double dt = t - p.t;
     if (dt != 0) {
-      acc_.kinetic += kinetic_integral(p, dt, le_.shear_rate);
+      if constexpr (kMix) {
+        acc_.kinetic += mass_[i] * kinetic_integral(p, dt, le_.shear_rate);
+      } else {
+        acc_.kinetic += kinetic_integral(p, dt, le_.shear_rate);
+      }
       p.r += p.v * dt;
     }
     p.t = t;
@@ -507,7 +615,11 @@ class EventEngine {
     advance(i, t);
     advance(j, t);
     const CollisionOutcome out = [&] {
-      if constexpr (kRough) {
+      if constexpr (kMix) {
+        const double s0 = 0.5 * (diam_[i] + diam_[j]);
+        return collide_mixture(p_[i], p_[j], mass_[i], mass_[j], s0 * growth_, t, le_, inv_L_,
+                               rule_, t - cold_[i].last, t - cold_[j].last);
+      } else if constexpr (kRough) {
         return collide_rough(p_[i], p_[j], omega_[i], omega_[j], t, le_, inv_L_, rule_, model_,
                              opt_.sigma, t - cold_[i].last, t - cold_[j].last);
       } else {
@@ -561,8 +673,20 @@ class EventEngine {
 #endif
 
   // Offer the candidates ids[0, n) to sphere i (at any local time <= t_now).
+  // Mixtures: the pair test with the pair's contact distance (a sphere never meets itself).
+  template <bool S>
+  double mix_time(const PairKernel<S>& k, Id a, Id b) const {
+    if (a == b) return kNever;
+    return mixture_pair_time(k, p_[a], p_[b], 0.5 * (diam_[a] + diam_[b]), growth_);
+  }
+
   template <bool S>
   void scan_one(const PairKernel<S>& k, Id i, const Id* ids, Id n, BestCandidates& b) {
+    if constexpr (kMix) {
+      for (Id m = 0; m < n; ++m) b.offer(mix_time(k, i, ids[m]), ids[m], p_[ids[m]].count);
+      stats_.pair_tests += static_cast<std::uint64_t>(n);
+      return;
+    }
     const Particle& pi = p_[i];
     Id m = 0;
 #if GRANSHEAR_SSE2
@@ -620,30 +744,42 @@ class EventEngine {
     const Particle& pi = p_[i];
     const Particle& pj = p_[j];
     const double t = t_now_;
+    if constexpr (kMix) {
+      (void)pi;
+      (void)pj;
+      (void)t;
+      for (Id m = 0; m < n; ++m) {
+        const Id c = ids[m];
+        const std::uint32_t count = p_[c].count;
+        bi.offer(mix_time(k, i, c), c, count);
+        bj.offer(mix_time(k, j, c), c, count);
+      }
+    } else {
 #if GRANSHEAR_SSE2
-    // Two passes as in scan_one(): the kernel for every candidate (lanes i and j), then the
-    // offers for the candidates with a finite lane.
-    double* res = scratch(2 * n);
-    const Id* hit = hits_.data();
-    const Id hits =
-        simd_scan::pair_against_each(k, pi, pj, t, p_.data(), ids, n, res, hits_.data());
-    for (Id h = 0; h < hits; ++h) {
-      const Id m = hit[h];
-      const Id c = ids[m];
-      const std::uint32_t count = p_[c].count;
-      bi.offer(res[2 * m], c, count);
-      bj.offer(res[2 * m + 1], c, count);
-    }
+      // Two passes as in scan_one(): the kernel for every candidate (lanes i and j), then the
+      // offers for the candidates with a finite lane.
+      double* res = scratch(2 * n);
+      const Id* hit = hits_.data();
+      const Id hits =
+          simd_scan::pair_against_each(k, pi, pj, t, p_.data(), ids, n, res, hits_.data());
+      for (Id h = 0; h < hits; ++h) {
+        const Id m = hit[h];
+        const Id c = ids[m];
+        const std::uint32_t count = p_[c].count;
+        bi.offer(res[2 * m], c, count);
+        bj.offer(res[2 * m + 1], c, count);
+      }
 #else
-    for (Id m = 0; m < n; ++m) {
-      const Id c = ids[m];
-      const Particle& pc = p_[c];
-      double ti, tj;
-      k.two(pi, pj, t, pc, ti, tj);
-      bi.offer(ti, c, pc.count);
-      bj.offer(tj, c, pc.count);
-    }
+      for (Id m = 0; m < n; ++m) {
+        const Id c = ids[m];
+        const Particle& pc = p_[c];
+        double ti, tj;
+        k.two(pi, pj, t, pc, ti, tj);
+        bi.offer(ti, c, pc.count);
+        bj.offer(tj, c, pc.count);
+      }
 #endif
+    }
     stats_.pair_tests += 2 * static_cast<std::uint64_t>(n) - 2;
     bi.store(ev_[i]);
     bj.store(ev_[j]);
@@ -705,6 +841,14 @@ class EventEngine {
     const std::size_t n = p_.size();
     for (std::size_t i = 0; i < n; ++i) advance(static_cast<Id>(i), t);
     le_.gamma0 = RebuildSchedule::strain_after(le_, t, wrap);
+    if constexpr (kMix) {
+      // Diameters at the new time origin; the rate stays d(d_i)/dt = growth_ d_i(old origin).
+      if (growth_ != 0) {
+        const double scale = 1.0 + growth_ * t;
+        for (double& d : diam_) d *= scale;
+        growth_ /= scale;
+      }
+    }
     t_base_ += t;
     for (std::size_t i = 0; i < n; ++i) {
       p_[i].t = 0;
@@ -790,6 +934,13 @@ class EventEngine {
       bb.offer(tt, ia, pa.count);
       bb.store(ev_[ib]);
     };
+    if constexpr (kMix) {
+      for (std::size_t m = 0; m < n; ++m) {
+        const double tt = mix_time(k, ia, ids[m]);
+        if (tt < kNever) give(tt, ids[m], p_[ids[m]]);
+      }
+      return;
+    }
     std::size_t m = 0;
 #if GRANSHEAR_SSE2
     // Two passes as in scan_one().
@@ -822,6 +973,10 @@ class EventEngine {
     permute(p_, to);
     permute(cold_, to);
     if constexpr (kRough) permute(omega_, to);
+    if constexpr (kMix) {
+      permute(diam_, to);
+      permute(mass_, to);
+    }
     permute(order_, to);
     for (std::size_t k = 0; k < n; ++k) rank_[order_[k]] = static_cast<Id>(k);
     // Events are recomputed by the caller.
@@ -872,6 +1027,11 @@ class EventEngine {
   static_assert(sizeof(Cold) == 24);
   HugeVector<Cold> cold_;
   HugeVector<Vec3> omega_;  // angular velocities (rough spheres only; never touched otherwise)
+  // Mixtures only (empty otherwise): diameters at local time 0 and masses (internal order),
+  // species labels (original order), the growth rate on the local clock, the grid's diameter.
+  HugeVector<double> diam_, mass_;
+  std::vector<std::int32_t> species_;
+  double growth_ = 0, grid_sigma_ = 0;
   std::vector<Id> order_, rank_;  // internal -> original id, original -> internal
   ShearedCellGrid grid_;
   CalendarCore<EventNode> queue_;

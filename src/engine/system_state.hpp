@@ -20,6 +20,11 @@ struct SystemState {
   std::vector<std::array<std::int32_t, 3>> image;  // boundary crossings per axis
   std::vector<double> last_collision;  // absolute time of each sphere's last collision (-inf: none)
   std::vector<Vec3> omega;             // angular velocities (rough spheres; empty: none / zero)
+  // Mixtures (docs/mixtures.md): per-grain diameter and mass, and a species label (-1 or empty:
+  // none, e.g. a continuous size distribution). Empty for identical spheres (sigma = m = 1).
+  std::vector<double> diameter;
+  std::vector<double> mass;
+  std::vector<std::int32_t> species;
 
   std::size_t size() const { return r.size(); }
 };

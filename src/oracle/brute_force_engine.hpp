@@ -20,6 +20,11 @@
 //   contact point, v + w x arm, give the sliding velocity; its tangential part is reversed and
 //   scaled by beta by a tangential impulse, and the spins change by the torques arm x impulse / I
 //   (derived again in perform(); docs/rough-spheres.md).
+// - Mixtures (Sizes): sphere i has diameter d_i and mass m_i; a pair touches at
+//   (d_i + d_j)/2, which may grow as (d_i + d_j)/2 (1 + g (t - t_start)) (Lubachevsky-Stillinger
+//   growth); the contact is the first root of |r + v tau| = s + s' tau at which the gap closes,
+//   found from both roots of the quadratic; the impulse is the one of two bodies of reduced mass
+//   m_i m_j / (m_i + m_j) whose gap closing speed is reversed and scaled by alpha.
 // Cost O(27 N^2) per collision: for tests only. Comparison with the engine is done modulo the
 // periodic images (difference_modulo_images); nothing is wrapped during the run.
 #include <cmath>
@@ -103,6 +108,12 @@ struct Roughness {
   double q = 0.4;
 };
 
+// Size-polydisperse spheres (empty vectors: all of diameter sigma and mass 1).
+struct Sizes {
+  std::vector<double> diameter, mass;
+  double growth = 0;  // d_i(t) = d_i (1 + growth (t - t_start))
+};
+
 struct Box {
   double L = 1, a = 0, delta0 = 0, t0 = 0;
   double offset(double t) const { return delta0 + a * L * (t - t0); }
@@ -132,6 +143,34 @@ inline void relative_to_image(const Vec3& ri, const Vec3& vi, const Vec3& rj, co
 // pair has B < 0 and touches at the smaller root (-B - sqrt(B^2 - A C)) / A. Its round-off is
 // about eps |B| / A, i.e. eps times the time to cover the separation, whatever the cancellation.
 // A pair found overlapping by round-off (C <= 0) that approaches collides at once (tau = 0).
+// With a contact distance s + rate tau growing (rate > 0): the smallest root tau >= 0 of
+// |r + v tau|^2 = (s + rate tau)^2 at which the gap closes (the derivative of
+// |r + v tau|^2 - (s + rate tau)^2 is negative there), or 0 for a closing overlapped pair.
+inline double growing_contact_root(const Vec3& dr, const Vec3& dv, double s, double rate) {
+  const double A = dot(dv, dv) - rate * rate;
+  const double B = dot(dr, dv) - s * rate;
+  const double C = dot(dr, dr) - s * s;
+  if (C <= 0 && B < 0) return 0.0;
+  double roots[2];
+  int nr = 0;
+  if (A == 0) {
+    if (B != 0) roots[nr++] = -C / (2 * B);
+  } else {
+    const double D = B * B - A * C;
+    if (D < 0) return kNone;
+    const double sq = std::sqrt(D);
+    roots[nr++] = (-B - sq) / A;
+    roots[nr++] = (-B + sq) / A;
+  }
+  double best = kNone;
+  for (int k = 0; k < nr; ++k) {
+    const double tau = roots[k];
+    const double slope = A * tau + B;  // half the derivative at the root
+    if (tau >= 0 && slope < 0 && tau < best) best = tau;
+  }
+  return best;
+}
+
 inline double contact_root(const Vec3& dr, const Vec3& dv, double sigma) {
   const double A = dot(dv, dv);
   const double B = dot(dr, dv);
@@ -151,7 +190,7 @@ struct PairContact {
 };
 
 inline PairContact earliest_contact(const Vec3& ri, const Vec3& vi, const Vec3& rj, const Vec3& vj,
-                                    const Box& box, double t, double sigma) {
+                                    const Box& box, double t, double sigma, double rate = 0) {
   const double L = box.L;
   PairContact best;
   double vmax = std::fmax(std::fabs(vi.y - vj.y), std::fabs(vi.z - vj.z));
@@ -165,7 +204,8 @@ inline PairContact earliest_contact(const Vec3& ri, const Vec3& vi, const Vec3& 
         const Image n{nx, ny, nz};
         Vec3 dr, dv;
         relative_to_image(ri, vi, rj, vj, box, t, n, dr, dv);
-        const double tau = contact_root(dr, dv, sigma);
+        const double tau =
+            rate > 0 ? growing_contact_root(dr, dv, sigma, rate) : contact_root(dr, dv, sigma);
         if (tau < best.tau) {
           best.tau = tau;
           best.image = n;
@@ -173,7 +213,9 @@ inline PairContact earliest_contact(const Vec3& ri, const Vec3& vi, const Vec3& 
       }
     }
   }
-  best.horizon = vmax > 0 ? (L - sigma) / vmax : kNone;
+  // A growing contact distance shortens the horizon: the distance to cover is L - sigma and the
+  // approach speed at most vmax + rate.
+  best.horizon = vmax + rate > 0 ? (L - sigma) / (vmax + rate) : kNone;
   return best;
 }
 
@@ -216,8 +258,8 @@ class BruteForceOracle {
   // Starts from s as given: positions are taken as unfolded coordinates at s.time, the offset
   // is delta0 = s.strain L (any value), and s.last_collision (if present) feeds the TC rule.
   BruteForceOracle(const SystemState& s, const Restitution& rule, double sigma = 1.0,
-                   const Roughness& rough = {})
-      : rule_(rule), sigma_(sigma), rough_(rough) {
+                   const Roughness& rough = {}, const Sizes& sizes = {})
+      : rule_(rule), sigma_(sigma), rough_(rough), sizes_(sizes) {
     const std::size_t n = s.size();
     if (n < 2)
       throw std::invalid_argument("oracle: need at least 2 spheres, got " + std::to_string(n));
@@ -227,6 +269,18 @@ class BruteForceOracle {
       throw std::invalid_argument("oracle: box side L = " + std::to_string(s.L) +
                                   " must exceed 2 sigma = " + std::to_string(2 * sigma));
     }
+    if (!sizes_.diameter.empty() || !sizes_.mass.empty()) {
+      if (sizes_.diameter.size() != n || sizes_.mass.size() != n)
+        throw std::invalid_argument("oracle: need a diameter and a mass per sphere");
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!(sizes_.diameter[i] > 0) || !(sizes_.mass[i] > 0))
+          throw std::invalid_argument("oracle: diameters and masses must be positive");
+        if (!(s.L > 2 * sizes_.diameter[i]))
+          throw std::invalid_argument("oracle: box side must exceed twice every diameter");
+      }
+      mixture_ = true;
+    }
+    t_start_ = s.time;
     box_ = Box{s.L, s.shear_rate, s.strain * s.L, s.time};
     t_ = s.time;
     r_ = s.r;
@@ -253,7 +307,8 @@ class BruteForceOracle {
       Image bimg;
       for (std::int32_t i = 0; i < n; ++i) {
         for (std::int32_t j = i + 1; j < n; ++j) {
-          const PairContact pc = earliest_contact(now_[i], v_[i], now_[j], v_[j], box_, t_, sigma_);
+          const PairContact pc = earliest_contact(now_[i], v_[i], now_[j], v_[j], box_, t_,
+                                                  contact_distance(i, j), contact_rate(i, j));
           if (pc.horizon < horizon) horizon = pc.horizon;
           if (pc.tau < best) {  // strict: ties keep the lexicographically first pair
             best = pc.tau;
@@ -299,8 +354,20 @@ class BruteForceOracle {
   // Total kinetic energy in the lab frame of the unfolded coordinates.
   double kinetic_energy() const {
     double e = 0;
-    for (const Vec3& v : v_) e += 0.5 * dot(v, v);
+    for (std::size_t i = 0; i < v_.size(); ++i) e += 0.5 * mass(i) * dot(v_[i], v_[i]);
     return e;
+  }
+  double mass(std::size_t i) const { return mixture_ ? sizes_.mass[i] : 1.0; }
+  // Diameter of sphere i now.
+  double diameter(std::size_t i) const {
+    return mixture_ ? sizes_.diameter[i] * (1.0 + sizes_.growth * (t_ - t_start_)) : sigma_;
+  }
+  // Contact distance of i and j now, and how fast it grows.
+  double contact_distance(std::size_t i, std::size_t j) const {
+    return mixture_ ? 0.5 * (diameter(i) + diameter(j)) : sigma_;
+  }
+  double contact_rate(std::size_t i, std::size_t j) const {
+    return mixture_ ? 0.5 * (sizes_.diameter[i] + sizes_.diameter[j]) * sizes_.growth : 0.0;
   }
 
  private:
@@ -312,6 +379,24 @@ class BruteForceOracle {
     relative_to_image(r_[i], v_[i], r_[j], v_[j], box_, t_, img, dr, dv);
     const Vec3 nhat = dr * (1.0 / std::sqrt(dot(dr, dr)));
     const double u = dot(nhat, dv);  // < 0: approaching
+    if (mixture_) {
+      // The gap closes at w = u - (growth of the contact distance); the impulse J n on i and
+      // -J n on j changes w by J (1/m_i + 1/m_j); w' = -alpha w.
+      const double w = u - contact_rate(i, j);
+      const double alpha = rule_(std::fabs(w), t_ - last_[i], t_ - last_[j]);
+      const double mi = sizes_.mass[i], mj = sizes_.mass[j];
+      const double J = -(1.0 + alpha) * w / (1.0 / mi + 1.0 / mj);
+      // The energy lost, in the frame where j's touching image moves with v_i - dv (across a
+      // sheared boundary it moves at v_j + n_y a L x_hat).
+      Vec3 vi = v_[i], vj = v_[i] - dv;
+      const double e0 = 0.5 * mi * dot(vi, vi) + 0.5 * mj * dot(vj, vj);
+      vi += nhat * (J / mi);
+      vj -= nhat * (J / mj);
+      const double e1 = 0.5 * mi * dot(vi, vi) + 0.5 * mj * dot(vj, vj);
+      v_[i] += nhat * (J / mi);
+      v_[j] -= nhat * (J / mj);
+      return record(i, j, img, alpha, e0 - e1);
+    }
     const double alpha = rule_(std::fabs(u), t_ - last_[i], t_ - last_[j]);
     Vec3 J = nhat * (-0.5 * (1.0 + alpha) * u);  // momentum given to i
     double rough_loss = 0;
@@ -339,6 +424,10 @@ class BruteForceOracle {
     }
     v_[i] += J;
     v_[j] -= J;
+    return record(i, j, img, alpha, 0.25 * (1.0 - alpha * alpha) * u * u + rough_loss);
+  }
+
+  Collision record(std::int32_t i, std::int32_t j, const Image& img, double alpha, double loss) {
     last_[i] = last_[j] = t_;
     ++count_[i];
     ++count_[j];
@@ -349,7 +438,7 @@ class BruteForceOracle {
     c.time = t_;
     c.image = img;
     c.alpha = alpha;
-    c.loss = 0.25 * (1.0 - alpha * alpha) * u * u + rough_loss;
+    c.loss = loss;
     energy_loss_ += c.loss;
     return c;
   }
@@ -361,6 +450,9 @@ class BruteForceOracle {
   Restitution rule_;
   double sigma_ = 1;
   Roughness rough_;
+  Sizes sizes_;
+  bool mixture_ = false;
+  double t_start_ = 0;
   std::vector<Vec3> w_;  // angular velocities (rough only)
   Box box_;
   double t_ = 0, energy_loss_ = 0;

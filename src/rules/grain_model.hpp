@@ -12,6 +12,11 @@
 //                  surfaces at the contact point (docs/rough-spheres.md):
 //                    n.g' = -alpha n.g,   n x g' = -beta n x g,
 //                  beta = -1 is smooth (the spins never change), beta = +1 perfectly rough.
+//   Mixture        smooth spheres of per-grain diameter d_i and mass m_i (docs/mixtures.md): a
+//                  pair touches at the contact distance (d_i + d_j)/2 and exchanges the
+//                  mass-weighted impulse (reduced mass); the sizes live in arrays that only this
+//                  model has. Optionally all diameters grow at a common relative rate
+//                  (Lubachevsky-Stillinger compression, engine/growth.hpp).
 #include <optional>
 #include <string>
 #include <string_view>
@@ -21,12 +26,14 @@ namespace granshear {
 
 struct SmoothSpheres {
   static constexpr bool kRough = false;
+  static constexpr bool kMixture = false;
   static constexpr std::string_view name = "smooth";
   friend bool operator==(const SmoothSpheres&, const SmoothSpheres&) = default;
 };
 
 struct RoughSpheres {
   static constexpr bool kRough = true;
+  static constexpr bool kMixture = false;
   static constexpr std::string_view name = "rough";
   double beta = 1.0;       // tangential restitution, [-1, 1]
   double inertia_q = 0.4;  // I = q m sigma^2 / 4; 2/5 for a solid sphere (allowed: (0, 2/3])
@@ -44,6 +51,27 @@ struct RoughSpheres {
                        "must be in (0, 2/3] (I = q m sigma^2 / 4: 2/5 solid sphere, 2/3 thin "
                        "shell, smaller for mass concentrated at the centre)"};
     }
+    return std::nullopt;
+  }
+};
+
+// The sizes and masses themselves are per grain and come with the state (SystemState::diameter,
+// SystemState::mass); the model holds what is common to all grains.
+struct Mixture {
+  static constexpr bool kRough = false;
+  static constexpr bool kMixture = true;
+  static constexpr std::string_view name = "mixture";
+  // Lubachevsky-Stillinger growth: every diameter grows as d_i(t) = d_i(t0) (1 + growth (t - t0)),
+  // t0 the time the engine starts; 0: fixed sizes (the ordinary mixture).
+  double growth = 0.0;
+  // The largest diameter the run will reach (the cell grid is sized by it); 0: the largest
+  // diameter of the initial state. A growing run must give it (engine/growth.hpp does).
+  double grid_diameter = 0.0;
+  friend bool operator==(const Mixture&, const Mixture&) = default;
+
+  std::optional<std::pair<std::string_view, std::string>> problem() const {
+    if (!(growth >= 0)) return std::pair{std::string_view("growth"), "must be >= 0"};
+    if (!(grid_diameter >= 0)) return std::pair{std::string_view("grid_diameter"), "must be >= 0"};
     return std::nullopt;
   }
 };
