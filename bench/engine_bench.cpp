@@ -23,6 +23,7 @@
 
 #include "engine/event_engine.hpp"
 #include "engine/initial_state.hpp"
+#include "engine/mixture_engine.hpp"
 #include "engine/rough_engine.hpp"
 #include "rules/constant_alpha.hpp"
 
@@ -73,6 +74,9 @@ struct System {
   double prepare_per_particle;  // collisions per particle before timing (melt / shear transient)
   double measure_per_particle;  // timed collisions per particle
   double beta;                  // rough spheres (q = 2/5, spins at T = 1); < -1: smooth spheres
+  // Binary mixture (docs/mixtures.md) if > 0: every other sphere has this diameter and mass
+  // size_ratio^3, the others diameter and mass 1 (from the melted unit-sphere fluid).
+  double size_ratio = 0;
 };
 
 template <class Engine>
@@ -98,7 +102,16 @@ void run(System sys, double scale, std::int64_t n_override, double density_overr
     s = melt.state();
   }
   set_shear_rate(s, sys.shear_rate);
-  if (sys.beta < -1) {
+  if (sys.size_ratio > 0) {
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const double d = i % 2 ? sys.size_ratio : 1.0;
+      s.diameter.push_back(d);
+      s.mass.push_back(d * d * d);
+      s.species.push_back(static_cast<std::int32_t>(i % 2));
+    }
+    MixtureEngine<ConstantAlpha> e(s, ConstantAlpha{sys.alpha}, Mixture{});
+    measure(e, sys, name, scale);
+  } else if (sys.beta < -1) {
     EventEngine<ConstantAlpha> e(s, ConstantAlpha{sys.alpha});
     measure(e, sys, name, scale);
   } else {
@@ -190,6 +203,10 @@ int main(int argc, char** argv) {
       {"huge_dilute_sheared", 1e6, 1000188, 0.25, 0.7, 1.0, 5, 10, -2},
       // Rough spheres (docs/rough-spheres.md): the study's sheared system with beta = 0.5.
       {"rough_sheared", 2e6, 13500, 0.25, 0.7, 1.0, 20, 100, 0.5},
+      // Binary mixtures (docs/mixtures.md): size ratio 0.8, masses ~ d^3, beside the smooth
+      // dilute_elastic and dilute_sheared systems (same N and number density).
+      {"binary_elastic", 2e6, 13500, 0.25, 1.0, 0.0, 20, 100, -2, 0.8},
+      {"binary_sheared", 2e6, 13500, 0.25, 0.7, 1.0, 20, 100, -2, 0.8},
   };
   if (list) {
     for (const System& sys : systems) std::printf("%s\n", sys.name);

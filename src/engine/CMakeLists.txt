@@ -1,4 +1,4 @@
-add_library(granshear_engine STATIC initial_state.cpp rough_engine.cpp mixture_state.cpp)
+add_library(granshear_engine STATIC initial_state.cpp rough_engine.cpp mixture_state.cpp mixture_engine.cpp)
 target_link_libraries(granshear_engine PUBLIC granshear_core)
 # The fast engine and the oracle must round identically (the oracle test compares them bit for
 # bit, and a restart must continue bit for bit): no fused multiply-adds, which GCC otherwise forms

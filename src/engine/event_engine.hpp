@@ -731,6 +731,10 @@ class EventEngine {
   // superset of the pairs needed is harmless: each test is an exact prediction).
   template <bool S>
   void predict_two(const PairKernel<S>& k, Id i, Id j) {
+    if constexpr (kMix) {
+      predict_two_mixture(k, i, j);
+      return;
+    }
     ShearedCellGrid::Block blk;
     if (!grid_.block_union(p_[i].cell, p_[j].cell, blk)) {
       predict_one(k, i);
@@ -744,41 +748,55 @@ class EventEngine {
     const Particle& pi = p_[i];
     const Particle& pj = p_[j];
     const double t = t_now_;
-    if constexpr (kMix) {
-      (void)pi;
-      (void)pj;
-      (void)t;
-      for (Id m = 0; m < n; ++m) {
-        const Id c = ids[m];
-        const std::uint32_t count = p_[c].count;
-        bi.offer(mix_time(k, i, c), c, count);
-        bj.offer(mix_time(k, j, c), c, count);
-      }
-    } else {
 #if GRANSHEAR_SSE2
-      // Two passes as in scan_one(): the kernel for every candidate (lanes i and j), then the
-      // offers for the candidates with a finite lane.
-      double* res = scratch(2 * n);
-      const Id* hit = hits_.data();
-      const Id hits =
-          simd_scan::pair_against_each(k, pi, pj, t, p_.data(), ids, n, res, hits_.data());
-      for (Id h = 0; h < hits; ++h) {
-        const Id m = hit[h];
-        const Id c = ids[m];
-        const std::uint32_t count = p_[c].count;
-        bi.offer(res[2 * m], c, count);
-        bj.offer(res[2 * m + 1], c, count);
-      }
+    // Two passes as in scan_one(): the kernel for every candidate (lanes i and j), then the
+    // offers for the candidates with a finite lane.
+    double* res = scratch(2 * n);
+    const Id* hit = hits_.data();
+    const Id hits =
+        simd_scan::pair_against_each(k, pi, pj, t, p_.data(), ids, n, res, hits_.data());
+    for (Id h = 0; h < hits; ++h) {
+      const Id m = hit[h];
+      const Id c = ids[m];
+      const std::uint32_t count = p_[c].count;
+      bi.offer(res[2 * m], c, count);
+      bj.offer(res[2 * m + 1], c, count);
+    }
 #else
-      for (Id m = 0; m < n; ++m) {
-        const Id c = ids[m];
-        const Particle& pc = p_[c];
-        double ti, tj;
-        k.two(pi, pj, t, pc, ti, tj);
-        bi.offer(ti, c, pc.count);
-        bj.offer(tj, c, pc.count);
-      }
+    for (Id m = 0; m < n; ++m) {
+      const Id c = ids[m];
+      const Particle& pc = p_[c];
+      double ti, tj;
+      k.two(pi, pj, t, pc, ti, tj);
+      bi.offer(ti, c, pc.count);
+      bj.offer(tj, c, pc.count);
+    }
 #endif
+    stats_.pair_tests += 2 * static_cast<std::uint64_t>(n) - 2;
+    bi.store(ev_[i]);
+    bj.store(ev_[j]);
+    set_exit(i);
+    set_exit(j);
+  }
+
+  // predict_two() for mixtures: the same union of neighbourhoods, scalar per-pair tests.
+  template <bool S>
+  void predict_two_mixture(const PairKernel<S>& k, Id i, Id j) {
+    ShearedCellGrid::Block blk;
+    if (!grid_.block_union(p_[i].cell, p_[j].cell, blk)) {
+      predict_one(k, i);
+      predict_one(k, j);
+      return;
+    }
+    Id n;
+    const Id* ids = collect(blk, n);
+    prefetch(ids, n);
+    BestCandidates bi, bj;
+    for (Id m = 0; m < n; ++m) {
+      const Id c = ids[m];
+      const std::uint32_t count = p_[c].count;
+      bi.offer(mix_time(k, i, c), c, count);
+      bj.offer(mix_time(k, j, c), c, count);
     }
     stats_.pair_tests += 2 * static_cast<std::uint64_t>(n) - 2;
     bi.store(ev_[i]);
