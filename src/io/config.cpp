@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "core/rng.hpp"
+#include "engine/mixture_state.hpp"
 #include "granshear/version.hpp"
 #include "io/atomic_file.hpp"
 #include "io/number_format.hpp"
@@ -17,10 +19,17 @@ namespace {
 
 using namespace std::string_literals;
 
-const std::vector<std::string> kTopKeys = {"system", "stage", "output", "engine", "meta"};
+const std::vector<std::string> kTopKeys = {"system", "stage", "output",
+                                           "engine", "meta",  "species"};
 const std::vector<std::string> kSystemKeys = {
-    "N",           "density",   "box",   "lattice",   "seed",
-    "temperature", "init_file", "model", "inertia_q", "rotational_temperature"};
+    "N", "density", "box", "lattice", "seed", "temperature", "init_file", "model", "inertia_q",
+    "rotational_temperature",
+    // mixtures (docs/mixtures.md)
+    "packing_fraction", "diameter_distribution", "growth_rate"};
+const std::vector<std::string> kSpeciesKeys = {"diameter", "mass", "fraction"};
+const std::vector<std::string> kDistributionKeys = {"kind",   "min",    "max",
+                                                    "median", "log_sd", "mass_exponent"};
+const std::vector<std::string> kModels = {"smooth", "rough", "mixture"};
 // The stage keys: the fixed ones, `rule`, and the parameters of every collision rule
 // (rules/registry.hpp).
 std::vector<std::string> stage_keys() {
@@ -308,6 +317,182 @@ std::string density_limit_note(double n) {
 
 // ---------------------------------------------------------------------------------------------
 
+// The mixture keys (docs/mixtures.md): [[species]] or [system.diameter_distribution], the
+// growth rate, and a density the Lubachevsky-Stillinger growth can reach.
+void read_mixture(const toml::table& root, const Section& s, SystemConfig& c) {
+  const toml::node* sp = root.get("species");
+  const bool has_dist = s.has("diameter_distribution");
+  if (!c.mixture()) {
+    if (sp) {
+      throw ConfigError("species",
+                        "config: [[species]] tables describe a mixture, but "
+                        "system.model = '" +
+                            c.model + "' (set [system] model = \"mixture\" or remove them)" +
+                            location(sp));
+    }
+    for (const char* k : {"diameter_distribution", "growth_rate"}) {
+      if (s.has(k)) {
+        s.value_error(k, "is a key of the mixture model, but system.model = '" + c.model +
+                             "' (set model = \"mixture\" or remove " + k + ")");
+      }
+    }
+    return;
+  }
+  if (c.init_file) {
+    s.value_error("init_file",
+                  "is not supported with model = \"mixture\": the initial state of a mixture is "
+                  "made by random placement and growth (docs/mixtures.md)");
+  }
+  if (s.has("lattice")) {
+    s.value_error("lattice",
+                  "is not used by model = \"mixture\" (random placement and "
+                  "Lubachevsky-Stillinger growth); remove it");
+  }
+  if (sp && has_dist) {
+    throw ConfigError("species",
+                      "config: both [[species]] and system.diameter_distribution are given; a "
+                      "mixture has exactly one of them" +
+                          location(sp));
+  }
+  if (!sp && !has_dist) {
+    throw ConfigError("species",
+                      "config: system.model = 'mixture' needs its grains: [[species]] tables "
+                      "(diameter, mass, fraction) or a [system.diameter_distribution] table");
+  }
+  if (sp) {
+    const toml::array* arr = sp->as_array();
+    if (!arr || arr->empty()) {
+      throw ConfigError("species",
+                        "config: 'species' must be an array of tables: write [[species]] "
+                        "before each species, got " +
+                            show_typed(*sp) + location(sp));
+    }
+    double sum = 0;
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::node& e = *arr->get(i);
+      const std::string label = "species[" + std::to_string(i) + "]";
+      if (!e.as_table()) {
+        throw ConfigError(label, "config: " + label + " must be a table ([[species]]), got " +
+                                     show_typed(e) + location(&e));
+      }
+      Section t(e.as_table(), label);
+      t.check_keys(kSpeciesKeys, "[[species]]");
+      SpeciesConfig x;
+      const auto d = t.number("diameter");
+      if (!d) {
+        throw ConfigError(
+            label + ".diameter",
+            "config: " + label + ".diameter is required (a length > 0)" + location(&e));
+      }
+      if (!(*d > 0)) t.range_error("diameter", "must be > 0");
+      x.diameter = *d;
+      if (auto m = t.number("mass")) {
+        if (!(*m > 0)) t.range_error("mass", "must be > 0");
+        x.mass = *m;
+      } else {
+        x.mass = x.diameter * x.diameter * x.diameter;  // filled in for the effective config
+      }
+      const auto f = t.number("fraction");
+      if (!f) {
+        throw ConfigError(label + ".fraction",
+                          "config: " + label +
+                              ".fraction is required (the share of the N grains, in (0, 1])" +
+                              location(&e));
+      }
+      if (!(*f > 0 && *f <= 1)) t.range_error("fraction", "must be in (0, 1]");
+      x.fraction = *f;
+      sum += *f;
+      c.species.push_back(x);
+    }
+    if (std::fabs(sum - 1) > 1e-9) {
+      throw ConfigError("species", "config: the species fractions sum to " + format_shortest(sum) +
+                                       "; they must sum to 1" + location(sp));
+    }
+  } else {
+    const toml::node* dn = s.node("diameter_distribution");
+    if (!dn->as_table()) s.type_error("diameter_distribution", "a table");
+    Section t(dn->as_table(), "system.diameter_distribution");
+    t.check_keys(kDistributionKeys, "[system.diameter_distribution]");
+    DiameterDistribution x;
+    const auto kind = t.string("kind");
+    if (!kind) {
+      throw ConfigError("system.diameter_distribution.kind",
+                        "config: system.diameter_distribution.kind is required: allowed values: "
+                        "uniform, lognormal" +
+                            location(dn));
+    }
+    if (*kind != "uniform" && *kind != "lognormal") {
+      t.value_error("kind", "is not a distribution: allowed values: uniform, lognormal" +
+                                suggestion(*kind, {"uniform", "lognormal"}));
+    }
+    x.kind = *kind;
+    auto need = [&](const char* k, const char* what) {
+      const auto v = t.number(k);
+      if (!v) {
+        throw ConfigError(t.key(k), "config: " + t.key(k) + " is required for kind = '" + x.kind +
+                                        "' (" + what + ")" + location(dn));
+      }
+      return *v;
+    };
+    const std::vector<std::string> uniform_keys = {"min", "max"},
+                                   lognormal_keys = {"median", "log_sd"};
+    for (const auto& k : x.kind == "uniform" ? lognormal_keys : uniform_keys) {
+      if (t.has(k)) {
+        t.value_error(k, "is not a parameter of kind = '" + x.kind +
+                             "' (uniform: min, max; "
+                             "lognormal: median, log_sd)");
+      }
+    }
+    if (x.kind == "uniform") {
+      x.min = need("min", "the smallest diameter, > 0");
+      x.max = need("max", "the largest diameter, > min");
+      if (!(x.min > 0)) t.range_error("min", "must be > 0");
+      if (!(x.max > x.min)) t.range_error("max", "must be > min = " + format_shortest(x.min));
+    } else {
+      x.median = need("median", "the median diameter, > 0");
+      x.log_sd = need("log_sd", "the standard deviation of ln d, in (0, 1]");
+      if (!(x.median > 0)) t.range_error("median", "must be > 0");
+      if (!(x.log_sd > 0 && x.log_sd <= 1)) t.range_error("log_sd", "must be in (0, 1]");
+    }
+    if (auto e = t.number("mass_exponent")) {
+      if (!(*e >= 0 && *e <= 6)) t.range_error("mass_exponent", "must be in [0, 6]");
+      x.mass_exponent = *e;
+    }
+    c.diameter_distribution = x;
+  }
+  if (auto g = s.number("growth_rate")) {
+    if (!(*g > 0 && *g <= 1)) {
+      s.range_error("growth_rate",
+                    "must be in (0, 1] (relative growth of the diameters per unit time at "
+                    "T = 1; slower is closer to equilibrium)");
+    }
+    c.growth_rate = *g;
+  }
+  // The packing fraction asked for, however given, must be one the growth reaches.
+  if (c.N) {
+    const double cube = mixture_mean_cube(c);
+    const double N = static_cast<double>(*c.N);
+    std::string key = "packing_fraction";
+    double phi = 0;
+    if (c.packing_fraction) {
+      phi = *c.packing_fraction;
+    } else if (c.density) {
+      key = "density";
+      phi = M_PI / 6 * *c.density * cube;
+    } else if (c.box) {
+      key = "box";
+      phi = M_PI / 6 * N * cube / (*c.box * *c.box * *c.box);
+    }
+    if (!(phi > 0)) s.range_error(key, "must be > 0");
+    if (phi > kMaxGrowthPacking) {
+      s.range_error(key, "gives the packing fraction " + format_shortest(phi) +
+                             ", which the Lubachevsky-Stillinger growth cannot reach: the packing "
+                             "fraction of a mixture must be in (0, " +
+                             format_shortest(kMaxGrowthPacking) + "]");
+    }
+  }
+}
+
 SystemConfig read_system(const toml::table& root, const std::filesystem::path& base_dir) {
   const toml::table* t = sub_table(root, "system");
   Section s(t, "system");
@@ -320,6 +505,14 @@ SystemConfig read_system(const toml::table& root, const std::filesystem::path& b
     c.init_file = p.string();
   }
   const bool from_file = c.init_file.has_value();
+  // Mixtures place their grains at random (no lattice) and may give a packing fraction instead.
+  const bool mixture = s.string("model") == std::optional<std::string>("mixture");
+  if (s.has("packing_fraction") && !mixture) {
+    s.value_error("packing_fraction",
+                  "is a key of the mixture model (set [system] model = \"mixture\"); for "
+                  "identical spheres give density = 6 phi / pi");
+  }
+  c.packing_fraction = s.number("packing_fraction");
 
   if (auto n = s.integer("N")) {
     if (*n <= 0) s.range_error("N", "must be > 0 (the number of grains)");
@@ -337,19 +530,27 @@ SystemConfig read_system(const toml::table& root, const std::filesystem::path& b
   }
   c.density = s.number("density");
   c.box = s.number("box");
+  if ((c.density || c.box) && c.packing_fraction) {
+    throw ConfigError("system.packing_fraction",
+                      "config: system.packing_fraction and system." +
+                          std::string(c.density ? "density" : "box") +
+                          " are both given; give exactly one of density (N / L^3), box and "
+                          "packing_fraction" +
+                          location(s.node("packing_fraction")));
+  }
   if (c.density && c.box) {
     throw ConfigError("system.density",
                       "config: system.density and system.box are both given; give exactly one "
                       "(box = L is the cube side, density = N / L^3)" +
                           location(s.node("box")));
   }
-  if (!c.density && !c.box && !from_file) {
+  if (!c.density && !c.box && !c.packing_fraction && !from_file) {
     throw ConfigError("system.density",
                       "config: neither system.density nor system.box is given; give exactly one "
                       "(e.g. density = 0.25)" +
                           location(t));
   }
-  if (c.density && !granshear::density_allowed(*c.density)) {
+  if (c.density && !mixture && !granshear::density_allowed(*c.density)) {
     s.range_error("density", "must be in (0, " + format_shortest(kMaxDensity) + "]",
                   *c.density > kMaxDensity
                       ? ": beyond random close packing" + density_limit_note(*c.density)
@@ -357,7 +558,7 @@ SystemConfig read_system(const toml::table& root, const std::filesystem::path& b
   }
   if (c.box) {
     if (*c.box <= 0) s.range_error("box", "must be > 0 (the cube side L in units of sigma)");
-    if (c.N) {
+    if (c.N && !mixture) {
       const double n = static_cast<double>(*c.N) / (*c.box * *c.box * *c.box);
       if (n > kMaxDensity) {
         throw ConfigError(
@@ -370,7 +571,7 @@ SystemConfig read_system(const toml::table& root, const std::filesystem::path& b
       }
     }
   }
-  if (!from_file && c.lattice == "fcc" && c.N && !is_fcc_number(*c.N)) {
+  if (!from_file && !mixture && c.lattice == "fcc" && c.N && !is_fcc_number(*c.N)) {
     throw ConfigError("system.N", "config: system.N = " + std::to_string(*c.N) +
                                       " is not valid for lattice 'fcc': an fcc lattice holds N = "
                                       "4 M^3 grains; " +
@@ -385,9 +586,9 @@ SystemConfig read_system(const toml::table& root, const std::filesystem::path& b
     c.temperature = *T;
   }
   if (auto m = s.string("model")) {
-    if (*m != "smooth" && *m != "rough") {
-      s.value_error("model", "is not a grain model: allowed values: smooth, rough" +
-                                 suggestion(*m, {"smooth", "rough"}));
+    if (std::find(kModels.begin(), kModels.end(), *m) == kModels.end()) {
+      s.value_error("model", "is not a grain model: allowed values: smooth, rough, mixture" +
+                                 suggestion(*m, kModels));
     }
     c.model = *m;
   }
@@ -412,6 +613,7 @@ SystemConfig read_system(const toml::table& root, const std::filesystem::path& b
   }
   // Filled in, so that the effective configuration reads back equal.
   if (c.rough() && !c.rotational_temperature) c.rotational_temperature = c.temperature;
+  read_mixture(root, s, c);
   return c;
 }
 
@@ -558,6 +760,11 @@ StageConfig read_stage(const toml::table* t, std::size_t index, const toml::node
       s.range_error("beta", "must be in [-1, 1] (-1 smooth, +1 perfectly rough)");
     }
     c.beta = *b;
+  }
+  if (system.mixture() && c.shear_rate.energy_balance) {
+    s.value_error("shear_rate",
+                  "is not allowed with system.model = 'mixture': the theory's energy balance is "
+                  "that of identical spheres; give a number");
   }
   if (system.rough() && c.shear_rate.energy_balance) {
     s.value_error("shear_rate",
@@ -753,6 +960,79 @@ AnyRule stage_rule(const StageConfig& st) {
       },
       *rule);
   return *rule;
+}
+
+double mixture_mean_cube(const SystemConfig& system) {
+  if (!system.species.empty()) {
+    double m = 0;
+    for (const auto& x : system.species) m += x.fraction * std::pow(x.diameter, 3);
+    return m;
+  }
+  if (!system.diameter_distribution) return 1.0;
+  const DiameterDistribution& d = *system.diameter_distribution;
+  if (d.kind == "uniform") {
+    return (std::pow(d.max, 4) - std::pow(d.min, 4)) / (4 * (d.max - d.min));
+  }
+  // Truncated lognormal: <d^3> over z = ln(d / median) / log_sd in [-3, 3] (Simpson's rule).
+  const int n = 600;
+  double num = 0, den = 0;
+  for (int k = 0; k <= n; ++k) {
+    const double z = -3 + 6.0 * k / n;
+    const double w = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
+    const double p = std::exp(-0.5 * z * z);
+    num += w * p * std::pow(d.median * std::exp(d.log_sd * z), 3);
+    den += w * p;
+  }
+  return num / den;
+}
+
+MixtureGrains mixture_grains(const SystemConfig& system) {
+  if (!system.mixture() || !system.N) {
+    throw std::invalid_argument("mixture_grains: not a mixture configuration with N");
+  }
+  const std::size_t N = static_cast<std::size_t>(*system.N);
+  MixtureGrains g;
+  if (!system.species.empty()) {
+    // N_s = floor(f_s N), then the largest remainders get one more.
+    const std::size_t S = system.species.size();
+    std::vector<std::size_t> count(S);
+    std::vector<std::pair<double, std::size_t>> rest;
+    std::size_t total = 0;
+    for (std::size_t k = 0; k < S; ++k) {
+      const double x = system.species[k].fraction * static_cast<double>(N);
+      count[k] = static_cast<std::size_t>(std::floor(x));
+      total += count[k];
+      rest.emplace_back(-(x - std::floor(x)), k);
+    }
+    std::sort(rest.begin(), rest.end());
+    for (std::size_t k = 0; total < N; ++k, ++total) ++count[rest[k % S].second];
+    for (std::size_t k = 0; k < S; ++k) {
+      for (std::size_t i = 0; i < count[k]; ++i) {
+        g.diameter.push_back(system.species[k].diameter);
+        g.mass.push_back(system.species[k].mass_value());
+        g.species.push_back(static_cast<std::int32_t>(k));
+      }
+    }
+    return g;
+  }
+  const DiameterDistribution& d = *system.diameter_distribution;
+  Rng rng(system.seed ^ 0x6d697874757265ull);  // a stream of its own ("mixture")
+  for (std::size_t i = 0; i < N; ++i) {
+    double x;
+    if (d.kind == "uniform") {
+      x = d.min + (d.max - d.min) * rng.uniform();
+    } else {
+      double z;
+      do {
+        z = rng.normal();
+      } while (std::fabs(z) > 3);
+      x = d.median * std::exp(d.log_sd * z);
+    }
+    g.diameter.push_back(x);
+    g.mass.push_back(std::pow(x, d.mass_exponent));
+    g.species.push_back(-1);
+  }
+  return g;
 }
 
 RoughSpheres stage_rough_model(const SystemConfig& system, const StageConfig& stage) {
@@ -993,7 +1273,7 @@ std::string to_toml(const RunConfig& c, const std::map<std::string, std::string>
   if (c.system.N) o += toml_line("N", std::int64_t{*c.system.N});
   if (c.system.density) o += toml_line("density", *c.system.density);
   if (c.system.box) o += toml_line("box", *c.system.box);
-  o += toml_line("lattice", c.system.lattice);
+  if (!c.system.mixture()) o += toml_line("lattice", c.system.lattice);
   o += toml_line("seed", cnt(c.system.seed));
   o += toml_line("temperature", c.system.temperature);
   if (c.system.init_file) o += toml_line("init_file", *c.system.init_file);
@@ -1001,6 +1281,29 @@ std::string to_toml(const RunConfig& c, const std::map<std::string, std::string>
     o += toml_line("model", c.system.model);
     o += toml_line("inertia_q", c.system.inertia_q);
     o += toml_line("rotational_temperature", c.system.initial_rotational_temperature());
+  }
+  if (c.system.mixture()) {
+    o += toml_line("model", c.system.model);
+    if (c.system.packing_fraction) o += toml_line("packing_fraction", *c.system.packing_fraction);
+    o += toml_line("growth_rate", c.system.growth_rate);
+    if (const auto& d = c.system.diameter_distribution) {
+      o += "\n[system.diameter_distribution]\n";
+      o += toml_line("kind", d->kind);
+      if (d->kind == "uniform") {
+        o += toml_line("min", d->min);
+        o += toml_line("max", d->max);
+      } else {
+        o += toml_line("median", d->median);
+        o += toml_line("log_sd", d->log_sd);
+      }
+      o += toml_line("mass_exponent", d->mass_exponent);
+    }
+    for (const auto& x : c.system.species) {
+      o += "\n[[species]]\n";
+      o += toml_line("diameter", x.diameter);
+      o += toml_line("mass", x.mass_value());
+      o += toml_line("fraction", x.fraction);
+    }
   }
 
   for (const auto& s : c.stages) {

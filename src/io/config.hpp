@@ -12,6 +12,7 @@
 // followed, where known, by the place it came from, "(at run.toml:12:9)".
 #include <toml++/toml.h>
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -51,6 +52,30 @@ struct ShearRate {
   friend bool operator==(const ShearRate&, const ShearRate&) = default;
 };
 
+// Mixtures (docs/mixtures.md): one [[species]] table.
+struct SpeciesConfig {
+  double diameter = 1.0;
+  std::optional<double> mass;  // default diameter^3 (mass density 6/pi)
+  double fraction = 0.0;       // of the N grains; the fractions sum to 1
+  double mass_value() const { return mass ? *mass : diameter * diameter * diameter; }
+  friend bool operator==(const SpeciesConfig&, const SpeciesConfig&) = default;
+};
+
+// Mixtures: [system.diameter_distribution], a continuous size distribution.
+//   kind = "uniform":   min, max (0 < min < max)
+//   kind = "lognormal": median > 0, log_sd in (0, 1] (standard deviation of ln d), truncated
+//                       to median exp(+-3 log_sd)
+// mass = diameter^mass_exponent (default 3: every grain of the same material).
+struct DiameterDistribution {
+  std::string kind = "uniform";
+  double min = 0, max = 0;
+  double median = 0, log_sd = 0;
+  double mass_exponent = 3.0;
+  double smallest() const { return kind == "uniform" ? min : median * std::exp(-3 * log_sd); }
+  double largest() const { return kind == "uniform" ? max : median * std::exp(3 * log_sd); }
+  friend bool operator==(const DiameterDistribution&, const DiameterDistribution&) = default;
+};
+
 struct SystemConfig {
   std::optional<std::int64_t> N;  // required unless init_file gives it
   std::optional<double> density;  // n sigma^3; exactly one of density and box
@@ -66,6 +91,15 @@ struct SystemConfig {
   double inertia_q = 0.4;
   std::optional<double> rotational_temperature;
   bool rough() const { return model == "rough"; }
+  // Mixtures (model = "mixture"): [[species]] or a diameter distribution (exactly one), the
+  // packing fraction as a third way to give the density (exactly one of density, box,
+  // packing_fraction; density is the number density N / L^3), and the relative growth rate of
+  // the Lubachevsky-Stillinger compression that makes the initial state.
+  std::vector<SpeciesConfig> species;
+  std::optional<DiameterDistribution> diameter_distribution;
+  std::optional<double> packing_fraction;
+  double growth_rate = 0.05;
+  bool mixture() const { return model == "mixture"; }
   double initial_rotational_temperature() const {
     return rotational_temperature ? *rotational_temperature : temperature;
   }
@@ -131,6 +165,19 @@ struct RunConfig {
 // rule_parameters (a missing one takes the rule's default). Throws std::invalid_argument for an
 // unknown rule name or a parameter the rule does not have.
 AnyRule stage_rule(const StageConfig& stage);
+
+// The N diameters and masses (and species labels, -1 for a continuous distribution) of a
+// mixture configuration: species in order with N_s = fraction N rounded (largest remainders),
+// or N draws from the distribution with the system's seed.
+struct MixtureGrains {
+  std::vector<double> diameter, mass;
+  std::vector<std::int32_t> species;
+};
+MixtureGrains mixture_grains(const SystemConfig& system);
+
+// Mean of d^3 over the grains of a mixture configuration (exact for species and the uniform
+// distribution, by quadrature for the truncated lognormal).
+double mixture_mean_cube(const SystemConfig& system);
 
 // The rough-sphere model of a stage (system.model = "rough"): its beta and the system's
 // inertia_q.

@@ -218,6 +218,14 @@ struct Simulation::Impl {
   double stage_beta() const { return cfg.system.rough() ? stage_cfg().beta : kNaN; }
 
   void build_initial_state() {
+    if (cfg.system.mixture()) {
+      // The engine, the initial state and the tests have mixtures (docs/mixtures.md); the run
+      // driver's samplers, checkpoints and writers do not yet.
+      throw io::ConfigError("system.model",
+                            "config: system.model = 'mixture' is not run by granshear run yet: "
+                            "allowed values for a run: smooth, rough (mixtures: see "
+                            "docs/mixtures.md section 6)");
+    }
     if (cfg.system.init_file) {
       const Snapshot s = io::read_xyz(*cfg.system.init_file);
       io::resolve_initial_state(cfg, s);
