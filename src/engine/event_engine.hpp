@@ -44,6 +44,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/lees_edwards.hpp"
@@ -205,8 +206,8 @@ class EventEngine {
     }
     if constexpr (kMix) {
       for (std::size_t k = 0; k < n; ++k) {
-        diam_[k] = img.diameter[order_[k]];
-        mass_[k] = img.mass[order_[k]];
+        mix_.diam[k] = img.diameter[order_[k]];
+        mix_.mass[k] = img.mass[order_[k]];
       }
     }
     for (std::size_t k = 0; k < n; ++k) {
@@ -261,11 +262,11 @@ class EventEngine {
       img.diameter.resize(n);
       img.mass.resize(n);
       for (std::size_t k = 0; k < n; ++k) {
-        img.diameter[order_[k]] = diam_[k];
-        img.mass[order_[k]] = mass_[k];
+        img.diameter[order_[k]] = mix_.diam[k];
+        img.mass[order_[k]] = mix_.mass[k];
       }
-      img.species = species_;
-      img.growth = growth_;
+      img.species = mix_.species;
+      img.growth = mix_.growth;
     }
     return img;
   }
@@ -328,12 +329,12 @@ class EventEngine {
     if constexpr (kMix) {
       out.diameter.resize(n);
       out.mass.resize(n);
-      const double scale = 1.0 + growth_ * t_now_;
+      const double scale = 1.0 + mix_.growth * t_now_;
       for (std::size_t k = 0; k < n; ++k) {
-        out.diameter[order_[k]] = diam_[k] * scale;
-        out.mass[order_[k]] = mass_[k];
+        out.diameter[order_[k]] = mix_.diam[k] * scale;
+        out.mass[order_[k]] = mix_.mass[k];
       }
-      out.species = species_;
+      out.species = mix_.species;
     } else {
       out.diameter.clear();
       out.mass.clear();
@@ -372,7 +373,7 @@ class EventEngine {
     Accumulators a = acc_;
     if constexpr (kMix) {
       for (std::size_t k = 0; k < p_.size(); ++k) {
-        a.kinetic += mass_[k] * kinetic_integral(p_[k], t_now_ - p_[k].t, le_.shear_rate);
+        a.kinetic += mix_.mass[k] * kinetic_integral(p_[k], t_now_ - p_[k].t, le_.shear_rate);
       }
     } else {
       for (const Particle& p : p_) a.kinetic += kinetic_integral(p, t_now_ - p.t, le_.shear_rate);
@@ -385,24 +386,30 @@ class EventEngine {
     return p_.capacity() * sizeof(Particle) + ev_.capacity() * sizeof(EventNode) +
            cold_.capacity() * sizeof(Cold) + (order_.capacity() + rank_.capacity()) * sizeof(Id) +
            grid_.bytes() + queue_.bytes() + sizeof(buf_) + res_.capacity() * sizeof(double) +
-           hits_.capacity() * sizeof(Id) + omega_.capacity() * sizeof(Vec3) +
-           (diam_.capacity() + mass_.capacity()) * sizeof(double) +
-           species_.capacity() * sizeof(std::int32_t);
+           hits_.capacity() * sizeof(Id) + omega_.capacity() * sizeof(Vec3) + mixture_bytes();
   }
   double bytes_per_particle() const { return static_cast<double>(bytes()) / p_.size(); }
+  std::size_t mixture_bytes() const {
+    if constexpr (kMix) {
+      return (mix_.diam.capacity() + mix_.mass.capacity()) * sizeof(double) +
+             mix_.species.capacity() * sizeof(std::int32_t);
+    } else {
+      return 0;
+    }
+  }
 
   // Mixtures: the present diameter of sphere i (original id) and its mass (sigma and 1 for
   // identical spheres).
   double diameter(Id i) const {
     if constexpr (kMix) {
-      return diam_[rank_[i]] * (1.0 + growth_ * t_now_);
+      return mix_.diam[rank_[i]] * (1.0 + mix_.growth * t_now_);
     } else {
       return opt_.sigma;
     }
   }
   double mass(Id i) const {
     if constexpr (kMix) {
-      return mass_[rank_[i]];
+      return mix_.mass[rank_[i]];
     } else {
       return 1.0;
     }
@@ -424,7 +431,11 @@ class EventEngine {
     sigma2_ = opt_.sigma * opt_.sigma;
     // A static offset (a = 0, strain != 0) needs the sheared cell widths too.
     sheared_ = shear_rate != 0 || le_.gamma0 != 0;
-    grid_.init(L, sheared_, kMix ? grid_sigma_ : opt_.sigma, static_cast<Id>(n));
+    if constexpr (kMix) {
+      grid_.init(L, sheared_, mix_.grid_sigma, static_cast<Id>(n));
+    } else {
+      grid_.init(L, sheared_, opt_.sigma, static_cast<Id>(n));
+    }
     renumber_ = opt_.renumber > 0 || (opt_.renumber < 0 && n >= EngineOptions::kRenumberAuto);
     // Beyond the caches, fetching ahead for the next events pays; within them it only costs.
     prefetch_level_ = opt_.prefetch >= 0 ? opt_.prefetch : 3;
@@ -456,8 +467,8 @@ class EventEngine {
     }
     if (!species.empty() && species.size() != n)
       throw std::invalid_argument("engine: mixture: species labels differ in count");
-    diam_.resize(n);
-    mass_.resize(n);
+    mix_.diam.resize(n);
+    mix_.mass.resize(n);
     double dmax = 0;
     for (std::size_t i = 0; i < n; ++i) {
       if (!(d[i] > 0) || !(m[i] > 0) || !std::isfinite(d[i]) || !std::isfinite(m[i])) {
@@ -465,13 +476,13 @@ class EventEngine {
                                     " has diameter " + std::to_string(d[i]) + " and mass " +
                                     std::to_string(m[i]) + " (both must be positive)");
       }
-      diam_[i] = d[i];
-      mass_[i] = m[i];
+      mix_.diam[i] = d[i];
+      mix_.mass[i] = m[i];
       dmax = std::max(dmax, d[i]);
     }
-    species_ = species;
-    growth_ = growth;
-    grid_sigma_ = std::max(dmax, model_.grid_diameter);
+    mix_.species = species;
+    mix_.growth = growth;
+    mix_.grid_sigma = std::max(dmax, model_.grid_diameter);
   }
 
   void identity_order(std::size_t n) {
@@ -595,7 +606,7 @@ class EventEngine {
     const double dt = t - p.t;
     if (dt != 0) {
       if constexpr (kMix) {
-        acc_.kinetic += mass_[i] * kinetic_integral(p, dt, le_.shear_rate);
+        acc_.kinetic += mix_.mass[i] * kinetic_integral(p, dt, le_.shear_rate);
       } else {
         acc_.kinetic += kinetic_integral(p, dt, le_.shear_rate);
       }
@@ -616,9 +627,9 @@ class EventEngine {
     advance(j, t);
     const CollisionOutcome out = [&] {
       if constexpr (kMix) {
-        const double s0 = 0.5 * (diam_[i] + diam_[j]);
-        return collide_mixture(p_[i], p_[j], mass_[i], mass_[j], s0 * growth_, t, le_, inv_L_,
-                               rule_, t - cold_[i].last, t - cold_[j].last);
+        const double s0 = 0.5 * (mix_.diam[i] + mix_.diam[j]);
+        return collide_mixture(p_[i], p_[j], mix_.mass[i], mix_.mass[j], s0 * mix_.growth, t, le_,
+                               inv_L_, rule_, t - cold_[i].last, t - cold_[j].last);
       } else if constexpr (kRough) {
         return collide_rough(p_[i], p_[j], omega_[i], omega_[j], t, le_, inv_L_, rule_, model_,
                              opt_.sigma, t - cold_[i].last, t - cold_[j].last);
@@ -677,7 +688,7 @@ class EventEngine {
   template <bool S>
   double mix_time(const PairKernel<S>& k, Id a, Id b) const {
     if (a == b) return kNever;
-    return mixture_pair_time(k, p_[a], p_[b], 0.5 * (diam_[a] + diam_[b]), growth_);
+    return mixture_pair_time(k, p_[a], p_[b], 0.5 * (mix_.diam[a] + mix_.diam[b]), mix_.growth);
   }
 
   template <bool S>
@@ -860,11 +871,11 @@ class EventEngine {
     for (std::size_t i = 0; i < n; ++i) advance(static_cast<Id>(i), t);
     le_.gamma0 = RebuildSchedule::strain_after(le_, t, wrap);
     if constexpr (kMix) {
-      // Diameters at the new time origin; the rate stays d(d_i)/dt = growth_ d_i(old origin).
-      if (growth_ != 0) {
-        const double scale = 1.0 + growth_ * t;
-        for (double& d : diam_) d *= scale;
-        growth_ /= scale;
+      // Diameters at the new time origin; the rate d(d_i)/dt = g d_i(old origin) is kept.
+      if (mix_.growth != 0) {
+        const double scale = 1.0 + mix_.growth * t;
+        for (double& d : mix_.diam) d *= scale;
+        mix_.growth /= scale;
       }
     }
     t_base_ += t;
@@ -992,8 +1003,8 @@ class EventEngine {
     permute(cold_, to);
     if constexpr (kRough) permute(omega_, to);
     if constexpr (kMix) {
-      permute(diam_, to);
-      permute(mass_, to);
+      permute(mix_.diam, to);
+      permute(mix_.mass, to);
     }
     permute(order_, to);
     for (std::size_t k = 0; k < n; ++k) rank_[order_[k]] = static_cast<Id>(k);
@@ -1045,11 +1056,16 @@ class EventEngine {
   static_assert(sizeof(Cold) == 24);
   HugeVector<Cold> cold_;
   HugeVector<Vec3> omega_;  // angular velocities (rough spheres only; never touched otherwise)
-  // Mixtures only (empty otherwise): diameters at local time 0 and masses (internal order),
-  // species labels (original order), the growth rate on the local clock, the grid's diameter.
-  HugeVector<double> diam_, mass_;
-  std::vector<std::int32_t> species_;
-  double growth_ = 0, grid_sigma_ = 0;
+  // Mixtures only: diameters at local time 0 and masses (internal order), species labels
+  // (original order), the growth rate on the local clock, the grid's diameter. Other models
+  // have an empty member here, so their engine's layout is what it was before mixtures.
+  struct MixtureData {
+    HugeVector<double> diam, mass;
+    std::vector<std::int32_t> species;
+    double growth = 0, grid_sigma = 0;
+  };
+  struct NoMixtureData {};
+  [[no_unique_address]] std::conditional_t<kMix, MixtureData, NoMixtureData> mix_;
   std::vector<Id> order_, rank_;  // internal -> original id, original -> internal
   ShearedCellGrid grid_;
   CalendarCore<EventNode> queue_;

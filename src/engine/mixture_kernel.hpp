@@ -2,8 +2,9 @@
 // The pair test of the mixture engine, EventEngine<Rule, Mixture> (docs/mixtures.md): the same
 // Lees-Edwards minimum image as PairKernel, with a contact distance per pair,
 // sigma_ij = (d_i + d_j) / 2, that may grow linearly in time (Lubachevsky-Stillinger growth:
-// sigma_ij(t) = s0 (1 + g t) on the engine's local clock). Scalar and branchy: the mixture engine
-// does not use the smooth engine's branch-free SSE2 passes, whose constant sigma^2 it would change.
+// sigma_ij(t) = s0 (1 + g t) on the engine's local clock). Scalar: the mixture engine does not
+// use the smooth engine's two-lane SSE2 passes, which hold one constant sigma^2; without growth
+// it uses the smooth kernel's branch-free scalar root with the pair's sigma^2.
 #include <cmath>
 
 #include "engine/pair_kernel.hpp"
@@ -48,7 +49,13 @@ inline double mixture_pair_time(const PairKernel<S>& k, const Particle& a, const
   double dz = (a.r.z + a.v.z * ta) - (b.r.z + b.v.z * tb);
   double dvx = a.v.x - b.v.x;
   k.image(dx, dy, dz, dvx, ref);
-  const Vec3 dr{dx, dy, dz}, dv{dvx, a.v.y - b.v.y, a.v.z - b.v.z};
+  const double dvy = a.v.y - b.v.y, dvz = a.v.z - b.v.z;
+  if (g == 0) {
+    // Fixed sizes: the identical-sphere kernel's branch-free root with this pair's sigma^2
+    // (the same value as growing_contact_time() with ds = 0, operation for operation).
+    return PairKernel<S>::contact(dx, dy, dz, dvx, dvy, dvz, ref, s0 * s0);
+  }
+  const Vec3 dr{dx, dy, dz}, dv{dvx, dvy, dvz};
   return ref + growing_contact_time(dr, dv, s0 * (1.0 + g * ref), s0 * g);
 }
 

@@ -101,7 +101,14 @@ std::string header(const Snapshot& s, const XyzInfo& extra) {
 
 void append_particle(std::string& out, const Snapshot& s, std::size_t i, const std::string& sp,
                      double radius) {
-  out += sp;
+  // Mixtures (docs/mixtures.md): each grain's own radius, and its species as S<k>.
+  if (!s.diameter.empty()) radius = 0.5 * s.diameter[i];
+  if (!s.species.empty() && s.species[i] >= 0) {
+    out.push_back('S');
+    append_int(out, static_cast<std::uint64_t>(s.species[i]));
+  } else {
+    out += sp;
+  }
   const Vec3& r = s.r[i];
   const Vec3& v = s.v[i];
   for (double x : {r.x, r.y, r.z, v.x, v.y, v.z, radius}) {
