@@ -77,6 +77,57 @@ TEST(MixtureGrowth, ReachesHalfPackingWithoutOverlap) {
   EXPECT_GE(min_gap_ratio(e.state()), 1.0 - 1e-12);
 }
 
+// The engine's own bookkeeping of the sizes: a run continued from an engine image, and a run
+// that renumbers the spheres in cell order at every rebuild, are bit for bit the straight run
+// (positions, velocities and diameters), with and without growth.
+void expect_same_state(const SystemState& a, const SystemState& b) {
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.collisions, b.collisions);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.r[i], b.r[i]) << i;
+    EXPECT_EQ(a.v[i], b.v[i]) << i;
+    EXPECT_EQ(a.diameter[i], b.diameter[i]) << i;
+    EXPECT_EQ(a.mass[i], b.mass[i]) << i;
+    EXPECT_EQ(a.species[i], b.species[i]) << i;
+    if (::testing::Test::HasFailure()) return;
+  }
+}
+void image_and_renumber_case(double growth) {
+  const Binary b = binary(250, 1.0, 1.0, 250, 0.7, 0.343);
+  GrowthOptions opt;
+  opt.seed = 3;
+  SystemState s = compressed_mixture(b.d, b.m, b.species, 0.3, opt);
+  s.shear_rate = 0.5;  // sheared: strain wraps rebuild the grid
+  for (std::size_t i = 0; i < s.size(); ++i) s.v[i].x += s.shear_rate * s.r[i].y;
+  Mixture model;
+  model.growth = growth;
+  model.grid_diameter = 1.1;
+  EngineOptions o;
+  o.rebase_every_collisions = 3000;
+  o.renumber = 0;
+  const std::uint64_t total = 20000;
+  MixEngine straight(s, ConstantAlpha{0.8}, model, o);
+  straight.run(total);
+  MixEngine first(s, ConstantAlpha{0.8}, model, o);
+  first.run(total / 2 + 17);
+  MixEngine second(first.image(), ConstantAlpha{0.8}, model, o);
+  second.run(total);
+  expect_same_state(straight.state(), second.state());
+  EngineOptions r = o;
+  r.renumber = 1;
+  MixEngine renumbered(s, ConstantAlpha{0.8}, model, r);
+  renumbered.run(total);
+  EXPECT_GT(renumbered.stats().rebuilds, 3u);
+  expect_same_state(straight.state(), renumbered.state());
+}
+TEST(MixtureEngine, ImageAndRenumberingKeepTheTrajectory) {
+  image_and_renumber_case(0.0);
+}
+TEST(MixtureEngine, ImageAndRenumberingKeepTheGrowingTrajectory) {
+  image_and_renumber_case(0.01);
+}
+
 TEST(MixtureGrowth, JammedCompressionSaysSo) {
   const Binary b = binary(100, 1.0, 1.0, 100, 0.8, 0.512);
   GrowthOptions opt;
