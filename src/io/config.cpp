@@ -450,9 +450,13 @@ void read_mixture(const toml::table& root, const Section& s, SystemConfig& c) {
       if (!(x.max > x.min)) t.range_error("max", "must be > min = " + format_shortest(x.min));
     } else {
       x.median = need("median", "the median diameter, > 0");
-      x.log_sd = need("log_sd", "the standard deviation of ln d, in (0, 1]");
+      x.log_sd = need("log_sd", "the standard deviation of ln d, in (0, 0.5]");
       if (!(x.median > 0)) t.range_error("median", "must be > 0");
-      if (!(x.log_sd > 0 && x.log_sd <= 1)) t.range_error("log_sd", "must be in (0, 1]");
+      // (0.5: sizes within a factor e^3 = 20 of each other after the 3-sigma truncation; the
+      // cell grid is sized for the largest, so a wider spread costs ever more pair tests.)
+      if (!(x.log_sd > 0 && x.log_sd <= 0.5)) {
+        t.range_error("log_sd", "must be in (0, 0.5] (the sizes then span at most a factor 20)");
+      }
     }
     if (auto e = t.number("mass_exponent")) {
       if (!(*e >= 0 && *e <= 6)) t.range_error("mass_exponent", "must be in [0, 6]");

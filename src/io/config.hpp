@@ -63,7 +63,7 @@ struct SpeciesConfig {
 
 // Mixtures: [system.diameter_distribution], a continuous size distribution.
 //   kind = "uniform":   min, max (0 < min < max)
-//   kind = "lognormal": median > 0, log_sd in (0, 1] (standard deviation of ln d), truncated
+//   kind = "lognormal": median > 0, log_sd in (0, 0.5] (standard deviation of ln d), truncated
 //                       to median exp(+-3 log_sd)
 // mass = diameter^mass_exponent (default 3: every grain of the same material).
 struct DiameterDistribution {

@@ -183,17 +183,17 @@ TEST(MixturePressure, BmcslAtPacking04) {
 
 // Homogeneous cooling: equal diameters, masses m_1 = r m_2, alpha = 0.9, packing 0.05. The
 // temperatures T_s = sum_{i in s} m_i V_i^2 / (3 N_s) are sampled every collision per sphere
-// after a transient of 20, and their ratio is averaged over 20 blocks of 20 samples. Velocities
+// after a transient of 20, and their ratio is averaged over 40 blocks of 20 samples. Velocities
 // are rescaled by one common factor every 10 collisions per sphere (this keeps the ratio and
 // keeps the clock from slowing as T falls). The Maxwellian approximation neglects the fourth
 // cumulants, a_2 ~ 0.01 at alpha = 0.9, which change T_1/T_2 by less than 1 % (Montanero & Garzo,
 // Granular Matter 4, 17 (2002), DSMC against this approximation); the tolerance is 4 standard
 // errors plus 1 %. The test must tell the theory from equipartition: |ratio - 1| is required to
 // exceed the tolerance three times over.
-void cooling_case(double mass_ratio, std::uint64_t seed) {
+void cooling_case(double mass_ratio, std::uint64_t seed, double d2 = 1.0) {
   const int n1 = 250, n2 = 250;
   const double alpha = 0.9, packing = 0.05;
-  const Binary b = binary(n1, 1.0, mass_ratio, n2, 1.0, 1.0);
+  const Binary b = binary(n1, 1.0, mass_ratio, n2, d2, 1.0);
   GrowthOptions opt;
   opt.seed = seed;
   SystemState s = compressed_mixture(b.d, b.m, b.species, packing, opt);
@@ -201,7 +201,7 @@ void cooling_case(double mass_ratio, std::uint64_t seed) {
   std::vector<double> samples;
   int since_rescale = 0;
   auto engine = std::make_unique<MixEngine>(s, ConstantAlpha{alpha}, Mixture{});
-  for (int k = 0; k < 420; ++k) {
+  for (int k = 0; k < 820; ++k) {
     engine->run(engine->collisions() + n / 2);  // one collision per sphere
     SystemState st = engine->state();
     if (k >= 20) samples.push_back(species_temperature(st, 0) / species_temperature(st, 1));
@@ -220,7 +220,7 @@ void cooling_case(double mass_ratio, std::uint64_t seed) {
   }
   const MeanError m = block_mean(blocks);
   const double V = s.L * s.L * s.L;
-  const std::vector<theory::MixtureSpecies> sp{{n1 / V, 1.0, mass_ratio}, {n2 / V, 1.0, 1.0}};
+  const std::vector<theory::MixtureSpecies> sp{{n1 / V, 1.0, mass_ratio}, {n2 / V, d2, 1.0}};
   const double r_th = theory::hcs_temperature_ratio(sp, alpha);
   const double tol = 4 * m.error + 0.01 * r_th;
   std::printf("m1/m2 = %.1f: T1/T2 = %.4f +- %.4f, Garzo-Dufty %.4f (tolerance %.4f)\n", mass_ratio,
@@ -234,6 +234,11 @@ TEST(MixtureCooling, GarzoDuftyMassRatio4) {
 }
 TEST(MixtureCooling, GarzoDuftyMassRatio10) {
   cooling_case(10.0, 22);
+}
+// Sizes too: diameters 1 and 0.5 with masses ~ d^3 (mass ratio 8): the contact distance and
+// chi_ij of the unlike pairs enter the cooling rates.
+TEST(MixtureCooling, GarzoDuftySizeRatioHalf) {
+  cooling_case(8.0, 23, 0.5);
 }
 
 }  // namespace
