@@ -30,6 +30,12 @@ void put_engine_image(io::CheckpointBuilder& b, const EngineImage& img) {
   b.put("last_collision", img.last_collision);
   b.put("order", img.order);  // empty when the engine keeps the input numbering
   if (!img.omega.empty()) b.put("omega", img.omega);  // rough spheres: the spins
+  if (!img.diameter.empty()) {  // mixtures (docs/mixtures.md): sizes, masses, growth rate
+    b.put("diameter", img.diameter);
+    b.put("mass", img.mass);
+    b.put("species", img.species);
+    b.put("growth", img.growth);
+  }
 }
 
 EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& what) {
@@ -48,10 +54,18 @@ EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& w
   img.last_collision = r.get_vector<double>("last_collision");
   if (r.has("order")) img.order = r.get_vector<std::int32_t>("order");
   if (r.has("omega")) img.omega = r.get_vector<Vec3>("omega");
+  if (r.has("diameter")) {
+    img.diameter = r.get_vector<double>("diameter");
+    img.mass = r.get_vector<double>("mass");
+    img.species = r.get_vector<std::int32_t>("species");
+    img.growth = r.get<double>("growth");
+  }
   const std::size_t n = img.particles.size();
   if (img.events.size() != n || img.image.size() != n || img.last_collision.size() != n ||
       (!img.order.empty() && img.order.size() != n) ||
-      (!img.omega.empty() && img.omega.size() != n)) {
+      (!img.omega.empty() && img.omega.size() != n) ||
+      (!img.diameter.empty() && (img.diameter.size() != n || img.mass.size() != n)) ||
+      (!img.species.empty() && img.species.size() != n)) {
     throw std::runtime_error(what + ": particle arrays differ in length");
   }
   return img;

@@ -18,7 +18,9 @@
 
 #include "engine/event_engine.hpp"
 #include "engine/mixture_state.hpp"
+#include "io/checkpoint_file.hpp"
 #include "rules/constant_alpha.hpp"
+#include "simulation/engine_checkpoint.hpp"
 #include "theory/mixture_theory.hpp"
 
 namespace granshear {
@@ -77,7 +79,8 @@ TEST(MixtureGrowth, ReachesHalfPackingWithoutOverlap) {
   EXPECT_GE(min_gap_ratio(e.state()), 1.0 - 1e-12);
 }
 
-// The engine's own bookkeeping of the sizes: a run continued from an engine image, and a run
+// The engine's own bookkeeping of the sizes: a run continued from an engine image (also through
+// the checkpoint's sections), and a run
 // that renumbers the spheres in cell order at every rebuild, are bit for bit the straight run
 // (positions, velocities and diameters), with and without growth.
 void expect_same_state(const SystemState& a, const SystemState& b) {
@@ -114,6 +117,13 @@ void image_and_renumber_case(double growth) {
   MixEngine second(first.image(), ConstantAlpha{0.8}, model, o);
   second.run(total);
   expect_same_state(straight.state(), second.state());
+  // The same through a checkpoint file image (simulation/engine_checkpoint.hpp).
+  io::CheckpointBuilder cb;
+  simulation::put_engine_image(cb, first.image());
+  const io::CheckpointReader cr = io::CheckpointReader::from_bytes(cb.bytes(), "test");
+  MixEngine third(simulation::get_engine_image(cr, "test"), ConstantAlpha{0.8}, model, o);
+  third.run(total);
+  expect_same_state(straight.state(), third.state());
   EngineOptions r = o;
   r.renumber = 1;
   MixEngine renumbered(s, ConstantAlpha{0.8}, model, r);
