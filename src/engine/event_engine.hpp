@@ -686,7 +686,7 @@ class EventEngine {
   // Offer the candidates ids[0, n) to sphere i (at any local time <= t_now).
   // Mixtures: the pair test with the pair's contact distance (a sphere never meets itself).
   template <bool S>
-  double mix_time(const PairKernel<S>& k, Id a, Id b) const {
+  [[gnu::always_inline]] double mix_time(const PairKernel<S>& k, Id a, Id b) const {
     if (a == b) return kNever;
     return mixture_pair_time(k, p_[a], p_[b], 0.5 * (mix_.diam[a] + mix_.diam[b]), mix_.growth);
   }
@@ -694,7 +694,11 @@ class EventEngine {
   template <bool S>
   void scan_one(const PairKernel<S>& k, Id i, const Id* ids, Id n, BestCandidates& b) {
     if constexpr (kMix) {
-      for (Id m = 0; m < n; ++m) b.offer(mix_time(k, i, ids[m]), ids[m], p_[ids[m]].count);
+      // (Offering kNever changes nothing: only finite times are offered.)
+      for (Id m = 0; m < n; ++m) {
+        const double t = mix_time(k, i, ids[m]);
+        if (t < kNever) b.offer(t, ids[m], p_[ids[m]].count);
+      }
       stats_.pair_tests += static_cast<std::uint64_t>(n);
       return;
     }
@@ -805,9 +809,9 @@ class EventEngine {
     BestCandidates bi, bj;
     for (Id m = 0; m < n; ++m) {
       const Id c = ids[m];
-      const std::uint32_t count = p_[c].count;
-      bi.offer(mix_time(k, i, c), c, count);
-      bj.offer(mix_time(k, j, c), c, count);
+      const double ti = mix_time(k, i, c), tj = mix_time(k, j, c);
+      if (ti < kNever) bi.offer(ti, c, p_[c].count);
+      if (tj < kNever) bj.offer(tj, c, p_[c].count);
     }
     stats_.pair_tests += 2 * static_cast<std::uint64_t>(n) - 2;
     bi.store(ev_[i]);

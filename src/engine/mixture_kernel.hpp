@@ -40,8 +40,8 @@ inline double growing_contact_time(const Vec3& dr, const Vec3& dv, double s, dou
 
 // Absolute (local-clock) contact time of a and b, contact distance s0 (1 + g t) at local time t.
 template <bool S>
-inline double mixture_pair_time(const PairKernel<S>& k, const Particle& a, const Particle& b,
-                                double s0, double g) {
+[[gnu::always_inline]] inline double mixture_pair_time(const PairKernel<S>& k, const Particle& a,
+                                                       const Particle& b, double s0, double g) {
   const double ref = a.t < b.t ? b.t : a.t;
   const double ta = ref - a.t, tb = ref - b.t;
   double dx = (a.r.x + a.v.x * ta) - (b.r.x + b.v.x * tb);
