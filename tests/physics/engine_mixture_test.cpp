@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/rng.hpp"
 #include "engine/event_engine.hpp"
 #include "engine/mixture_state.hpp"
 #include "io/checkpoint_file.hpp"
@@ -189,6 +190,40 @@ TEST(MixturePressure, BmcslAtPacking02) {
 }
 TEST(MixturePressure, BmcslAtPacking04) {
   pressure_case(0.4, 12);
+}
+
+// A continuous distribution: 1000 diameters uniform in [0.6, 1], m = d^3, at phi = 0.35; BMCSL
+// with the moments of the drawn diameters (each grain its own species, n_i = 1 / V).
+// Tolerance as above.
+TEST(MixturePressure, BmcslContinuousAtPacking035) {
+  std::vector<double> d, m;
+  Rng rng(41);
+  for (int i = 0; i < 1000; ++i) {
+    d.push_back(0.6 + 0.4 * rng.uniform());
+    m.push_back(d.back() * d.back() * d.back());
+  }
+  GrowthOptions opt;
+  opt.seed = 13;
+  SystemState s = compressed_mixture(d, m, {}, 0.35, opt);
+  MixEngine e(s, ConstantAlpha{1.0}, Mixture{});
+  const std::uint64_t n = s.size();
+  e.run(e.collisions() + 50 * n);
+  std::vector<double> z;
+  Accumulators prev = e.accumulators();
+  for (int blk = 0; blk < 20; ++blk) {
+    e.run(e.collisions() + 20 * n);
+    const Accumulators now = e.accumulators();
+    const Accumulators w = now - prev;
+    prev = now;
+    z.push_back(1.0 + w.virial.trace() / w.kinetic.trace());
+  }
+  const double V = s.L * s.L * s.L;
+  std::vector<theory::MixtureSpecies> sp;
+  for (std::size_t i = 0; i < d.size(); ++i) sp.push_back({1.0 / V, d[i], m[i]});
+  const double z_th = theory::bmcsl_compressibility(sp);
+  const MeanError r = block_mean(z);
+  std::printf("continuous, phi 0.35: Z = %.4f +- %.4f, BMCSL %.4f\n", r.mean, r.error, z_th);
+  EXPECT_NEAR(r.mean, z_th, 4 * r.error + 0.005 * z_th);
 }
 
 // Homogeneous cooling: equal diameters, masses m_1 = r m_2, alpha = 0.9, packing 0.05. The
