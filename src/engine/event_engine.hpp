@@ -22,7 +22,9 @@
 //   (rules/grain_model.hpp: smooth or rough spheres) and on whether the box is sheared (no
 //   virtual calls, no allocation). Rough spheres keep their angular velocities in an array of
 //   their own that only a collision touches (spins are constant in free flight and do not change
-//   a contact time); the smooth model has no such array and no branch for it.
+//   a contact time); the smooth model has no such array and no branch for it. Mixtures keep
+//   diameters and masses in arrays of their own and scan with a scalar per-pair kernel
+//   (mixture_kernel.hpp), chosen at compile time: the identical-sphere loops are unchanged.
 // - Hard disks (SmoothDisks, d = 2, docs/two-dimensions.md) are the smooth model with the
 //   dimension 2 as a compile-time constant: positions and velocities keep their z lanes, exactly
 //   0 (a contact normal has n_z = 0), and the cell grid has no z axis (ShearedCellGridD<2>).
@@ -45,6 +47,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/lees_edwards.hpp"
@@ -56,6 +59,7 @@
 #include "engine/event_record.hpp"
 #include "engine/huge_page_allocator.hpp"
 #include "engine/kinetic_integral.hpp"
+#include "engine/mixture_kernel.hpp"
 #include "engine/pair_kernel.hpp"
 #include "engine/pair_prediction.hpp"
 #include "engine/rebuild_schedule.hpp"
@@ -101,6 +105,11 @@ struct EngineImage {
   RebuildSchedule schedule;
   double sigma = 1;
   std::vector<Vec3> omega;  // angular velocities (rough spheres only; empty for smooth ones)
+  // Mixtures only (empty otherwise): diameters at local time 0, masses, species labels, and
+  // the growth rate relative to the diameters at local time 0.
+  std::vector<double> diameter, mass;
+  std::vector<std::int32_t> species;
+  double growth = 0;
 };
 
 // The per-grain arrays of an EngineImage, as bits (EventEngine::image(begin, end, parts)).
@@ -111,6 +120,7 @@ enum EngineImagePart : unsigned {
   kImageLastCollision = 8,
   kImageOrder = 16,
   kImageOmega = 32,  // rough spheres only
+  kImageSizes = 64,  // mixtures only: diameter, mass and species rows
 };
 
 template <class Rule, class Model = SmoothSpheres>
@@ -121,6 +131,7 @@ class EventEngine {
   // 3 for spheres, 2 for disks (rules/grain_model.hpp: z = 0 exactly, a grid without z axis).
   static constexpr int kDim = model_dimension<Model>;
   using Grid = ShearedCellGridD<kDim>;
+  static constexpr bool kMix = Model::kMixture;
 
   EventEngine(const SystemState& s, const Rule& rule, const EngineOptions& opt = {})
       : EventEngine(s, rule, Model{}, opt) {}
@@ -139,6 +150,7 @@ class EventEngine {
     if constexpr (kDim == 2) {
       for (std::size_t i = 0; i < n; ++i) check_planar(i, s.r[i], s.v[i]);
     }
+    if constexpr (kMix) load_sizes(s.diameter, s.mass, s.species, n, model_.growth);
     setup_geometry(s.L, s.shear_rate, s.strain, n);
     t_base_ = s.time;
     t_now_ = 0;
@@ -189,6 +201,7 @@ class EventEngine {
                                   " angular velocities, the image has " +
                                   std::to_string(img.omega.size()));
     }
+    if constexpr (kMix) load_sizes(img.diameter, img.mass, img.species, n, img.growth);
     setup_geometry(img.le.L, img.le.shear_rate, img.le.gamma0, n);
     le_ = img.le;
     identity_order(n);
@@ -213,6 +226,12 @@ class EventEngine {
     if constexpr (kRough) {
       omega_.resize(n);
       for (std::size_t k = 0; k < n; ++k) omega_[k] = img.omega[order_[k]];
+    }
+    if constexpr (kMix) {
+      for (std::size_t k = 0; k < n; ++k) {
+        mix_.diam[k] = img.diameter[order_[k]];
+        mix_.mass[k] = img.mass[order_[k]];
+      }
     }
     for (std::size_t k = 0; k < n; ++k) {
       const Id o = order_[k];
@@ -262,6 +281,16 @@ class EventEngine {
       img.omega.resize(n);
       for (std::size_t k = 0; k < n; ++k) img.omega[order_[k]] = omega_[k];
     }
+    if constexpr (kMix) {
+      img.diameter.resize(n);
+      img.mass.resize(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        img.diameter[order_[k]] = mix_.diam[k];
+        img.mass[order_[k]] = mix_.mass[k];
+      }
+      img.species = mix_.species;
+      img.growth = mix_.growth;
+    }
     return img;
   }
 
@@ -301,6 +330,20 @@ class EventEngine {
       if (parts & kImageOmega) {
         img.omega.resize(m);
         for (std::size_t j = 0; j < m; ++j) img.omega[j] = omega_[rank_[begin + j]];
+      }
+    }
+    if constexpr (kMix) {
+      img.growth = mix_.growth;
+      if (parts & kImageSizes) {
+        img.diameter.resize(m);
+        img.mass.resize(m);
+        for (std::size_t j = 0; j < m; ++j) {
+          img.diameter[j] = mix_.diam[rank_[begin + j]];
+          img.mass[j] = mix_.mass[rank_[begin + j]];
+        }
+        if (!mix_.species.empty()) {
+          img.species.assign(mix_.species.begin() + begin, mix_.species.begin() + end);
+        }
       }
     }
     return img;
@@ -361,6 +404,20 @@ class EventEngine {
     } else {
       out.omega.clear();
     }
+    if constexpr (kMix) {
+      out.diameter.resize(n);
+      out.mass.resize(n);
+      const double scale = 1.0 + mix_.growth * t_now_;
+      for (std::size_t k = 0; k < n; ++k) {
+        out.diameter[order_[k]] = mix_.diam[k] * scale;
+        out.mass[order_[k]] = mix_.mass[k];
+      }
+      out.species = mix_.species;
+    } else {
+      out.diameter.clear();
+      out.mass.clear();
+      out.species.clear();
+    }
   }
   Snapshot snapshot() const {
     Snapshot s;
@@ -380,6 +437,9 @@ class EventEngine {
     st.v = std::move(s.v);
     st.image = std::move(s.image);
     st.omega = std::move(s.omega);
+    st.diameter = std::move(s.diameter);
+    st.mass = std::move(s.mass);
+    st.species = std::move(s.species);
     st.last_collision.resize(p_.size());
     for (std::size_t k = 0; k < p_.size(); ++k)
       st.last_collision[order_[k]] = cold_[k].last + t_base_;
@@ -389,7 +449,13 @@ class EventEngine {
   // Running sums brought up to the current time (the open free flights included).
   Accumulators accumulators() const {
     Accumulators a = acc_;
-    for (const Particle& p : p_) a.kinetic += kinetic_integral(p, t_now_ - p.t, le_.shear_rate);
+    if constexpr (kMix) {
+      for (std::size_t k = 0; k < p_.size(); ++k) {
+        a.kinetic += mix_.mass[k] * kinetic_integral(p_[k], t_now_ - p_[k].t, le_.shear_rate);
+      }
+    } else {
+      for (const Particle& p : p_) a.kinetic += kinetic_integral(p, t_now_ - p.t, le_.shear_rate);
+    }
     a.time = time();
     return a;
   }
@@ -398,9 +464,34 @@ class EventEngine {
     return p_.capacity() * sizeof(Particle) + ev_.capacity() * sizeof(EventNode) +
            cold_.capacity() * sizeof(Cold) + (order_.capacity() + rank_.capacity()) * sizeof(Id) +
            grid_.bytes() + queue_.bytes() + sizeof(buf_) + res_.capacity() * sizeof(double) +
-           hits_.capacity() * sizeof(Id) + omega_.capacity() * sizeof(Vec3);
+           hits_.capacity() * sizeof(Id) + omega_.capacity() * sizeof(Vec3) + mixture_bytes();
   }
   double bytes_per_particle() const { return static_cast<double>(bytes()) / p_.size(); }
+  std::size_t mixture_bytes() const {
+    if constexpr (kMix) {
+      return (mix_.diam.capacity() + mix_.mass.capacity()) * sizeof(double) +
+             mix_.species.capacity() * sizeof(std::int32_t);
+    } else {
+      return 0;
+    }
+  }
+
+  // Mixtures: the present diameter of sphere i (original id) and its mass (sigma and 1 for
+  // identical spheres).
+  double diameter(Id i) const {
+    if constexpr (kMix) {
+      return mix_.diam[rank_[i]] * (1.0 + mix_.growth * t_now_);
+    } else {
+      return opt_.sigma;
+    }
+  }
+  double mass(Id i) const {
+    if constexpr (kMix) {
+      return mix_.mass[rank_[i]];
+    } else {
+      return 1.0;
+    }
+  }
 
  private:
   // Upper bound on the members of one cell (hard spheres: 8 in a cell of side < 1.155 sigma;
@@ -418,7 +509,11 @@ class EventEngine {
     sigma2_ = opt_.sigma * opt_.sigma;
     // A static offset (a = 0, strain != 0) needs the sheared cell widths too.
     sheared_ = shear_rate != 0 || le_.gamma0 != 0;
-    grid_.init(L, sheared_, opt_.sigma, static_cast<Id>(n));
+    if constexpr (kMix) {
+      grid_.init(L, sheared_, mix_.grid_sigma, static_cast<Id>(n));
+    } else {
+      grid_.init(L, sheared_, opt_.sigma, static_cast<Id>(n));
+    }
     renumber_ = opt_.renumber > 0 || (opt_.renumber < 0 && n >= EngineOptions::kRenumberAuto);
     // Beyond the caches, fetching ahead for the next events pays; within them it only costs.
     prefetch_level_ = opt_.prefetch >= 0 ? opt_.prefetch : 3;
@@ -431,6 +526,41 @@ class EventEngine {
                                     bad->second);
       }
     }
+    if constexpr (kMix) {
+      if (const auto bad = model_.problem()) {
+        throw std::invalid_argument("engine: mixture: " + std::string(bad->first) + " " +
+                                    bad->second);
+      }
+    }
+  }
+
+  // Mixtures: the per-grain sizes (original order = internal order before any renumbering) and
+  // the cell grid's contact distance, the largest diameter the run reaches.
+  void load_sizes(const std::vector<double>& d, const std::vector<double>& m,
+                  const std::vector<std::int32_t>& species, std::size_t n, double growth) {
+    if (d.size() != n || m.size() != n) {
+      throw std::invalid_argument("engine: a mixture needs a diameter and a mass for each of the " +
+                                  std::to_string(n) + " spheres (got " + std::to_string(d.size()) +
+                                  " diameters, " + std::to_string(m.size()) + " masses)");
+    }
+    if (!species.empty() && species.size() != n)
+      throw std::invalid_argument("engine: mixture: species labels differ in count");
+    mix_.diam.resize(n);
+    mix_.mass.resize(n);
+    double dmax = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(d[i] > 0) || !(m[i] > 0) || !std::isfinite(d[i]) || !std::isfinite(m[i])) {
+        throw std::invalid_argument("engine: mixture: sphere " + std::to_string(i) +
+                                    " has diameter " + std::to_string(d[i]) + " and mass " +
+                                    std::to_string(m[i]) + " (both must be positive)");
+      }
+      mix_.diam[i] = d[i];
+      mix_.mass[i] = m[i];
+      dmax = std::max(dmax, d[i]);
+    }
+    mix_.species = species;
+    mix_.growth = growth;
+    mix_.grid_sigma = std::max(dmax, model_.grid_diameter);
   }
 
   // d = 2: every position and velocity must lie in the x-y plane (z = 0 exactly).
@@ -562,7 +692,11 @@ class EventEngine {
     Particle& p = p_[i];
     const double dt = t - p.t;
     if (dt != 0) {
-      acc_.kinetic += kinetic_integral(p, dt, le_.shear_rate);
+      if constexpr (kMix) {
+        acc_.kinetic += mix_.mass[i] * kinetic_integral(p, dt, le_.shear_rate);
+      } else {
+        acc_.kinetic += kinetic_integral(p, dt, le_.shear_rate);
+      }
       p.r += p.v * dt;
     }
     p.t = t;
@@ -579,7 +713,11 @@ class EventEngine {
     advance(i, t);
     advance(j, t);
     const CollisionOutcome out = [&] {
-      if constexpr (kRough) {
+      if constexpr (kMix) {
+        const double s0 = 0.5 * (mix_.diam[i] + mix_.diam[j]);
+        return collide_mixture(p_[i], p_[j], mix_.mass[i], mix_.mass[j], s0 * mix_.growth, t, le_,
+                               inv_L_, rule_, t - cold_[i].last, t - cold_[j].last);
+      } else if constexpr (kRough) {
         return collide_rough(p_[i], p_[j], omega_[i], omega_[j], t, le_, inv_L_, rule_, model_,
                              opt_.sigma, t - cold_[i].last, t - cold_[j].last);
       } else {
@@ -633,8 +771,24 @@ class EventEngine {
 #endif
 
   // Offer the candidates ids[0, n) to sphere i (at any local time <= t_now).
+  // Mixtures: the pair test with the pair's contact distance (a sphere never meets itself).
+  template <bool S>
+  [[gnu::always_inline]] double mix_time(const PairKernel<S>& k, Id a, Id b) const {
+    if (a == b) return kNever;
+    return mixture_pair_time(k, p_[a], p_[b], 0.5 * (mix_.diam[a] + mix_.diam[b]), mix_.growth);
+  }
+
   template <bool S>
   void scan_one(const PairKernel<S>& k, Id i, const Id* ids, Id n, BestCandidates& b) {
+    if constexpr (kMix) {
+      // (Offering kNever changes nothing: only finite times are offered.)
+      for (Id m = 0; m < n; ++m) {
+        const double t = mix_time(k, i, ids[m]);
+        if (t < kNever) b.offer(t, ids[m], p_[ids[m]].count);
+      }
+      stats_.pair_tests += static_cast<std::uint64_t>(n);
+      return;
+    }
     const Particle& pi = p_[i];
     Id m = 0;
 #if GRANSHEAR_SSE2
@@ -679,6 +833,10 @@ class EventEngine {
   // superset of the pairs needed is harmless: each test is an exact prediction).
   template <bool S>
   void predict_two(const PairKernel<S>& k, Id i, Id j) {
+    if constexpr (kMix) {
+      predict_two_mixture(k, i, j);
+      return;
+    }
     typename Grid::Block blk;
     if (!grid_.block_union(p_[i].cell, p_[j].cell, blk)) {
       predict_one(k, i);
@@ -716,6 +874,32 @@ class EventEngine {
       bj.offer(tj, c, pc.count);
     }
 #endif
+    stats_.pair_tests += 2 * static_cast<std::uint64_t>(n) - 2;
+    bi.store(ev_[i]);
+    bj.store(ev_[j]);
+    set_exit(i);
+    set_exit(j);
+  }
+
+  // predict_two() for mixtures: the same union of neighbourhoods, scalar per-pair tests.
+  template <bool S>
+  void predict_two_mixture(const PairKernel<S>& k, Id i, Id j) {
+    typename Grid::Block blk;
+    if (!grid_.block_union(p_[i].cell, p_[j].cell, blk)) {
+      predict_one(k, i);
+      predict_one(k, j);
+      return;
+    }
+    Id n;
+    const Id* ids = collect(blk, n);
+    prefetch(ids, n);
+    BestCandidates bi, bj;
+    for (Id m = 0; m < n; ++m) {
+      const Id c = ids[m];
+      const double ti = mix_time(k, i, c), tj = mix_time(k, j, c);
+      if (ti < kNever) bi.offer(ti, c, p_[c].count);
+      if (tj < kNever) bj.offer(tj, c, p_[c].count);
+    }
     stats_.pair_tests += 2 * static_cast<std::uint64_t>(n) - 2;
     bi.store(ev_[i]);
     bj.store(ev_[j]);
@@ -777,6 +961,14 @@ class EventEngine {
     const std::size_t n = p_.size();
     for (std::size_t i = 0; i < n; ++i) advance(static_cast<Id>(i), t);
     le_.gamma0 = RebuildSchedule::strain_after(le_, t, wrap);
+    if constexpr (kMix) {
+      // Diameters at the new time origin; the rate d(d_i)/dt = g d_i(old origin) is kept.
+      if (mix_.growth != 0) {
+        const double scale = 1.0 + mix_.growth * t;
+        for (double& d : mix_.diam) d *= scale;
+        mix_.growth /= scale;
+      }
+    }
     t_base_ += t;
     for (std::size_t i = 0; i < n; ++i) {
       p_[i].t = 0;
@@ -862,6 +1054,13 @@ class EventEngine {
       bb.offer(tt, ia, pa.count);
       bb.store(ev_[ib]);
     };
+    if constexpr (kMix) {
+      for (std::size_t m = 0; m < n; ++m) {
+        const double tt = mix_time(k, ia, ids[m]);
+        if (tt < kNever) give(tt, ids[m], p_[ids[m]]);
+      }
+      return;
+    }
     std::size_t m = 0;
 #if GRANSHEAR_SSE2
     // Two passes as in scan_one().
@@ -894,6 +1093,10 @@ class EventEngine {
     permute(p_, to);
     permute(cold_, to);
     if constexpr (kRough) permute(omega_, to);
+    if constexpr (kMix) {
+      permute(mix_.diam, to);
+      permute(mix_.mass, to);
+    }
     permute(order_, to);
     for (std::size_t k = 0; k < n; ++k) rank_[order_[k]] = static_cast<Id>(k);
     // Events are recomputed by the caller.
@@ -959,6 +1162,16 @@ class EventEngine {
   static_assert(sizeof(Cold) == 24);
   HugeVector<Cold> cold_;
   HugeVector<Vec3> omega_;  // angular velocities (rough spheres only; never touched otherwise)
+  // Mixtures only: diameters at local time 0 and masses (internal order), species labels
+  // (original order), the growth rate on the local clock, the grid's diameter. Other models
+  // have an empty member here, so their engine's layout is what it was before mixtures.
+  struct MixtureData {
+    HugeVector<double> diam, mass;
+    std::vector<std::int32_t> species;
+    double growth = 0, grid_sigma = 0;
+  };
+  struct NoMixtureData {};
+  [[no_unique_address]] std::conditional_t<kMix, MixtureData, NoMixtureData> mix_;
   std::vector<Id> order_, rank_;  // internal -> original id, original -> internal
   Grid grid_;
   CalendarCore<EventNode> queue_;

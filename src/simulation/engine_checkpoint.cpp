@@ -31,13 +31,20 @@ void put_engine_image(io::CheckpointBuilder& b, const EngineImage& img) {
   b.put("last_collision", img.last_collision);
   b.put("order", img.order);  // empty when the engine keeps the input numbering
   if (!img.omega.empty()) b.put("omega", img.omega);  // rough spheres: the spins
+  if (!img.diameter.empty()) {  // mixtures (docs/mixtures.md): sizes, masses, growth rate
+    b.put("diameter", img.diameter);
+    b.put("mass", img.mass);
+    b.put("species", img.species);
+    b.put("growth", img.growth);
+  }
 }
 
 void put_engine_image(io::CheckpointWriter& w, std::size_t n, const EngineImagePiece& piece,
                       std::size_t rows) {
   if (rows == 0) rows = 1;
-  // The scalars, and whether the engine has spins (rough spheres), from a piece of one row.
-  const EngineImage head = piece(0, std::min<std::size_t>(n, 1), kImageOmega);
+  // The scalars, whether the engine has spins (rough spheres) and sizes (mixtures), from a piece
+  // of one row.
+  const EngineImage head = piece(0, std::min<std::size_t>(n, 1), kImageOmega | kImageSizes);
   w.put("engine", EngineScalars{head.le, head.t_now, head.t_base, head.sigma, head.acc, head.stats,
                                 head.schedule});
   const auto stream = [&]<class T>(const char* name, unsigned part,
@@ -54,6 +61,16 @@ void put_engine_image(io::CheckpointWriter& w, std::size_t n, const EngineImageP
   stream("last_collision", kImageLastCollision, &EngineImage::last_collision);
   stream("order", kImageOrder, &EngineImage::order);
   if (!head.omega.empty()) stream("omega", kImageOmega, &EngineImage::omega);
+  if (!head.diameter.empty()) {  // mixtures, as put_engine_image(CheckpointBuilder&) writes them
+    stream("diameter", kImageSizes, &EngineImage::diameter);
+    stream("mass", kImageSizes, &EngineImage::mass);
+    if (head.species.empty()) {
+      w.put("species", std::vector<std::int32_t>{});
+    } else {
+      stream("species", kImageSizes, &EngineImage::species);
+    }
+    w.put("growth", head.growth);
+  }
 }
 
 EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& what) {
@@ -72,10 +89,18 @@ EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& w
   img.last_collision = r.get_vector<double>("last_collision");
   if (r.has("order")) img.order = r.get_vector<std::int32_t>("order");
   if (r.has("omega")) img.omega = r.get_vector<Vec3>("omega");
+  if (r.has("diameter")) {
+    img.diameter = r.get_vector<double>("diameter");
+    img.mass = r.get_vector<double>("mass");
+    img.species = r.get_vector<std::int32_t>("species");
+    img.growth = r.get<double>("growth");
+  }
   const std::size_t n = img.particles.size();
   if (img.events.size() != n || img.image.size() != n || img.last_collision.size() != n ||
       (!img.order.empty() && img.order.size() != n) ||
-      (!img.omega.empty() && img.omega.size() != n)) {
+      (!img.omega.empty() && img.omega.size() != n) ||
+      (!img.diameter.empty() && (img.diameter.size() != n || img.mass.size() != n)) ||
+      (!img.species.empty() && img.species.size() != n)) {
     throw std::runtime_error(what + ": particle arrays differ in length");
   }
   return img;

@@ -9,6 +9,8 @@
 #include <string>
 
 #include "engine/initial_state.hpp"
+#include "engine/mixture_engine.hpp"
+#include "engine/mixture_state.hpp"
 #include "engine/rough_engine.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint_file.hpp"
@@ -69,6 +71,12 @@ void expect_pieces_are_rows(const Engine& e) {
     EXPECT_EQ(part.order[j], all.order[b + j]);
   }
   EXPECT_EQ(part.omega.size(), all.omega.empty() ? 0 : end - b);
+  ASSERT_EQ(part.diameter.size(), all.diameter.empty() ? 0 : end - b);
+  for (std::size_t j = 0; j < part.diameter.size(); ++j) {
+    EXPECT_EQ(part.diameter[j], all.diameter[b + j]);
+    EXPECT_EQ(part.mass[j], all.mass[b + j]);
+    EXPECT_EQ(part.species[j], all.species[b + j]);
+  }
   // Only the parts asked for.
   const EngineImage events = e.image(0, n, kImageEvents);
   EXPECT_TRUE(events.particles.empty());
@@ -109,6 +117,27 @@ TEST(CheckpointStream, RoughEngineWithSpins) {
   RoughEngine<ConstantAlpha> e(s0, ConstantAlpha{0.9}, RoughSpheres{0.5, 0.4});
   e.run(s0.collisions + 5000);
   ASSERT_EQ(e.image().omega.size(), e.size());
+  expect_same_file(e);
+  expect_pieces_are_rows(e);
+}
+
+TEST(CheckpointStream, GrowingMixtureEngineWithSizes) {
+  // A binary mixture (docs/mixtures.md), renumbered, its diameters still growing: the sizes,
+  // masses, species and growth rate are streamed as the whole image writes them.
+  std::vector<double> d, m;
+  std::vector<std::int32_t> species;
+  for (int i = 0; i < 300; ++i) {
+    d.push_back(i % 2 ? 0.7 : 1.0);
+    m.push_back(i % 2 ? 0.343 : 1.0);
+    species.push_back(i % 2);
+  }
+  const SystemState s0 = compressed_mixture(d, m, species, 0.2, GrowthOptions{});
+  EngineOptions opt;
+  opt.renumber = 1;
+  opt.rebase_every_collisions = 2000;
+  MixtureEngine<ConstantAlpha> e(s0, ConstantAlpha{0.9}, Mixture{0.01, 1.3}, opt);
+  e.run(s0.collisions + 6000);
+  ASSERT_EQ(e.image().diameter.size(), e.size());
   expect_same_file(e);
   expect_pieces_are_rows(e);
 }
