@@ -447,16 +447,11 @@ SystemConfig read_disk_system(const Section& s, const toml::table* t, SystemConf
   return c;
 }
 
-// The outputs of a 2-D run: no H5MD trajectory yet (docs/two-dimensions.md); off by default,
-// refused when asked for.
+// The outputs of a 2-D run: the H5MD trajectory (2-D layout, docs/two-dimensions.md) is off by
+// default and written when asked for.
 void check_disk_output(const toml::table& root, OutputConfig& out) {
   Section s(sub_table(root, "output"), "output");
-  if (s.boolean("h5md").value_or(false)) {
-    s.value_error("h5md",
-                  "is not available with dimension = 2 (hard disks have the extended XYZ "
-                  "snapshots, timeseries.csv and profiles.csv): set h5md = false");
-  }
-  out.h5md = false;
+  out.h5md = s.boolean("h5md").value_or(false);
 }
 
 // ---------------------------------------------------------------------------------------------

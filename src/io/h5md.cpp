@@ -462,13 +462,14 @@ constexpr const char* kTimeUnit = "tau";
 
 // The unit of an observable's value; nullptr for dimensionless or mixed ones (Z, mode
 // amplitudes) and ones without a fixed unit.
-const char* observable_unit(std::string_view name) {
+// `dim`: the dimension of the file (pressure per unit area and density per area in 2-D).
+const char* observable_unit(std::string_view name, int dim) {
   if (name == "T" || name == "T_local" || name == "temperature_tensor") return "E";
-  if (name == "pressure_tensor") return "E sigma-3";
+  if (name == "pressure_tensor") return dim == 2 ? "E sigma-2" : "E sigma-3";
   if (name == "collision_rate") return "tau-1";
   if (name == "momentum") return "m sigma tau-1";
   if (name.starts_with("profile_")) {
-    if (name.ends_with("_density")) return "sigma-3";
+    if (name.ends_with("_density")) return dim == 2 ? "sigma-2" : "sigma-3";
     if (name.ends_with("_ux")) return "sigma tau-1";
     if (name.ends_with("_T")) return "E";
   }
@@ -479,6 +480,10 @@ struct H5mdWriter::Impl {
   std::filesystem::path path;
   Context cx;
   std::size_t n = 0;
+  int dimension = 3;  // 2: hard disks, position / velocity / image / edges without the z lanes
+  // 2-D frames: the x, y columns of the snapshot (reused between frames).
+  std::vector<double> packed_r, packed_v;
+  std::vector<std::int32_t> packed_image;
   Handle file;
   // Frame elements: value datasets (position first, which owns step and time).
   struct Element {
@@ -560,7 +565,7 @@ struct H5mdWriter::Impl {
       o.value = create_series(cx, g.get(), "value", H5T_IEEE_F64LE, {dim},
                               std::max<hsize_t>(1, 4096 / dim));
     }
-    if (const char* u = observable_unit(name)) attr_string(cx, o.value.get(), "unit", u);
+    if (const char* u = observable_unit(name, dimension)) attr_string(cx, o.value.get(), "unit", u);
     return observables.emplace(n, std::move(o)).first->second;
   }
 
@@ -624,8 +629,15 @@ H5mdWriter::H5mdWriter(const std::filesystem::path& path, std::size_t n_particle
   m.path = path;
   m.cx.path = path.string();
   m.n = n_particles;
+  m.dimension = meta.dimension;
   const Context& cx = m.cx;
   if (n_particles == 0) cx.fail("cannot write a trajectory of 0 particles");
+  if (meta.dimension != 2 && meta.dimension != 3) {
+    cx.fail("dimension " + std::to_string(meta.dimension) + " is not 2 or 3");
+  }
+  if (meta.dimension == 2 && meta.angular_velocity) {
+    cx.fail("angular velocities (rough spheres) are not written in 2-D");
+  }
   for (const auto& [k, v] : meta.parameters) {
     if (k.empty() || k == "config" || k == "seed" || k.find('/') != std::string::npos) {
       cx.fail("invalid /parameters attribute name '" + k + "'");
@@ -662,6 +674,7 @@ H5mdWriter::H5mdWriter(const std::filesystem::path& path, std::size_t n_particle
     Handle particles = make_group(cx, f, "particles");
     Handle all = make_group(cx, particles.get(), "all");
     const hsize_t N = n_particles;
+    const hsize_t D = static_cast<hsize_t>(meta.dimension);
     const hsize_t chunk_particles = std::min<hsize_t>(N, (1u << 20) / 24);  // ~1 MiB chunks
     auto element = [&](hid_t loc, const std::string& name) { return make_group(cx, loc, name); };
 
@@ -669,13 +682,13 @@ H5mdWriter::H5mdWriter(const std::filesystem::path& path, std::size_t n_particle
     Handle pos = element(all.get(), "position");
     create_series(cx, pos.get(), "step", H5T_STD_I64LE, {}, 256);
     unit(create_series(cx, pos.get(), "time", H5T_IEEE_F64LE, {}, 256), kTimeUnit);
-    unit(create_series(cx, pos.get(), "value", H5T_IEEE_F64LE, {N, 3}, 1, {chunk_particles, 3}),
+    unit(create_series(cx, pos.get(), "value", H5T_IEEE_F64LE, {N, D}, 1, {chunk_particles, D}),
          "sigma");
     Handle vel = element(all.get(), "velocity");
-    unit(create_series(cx, vel.get(), "value", H5T_IEEE_F64LE, {N, 3}, 1, {chunk_particles, 3}),
+    unit(create_series(cx, vel.get(), "value", H5T_IEEE_F64LE, {N, D}, 1, {chunk_particles, D}),
          "sigma tau-1");
     Handle img = element(all.get(), "image");
-    create_series(cx, img.get(), "value", H5T_STD_I32LE, {N, 3}, 1, {chunk_particles, 3});
+    create_series(cx, img.get(), "value", H5T_STD_I32LE, {N, D}, 1, {chunk_particles, D});
     if (meta.angular_velocity) {
       Handle ang = element(all.get(), "angular_velocity");
       unit(create_series(cx, ang.get(), "value", H5T_IEEE_F64LE, {N, 3}, 1, {chunk_particles, 3}),
@@ -689,10 +702,12 @@ H5mdWriter::H5mdWriter(const std::filesystem::path& path, std::size_t n_particle
     unit(open_dataset(cx, all.get(), "radius"), "sigma");
 
     Handle box = element(all.get(), "box");
-    attr_scalar<std::int32_t>(cx, box.get(), "dimension", H5T_STD_I32LE, H5T_NATIVE_INT32, 3);
-    attr_fixed_strings(cx, box.get(), "boundary", {"periodic", "periodic", "periodic"});
+    attr_scalar<std::int32_t>(cx, box.get(), "dimension", H5T_STD_I32LE, H5T_NATIVE_INT32,
+                              meta.dimension);
+    attr_fixed_strings(cx, box.get(), "boundary",
+                       std::vector<std::string>(static_cast<std::size_t>(D), "periodic"));
     Handle edges = element(box.get(), "edges");
-    unit(create_series(cx, edges.get(), "value", H5T_IEEE_F64LE, {3, 3}, 64), "sigma");
+    unit(create_series(cx, edges.get(), "value", H5T_IEEE_F64LE, {D, D}, 64), "sigma");
 
     Handle le = element(all.get(), "lees_edwards");
     Handle off = element(le.get(), "offset");
@@ -782,7 +797,20 @@ H5mdWriter H5mdWriter::open_impl(const std::filesystem::path& path, std::size_t 
   }
   m.open_frame_datasets();
   const auto pd = dataset_dims(cx, m.elements[0].value.get());
-  if (pd.size() != 3 || pd[2] != 3) cx.fail("position/value does not have shape [frame][N][3]");
+  if (pd.size() != 3 || (pd[2] != 3 && pd[2] != 2)) {
+    cx.fail("position/value does not have shape [frame][N][3] or [frame][N][2]");
+  }
+  m.dimension = static_cast<int>(pd[2]);
+  for (std::size_t e = 1; e <= 3; ++e) {  // velocity, image, box/edges
+    const auto d = dataset_dims(cx, m.elements[e].value.get());
+    if (d.size() != 3 || d[2] != pd[2] || (e < 3 && d[1] != pd[1]) || (e == 3 && d[1] != pd[2])) {
+      cx.fail(m.elements[e].name + "/value does not match the " + std::to_string(m.dimension) +
+              "-D layout of position/value");
+    }
+  }
+  if (m.dimension == 2 && m.angular_velocity.valid()) {
+    cx.fail("has angular velocities in a 2-D layout, which granshear does not write");
+  }
   if (pd[1] != n_particles) {
     cx.fail("holds " + std::to_string(pd[1]) + " particles, the run has " +
             std::to_string(n_particles));
@@ -813,9 +841,32 @@ void H5mdWriter::append_frame(const Snapshot& s, const H5mdFrameInfo& info) {
     image = zeros.data();
   }
   const double L = s.L;
-  const double edges[9] = {L, 0, 0, s.offset, L, 0, 0, 0, L};
+  const double edges3[9] = {L, 0, 0, s.offset, L, 0, 0, 0, L};
+  const double edges2[4] = {L, 0, s.offset, L};
+  const void* positions = s.r.data();
+  const void* velocities = s.v.data();
+  const void* edges = edges3;
+  if (m.dimension == 2) {
+    // Hard disks: z and v_z are exactly 0 (docs/two-dimensions.md); the file has x and y only.
+    m.packed_r.resize(2 * m.n);
+    m.packed_v.resize(2 * m.n);
+    m.packed_image.resize(2 * m.n);
+    const auto* img = static_cast<const std::int32_t*>(image);
+    for (std::size_t i = 0; i < m.n; ++i) {
+      m.packed_r[2 * i] = s.r[i].x;
+      m.packed_r[2 * i + 1] = s.r[i].y;
+      m.packed_v[2 * i] = s.v[i].x;
+      m.packed_v[2 * i + 1] = s.v[i].y;
+      m.packed_image[2 * i] = img[3 * i];
+      m.packed_image[2 * i + 1] = img[3 * i + 1];
+    }
+    positions = m.packed_r.data();
+    velocities = m.packed_v.data();
+    image = m.packed_image.data();
+    edges = edges2;
+  }
   const std::int32_t direction = 0, normal = 1;
-  const void* data[] = {s.r.data(), s.v.data(), image,         edges,       &s.offset,
+  const void* data[] = {positions,  velocities, image,         edges,       &s.offset,
                         &direction, &normal,    &s.shear_rate, &info.stage, &info.alpha};
   static_assert(std::size(data) == std::size(Impl::kElementNames));
   for (const auto& e : m.elements) {
@@ -1114,6 +1165,7 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
           "read radius");
       meta.radius = r.at(0);
       meta.angular_velocity = o.angular_velocity.valid();
+      meta.dimension = o.dimension;
     }
 
     H5mdWriter w(tmp, n_particles, meta);
@@ -1127,13 +1179,30 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
       double edges[9], offset = 0;
       read_rows(cx, o.frame_step.get(), H5T_NATIVE_INT64, k, 1, &step, "frame step");
       read_rows(cx, o.frame_time.get(), H5T_NATIVE_DOUBLE, k, 1, &s.time, "frame time");
-      read_rows(cx, o.elements[0].value.get(), H5T_NATIVE_DOUBLE, k, 1, s.r.data(), "position");
-      read_rows(cx, o.elements[1].value.get(), H5T_NATIVE_DOUBLE, k, 1, s.v.data(), "velocity");
+      if (o.dimension == 2) {
+        // Read the x, y columns into the snapshot's 3-vectors (z = 0), which append_frame
+        // packs back to the same values.
+        std::vector<double> r2(2 * n_particles), v2(2 * n_particles);
+        std::vector<std::int32_t> i2(2 * n_particles);
+        read_rows(cx, o.elements[0].value.get(), H5T_NATIVE_DOUBLE, k, 1, r2.data(), "position");
+        read_rows(cx, o.elements[1].value.get(), H5T_NATIVE_DOUBLE, k, 1, v2.data(), "velocity");
+        read_rows(cx, o.elements[2].value.get(), H5T_NATIVE_INT32, k, 1, i2.data(), "image");
+        for (std::size_t i = 0; i < n_particles; ++i) {
+          s.r[i] = Vec3{r2[2 * i], r2[2 * i + 1], 0.0};
+          s.v[i] = Vec3{v2[2 * i], v2[2 * i + 1], 0.0};
+          s.image[i] = {i2[2 * i], i2[2 * i + 1], 0};
+        }
+      } else {
+        read_rows(cx, o.elements[0].value.get(), H5T_NATIVE_DOUBLE, k, 1, s.r.data(), "position");
+        read_rows(cx, o.elements[1].value.get(), H5T_NATIVE_DOUBLE, k, 1, s.v.data(), "velocity");
+      }
       if (meta.angular_velocity) {
         read_rows(cx, o.angular_velocity.get(), H5T_NATIVE_DOUBLE, k, 1, s.omega.data(),
                   "angular_velocity");
       }
-      read_rows(cx, o.elements[2].value.get(), H5T_NATIVE_INT32, k, 1, s.image.data(), "image");
+      if (o.dimension == 3) {
+        read_rows(cx, o.elements[2].value.get(), H5T_NATIVE_INT32, k, 1, s.image.data(), "image");
+      }
       read_rows(cx, o.elements[3].value.get(), H5T_NATIVE_DOUBLE, k, 1, edges, "box edges");
       read_rows(cx, o.elements[4].value.get(), H5T_NATIVE_DOUBLE, k, 1, &offset,
                 "lees_edwards offset");

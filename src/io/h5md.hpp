@@ -24,6 +24,9 @@
 //     stage/{step, time, value [frame] int32}         index of the configuration's stage
 //     alpha/{step, time, value [frame] float64}       that stage's coefficient of restitution
 //   /observables/<name>/{step, time, value [sample] or [sample][dim] float64}
+//   In 2-D (H5mdMetadata::dimension = 2, hard disks): position, velocity and image are
+//   [frame][N][2] (the z lanes, exactly 0, are dropped), box has dimension = 2 and boundary =
+//   ["periodic"] * 2, edges are [frame][2][2] with rows (L, 0), (offset, L); no angular velocity.
 //   /parameters                    attributes config (the effective TOML), seed, and any extras
 //
 // Every frame element shares position/step and position/time through HDF5 hard links (H5MD
@@ -83,6 +86,9 @@ struct H5mdMetadata {
   // Rough spheres: also write /particles/all/angular_velocity (every frame then needs
   // Snapshot::omega). resume() keeps what the file has.
   bool angular_velocity = false;
+  // 3, or 2 for hard disks (docs/two-dimensions.md): two columns of position, velocity and
+  // image, a 2 x 2 box. resume() and open_existing() take it from the file.
+  int dimension = 3;
 };
 
 // How much a file holds: what a checkpoint records so that a resume can cut the file back.

@@ -386,6 +386,7 @@ struct Simulation::Impl {
       meta.seed = cfg.system.seed;
       meta.parameters = {{"version", std::string(kVersion) + " (" + kGitDescribe + ")"}};
       meta.angular_velocity = cfg.system.rough();
+      meta.dimension = cfg.system.dimension;
       h5.emplace(dir / "trajectory.h5", particle_count, meta);
     }
   }
@@ -678,9 +679,18 @@ struct Simulation::Impl {
       }
       if (cfg.system.rough()) h5->append_observable("T_rot", c, t, vals[find("T_rot")]);
       const std::size_t it = find("Txx"), ip = find("Pxx"), im = find("px");
-      h5->append_observable("temperature_tensor", c, t, std::span<const double>(&vals[it], 6));
-      h5->append_observable("pressure_tensor", c, t, std::span<const double>(&vals[ip], 6));
-      h5->append_observable("momentum", c, t, std::span<const double>(&vals[im], 3));
+      if (cfg.system.dimension == 2) {
+        // Disks: the 2 x 2 tensors (xx, yy, xy) and (px, py); the z components are exactly 0.
+        const double tt[3] = {vals[it], vals[it + 1], vals[it + 3]};
+        const double pt[3] = {vals[ip], vals[ip + 1], vals[ip + 3]};
+        h5->append_observable("temperature_tensor", c, t, std::span<const double>(tt, 3));
+        h5->append_observable("pressure_tensor", c, t, std::span<const double>(pt, 3));
+        h5->append_observable("momentum", c, t, std::span<const double>(&vals[im], 2));
+      } else {
+        h5->append_observable("temperature_tensor", c, t, std::span<const double>(&vals[it], 6));
+        h5->append_observable("pressure_tensor", c, t, std::span<const double>(&vals[ip], 6));
+        h5->append_observable("momentum", c, t, std::span<const double>(&vals[im], 3));
+      }
       for (const auto& set : sampler->modes()) {
         for (int f = 0; f < observables::kNumModeFields; ++f) {
           const double re_im[2] = {set.field[f].re(), set.field[f].im()};

@@ -2,7 +2,8 @@
 then sheared 2-D run; its time series in d = 2 (Tzz, Pzz, pz exactly 0, T from two degrees of
 freedom, the steady T near the d = 2 energy balance); the XYZ snapshots as ASE reads them (a cell
 periodic in x and y only, every z = 0); profiles along y only; a stop and --resume that
-continues bit for bit.
+continues bit for bit; the 2-D H5MD trajectory (box dimension 2, two columns, the XYZ snapshots'
+x and y) and its resume.
 
 usage: test_two_dimensions.py   with GRANSHEAR_EXECUTABLE=path/to/granshear
 """
@@ -108,6 +109,79 @@ class TwoDimensions(RunDirTestCase):
         for name in sa:
             self.assertEqual((a / "snapshots" / name).read_bytes(),
                              (b / "snapshots" / name).read_bytes(), name)
+
+    def test_h5md_trajectory_and_resume(self):
+        import h5py
+        text = CONFIG.replace("collisions = 120000", "collisions = 60000").replace(
+            "snapshot_every_collisions = 40000",
+            "snapshot_every_collisions = 20000\ntrajectory_every_collisions = 10000\nh5md = true")
+        cfg = self.config(text)
+        a, b = self.dir / "a", self.dir / "b"
+        r = run(["run", str(cfg), "--out", str(a), "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        N = 224
+        with h5py.File(a / "trajectory.h5", "r") as f:
+            p = f["particles/all"]
+            box = p["box"]
+            self.assertEqual(int(box.attrs["dimension"]), 2)
+            self.assertEqual([x.decode() for x in box.attrs["boundary"]], ["periodic", "periodic"])
+            steps = p["position/step"][:]
+            F = len(steps)
+            self.assertGreaterEqual(F, 8)
+            self.assertEqual(p["position/value"].shape, (F, N, 2))
+            self.assertEqual(p["velocity/value"].shape, (F, N, 2))
+            self.assertEqual(p["image/value"].shape, (F, N, 2))
+            self.assertEqual(p["box/edges/value"].shape, (F, 2, 2))
+            self.assertNotIn("angular_velocity", p)
+            L = np.sqrt(N / (4 * 0.236 / np.pi))
+            edges = p["box/edges/value"][:]
+            offset = p["lees_edwards/offset/value"][:, 0]
+            np.testing.assert_allclose(edges[:, 0, 0], L, rtol=1e-14)
+            np.testing.assert_array_equal(edges[:, 1, 1], edges[:, 0, 0])
+            np.testing.assert_array_equal(edges[:, 0, 1], 0.0)
+            np.testing.assert_array_equal(edges[:, 1, 0], offset)
+            self.assertTrue(np.any(offset != 0))  # the sheared stage moves the boundary
+            # Observables in two dimensions: (xx, yy, xy) tensors, (px, py), units per area.
+            obs = f["observables"]
+            self.assertEqual(obs["temperature_tensor/value"].shape[1], 3)
+            self.assertEqual(obs["pressure_tensor/value"].shape[1], 3)
+            self.assertEqual(obs["momentum/value"].shape[1], 2)
+            self.assertEqual(obs["pressure_tensor/value"].attrs["unit"], "E sigma-2")
+            self.assertEqual(obs["profile_y_density/value"].attrs["unit"], "sigma-2")
+            self.assertNotIn("profile_z_density", obs)
+            ts = read_csv(a / "timeseries.csv")
+            tt = obs["temperature_tensor/value"][:]
+            self.assertEqual(len(tt), len(ts))
+            np.testing.assert_array_equal(tt[:, 0], ts["Txx"])
+            np.testing.assert_array_equal(tt[:, 1], ts["Tyy"])
+            np.testing.assert_array_equal(tt[:, 2], ts["Txy"])
+            np.testing.assert_array_equal(obs["momentum/value"][:, 1], ts["py"])
+            # The frames at the snapshots' collision counts hold the snapshots' x, y exactly.
+            pos, vel = p["position/value"], p["velocity/value"]
+            snaps = sorted((a / "snapshots").iterdir())
+            matched = 0
+            for snap in snaps:
+                c = int(snap.stem.split("_")[-1])
+                k = np.flatnonzero(steps == c)
+                self.assertEqual(len(k), 1, snap.name)
+                rows = [line.split() for line in snap.read_text().splitlines()[2:]]
+                xyz = np.array([[float(x) for x in row[1:7]] for row in rows])
+                self.assertEqual(len(xyz), N)
+                np.testing.assert_array_equal(xyz[:, 2], 0.0)
+                np.testing.assert_array_equal(pos[k[0]], xyz[:, 0:2])
+                np.testing.assert_array_equal(vel[k[0]], xyz[:, 3:5])
+                matched += 1
+            self.assertGreaterEqual(matched, 3)
+
+        # Stop inside the sheared stage (after the checkpoint at 30000) and resume: the same
+        # outputs, the trajectory dataset by dataset.
+        r = run(["run", str(cfg), "--out", str(b), "--quiet", "--stop-at-collisions", "50000"])
+        self.assertEqual(r.returncode, 128 + signal.SIGTERM, r.stderr)
+        with h5py.File(b / "trajectory.h5", "r") as f:
+            self.assertLess(len(f["particles/all/position/step"]), F)
+        r = run(["run", "--resume", str(b), "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assert_same_run(a, b)
 
 
 if __name__ == "__main__":

@@ -672,10 +672,9 @@ TEST(IoConfigDisksErrors, DensityRange) {
 
 namespace granshear::io {
 namespace {
-TEST(IoConfigDisksErrors, NoH5mdIn2D) {
+TEST(IoConfigDisks, H5mdOffByDefaultIn2D) {
   EXPECT_FALSE(parse_config(kDisks).output.h5md);
-  expect_error(kDisks + "[output]\nh5md = true\n",
-               {"output.h5md = true", "not available with dimension = 2", "h5md = false"});
+  EXPECT_TRUE(parse_config(kDisks + "[output]\nh5md = true\n").output.h5md);
   EXPECT_FALSE(parse_config(kDisks + "[output]\nh5md = false\n").output.h5md);
 }
 }  // namespace

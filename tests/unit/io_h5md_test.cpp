@@ -6,6 +6,7 @@
 
 #include "io/h5md.hpp"
 #include "io/json.hpp"
+#include "io/number_format.hpp"
 #include "io_test_support.hpp"
 
 namespace granshear::io {
@@ -432,6 +433,93 @@ TEST(IoH5md, ResumeAddsThePerFrameElementsToAnOlderFile) {
                       &out),
             0)
       << out;
+}
+
+// Hard disks (docs/two-dimensions.md): the 2-D layout (box dimension 2, two columns of position,
+// velocity and image, 2 x 2 edges) and a resume that rebuilds it to the uninterrupted content.
+Snapshot disk_frame(std::size_t n, int k) {
+  Snapshot s = frame(n, k);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.r[i].z = 0.0;
+    s.v[i].z = 0.0;
+    s.image[i][2] = 0;
+  }
+  return s;
+}
+
+void run_disks(H5mdWriter& w, std::size_t n, int from, int to) {
+  for (int k = from; k < to; ++k) {
+    observe(w, k);
+    if (k % 2 == 0) w.append_frame(disk_frame(n, k / 2), info(k / 2));
+  }
+}
+
+TEST(IoH5md, TwoDimensionalLayoutAndResume) {
+  TempDir dir;
+  constexpr std::size_t n = 5;
+  const auto straight = dir / "straight.h5";
+  const auto resumed = dir / "resumed.h5";
+  auto meta = metadata();
+  meta.dimension = 2;
+  {
+    H5mdWriter w(straight, n, meta);
+    run_disks(w, n, 0, 12);
+  }
+  const auto s3 = disk_frame(n, 5);  // the last frame
+  std::string expect_r = "[", expect_img = "[";
+  for (std::size_t i = 0; i < n; ++i) {
+    expect_r += "[" + format_shortest(s3.r[i].x) + "," + format_shortest(s3.r[i].y) + "],";
+    expect_img +=
+        "[" + std::to_string(s3.image[i][0]) + "," + std::to_string(s3.image[i][1]) + "],";
+  }
+  expect_r += "]";
+  expect_img += "]";
+  std::string out;
+  EXPECT_EQ(
+      test::run(kPython +
+                    " -c \"import h5py,sys,numpy as np; f=h5py.File(sys.argv[1]); "
+                    "p=f['particles/all']; b=p['box']; "
+                    "assert int(b.attrs['dimension'])==2, b.attrs['dimension']; "
+                    "assert [x.decode() for x in b.attrs['boundary']]==['periodic']*2; "
+                    "assert p['position/value'].shape==(6,5,2); "
+                    "assert p['velocity/value'].shape==(6,5,2); "
+                    "assert p['image/value'].shape==(6,5,2); "
+                    "e=p['box/edges/value']; assert e.shape==(6,2,2); "
+                    "assert (e[5]==[[5,0],[p['lees_edwards/offset/value'][5,0],5]]).all(); "
+                    "assert (p['position/value'][5]==np.array(" +
+                    expect_r + ")).all(); assert (p['image/value'][5]==np.array(" + expect_img +
+                    ")).all(); assert 'angular_velocity' not in p\" " + straight.string(),
+                &out),
+      0)
+      << out;
+
+  H5mdCounts counts;
+  {
+    H5mdWriter w(resumed, n, meta);
+    run_disks(w, n, 0, 5);
+    w.sync();
+    counts = w.counts();
+    run_disks(w, n, 5, 9);
+  }
+  {
+    auto w = H5mdWriter::resume(resumed, n, counts);
+    EXPECT_EQ(w.counts(), counts);
+    run_disks(w, n, 5, 12);
+  }
+  EXPECT_TRUE(same_content(straight, resumed, &out)) << out;
+  {  // open_existing takes the dimension from the file
+    auto w = H5mdWriter::open_existing(resumed, n);
+    w.truncate(counts);
+    run_disks(w, n, 5, 12);
+  }
+  EXPECT_TRUE(same_content(straight, resumed, &out)) << out;
+
+  auto bad = meta;
+  bad.dimension = 4;
+  EXPECT_THROW(H5mdWriter(dir / "bad.h5", n, bad), H5mdError);
+  bad.dimension = 2;
+  bad.angular_velocity = true;
+  EXPECT_THROW(H5mdWriter(dir / "bad2.h5", n, bad), H5mdError);
 }
 
 }  // namespace
