@@ -1174,6 +1174,10 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
     s.v.resize(n_particles);
     s.image.resize(n_particles);
     if (meta.angular_velocity) s.omega.resize(n_particles);
+    // 2-D files: the x, y columns of a frame (empty in 3-D).
+    const std::size_t packed = o.dimension == 2 ? 2 * n_particles : 0;
+    std::vector<double> r2(packed), v2(packed);
+    std::vector<std::int32_t> i2(packed);
     for (std::uint64_t k = 0; k < c.frames; ++k) {
       std::int64_t step = 0;
       double edges[9], offset = 0;
@@ -1182,8 +1186,6 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
       if (o.dimension == 2) {
         // Read the x, y columns into the snapshot's 3-vectors (z = 0), which append_frame
         // packs back to the same values.
-        std::vector<double> r2(2 * n_particles), v2(2 * n_particles);
-        std::vector<std::int32_t> i2(2 * n_particles);
         read_rows(cx, o.elements[0].value.get(), H5T_NATIVE_DOUBLE, k, 1, r2.data(), "position");
         read_rows(cx, o.elements[1].value.get(), H5T_NATIVE_DOUBLE, k, 1, v2.data(), "velocity");
         read_rows(cx, o.elements[2].value.get(), H5T_NATIVE_INT32, k, 1, i2.data(), "image");
