@@ -520,9 +520,10 @@ def fig_modes(ts, names, out, N=None):
 GRAIN_HANDLE = dict(color="tab:blue", marker="o", ls="none", ms=3)
 
 
-def fig_snapshots(loaded, prof, sample_dt, out, figures=None):
+def fig_snapshots(loaded, prof, sample_dt, out, figures=None, with_z=True):
     """vx_vs_y.png, peculiar_vx_vs_z.png and density_z.png for the loaded snapshots (the Figures
-    go to figures[file name] if a dict is given)."""
+    go to figures[file name] if a dict is given); with_z False (hard disks, d = 2): only
+    vx_vs_y.png."""
     n = len(loaded)
     r, cc = grid_for(n)
     figsize = (3.6 * cc + 0.6, 2.9 * r + 1.1)
@@ -558,6 +559,10 @@ def fig_snapshots(loaded, prof, sample_dt, out, figures=None):
             (f2, a2, "peculiar_vx_vs_z.png",
              r"peculiar velocity $v_x - a\,y$ of every grain against $z$"),
             (f3, a3, "density_z.png", "density profile along $z$"))
+    if not with_z:
+        plt.close(f2)
+        plt.close(f3)
+        figs = figs[:1]
     for f, axes, name, title in figs:
         h, lab = axes.flat[0].get_legend_handles_labels()
         if axes is a1:
@@ -644,8 +649,15 @@ def plot_run(run_dir, out=None, k=4) -> list[Path]:
         written.append(cooling)
     if loaded:
         dt = sample_interval(ts)
-        fig_snapshots(loaded, rundir.read_profiles(run_dir), 0.5 * dt if dt else None, out)
-        written += [out / "vx_vs_y.png", out / "peculiar_vx_vs_z.png", out / "density_z.png"]
+        flat = rundir.dimension(run_dir) == 2
+        fig_snapshots(loaded, rundir.read_profiles(run_dir), 0.5 * dt if dt else None, out,
+                      with_z=not flat)
+        written.append(out / "vx_vs_y.png")
+        if flat:  # hard disks: no z axis, so no z profiles (stale ones from an earlier plot go)
+            for name in ("peculiar_vx_vs_z.png", "density_z.png"):
+                (out / name).unlink(missing_ok=True)
+        else:
+            written += [out / "peculiar_vx_vs_z.png", out / "density_z.png"]
     else:
         print(f"plot: {run_dir} has no snapshots yet: vx_vs_y, peculiar_vx_vs_z and density_z "
               "not made", file=sys.stderr)

@@ -476,6 +476,12 @@ def stage_names(run_dir) -> list[str]:
             enumerate(read_config(run_dir).get("stage", []))]
 
 
+def dimension(run_dir) -> int:
+    """2 for hard disks ([system] dimension = 2), else 3."""
+    d = read_config(run_dir).get("system", {}).get("dimension", 3)
+    return 2 if d == 2 else 3
+
+
 def n_particles(run_dir) -> int | None:
     cfg = read_config(run_dir).get("system", {})
     if isinstance(cfg.get("N"), int):

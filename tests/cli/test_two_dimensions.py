@@ -97,6 +97,14 @@ class TwoDimensions(RunDirTestCase):
         self.assertTrue(np.all(atoms.positions[:, 2] - atoms.positions[0, 2] == 0.0))
         self.assertTrue(np.all(atoms.arrays["velo"][:, 2] == 0.0))
 
+        # granshear plot: the figures of a 2-D run, none along a z axis the disks do not have.
+        r = run(["plot", str(a)])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        figs = {p.name for p in (a / "figures").iterdir()}
+        self.assertIn("vx_vs_y.png", figs)
+        self.assertIn("temperature_vs_collisions.png", figs)
+        self.assertFalse({"peculiar_vx_vs_z.png", "density_z.png"} & figs, figs)
+
         # Stop inside the sheared stage and resume: the same files, byte for byte.
         r = run(["run", str(cfg), "--out", str(b), "--quiet", "--stop-at-collisions", "70000"])
         self.assertEqual(r.returncode, 128 + signal.SIGTERM, r.stderr)
