@@ -478,9 +478,30 @@ void read_mixture(const toml::table& root, const Section& s, SystemConfig& c) {
     return;
   }
   if (c.init_file) {
-    s.value_error("init_file",
-                  "is not supported with model = \"mixture\": the initial state of a mixture is "
-                  "made by random placement and growth (docs/mixtures.md)");
+    // The grains come from the file (docs/mixtures.md): its radius column (required; checked
+    // when the run reads it), masses and species labels.
+    if (sp || has_dist) {
+      throw ConfigError(
+          sp ? std::string("species") : std::string("system.diameter_distribution"),
+          "config: " + std::string(sp ? "[[species]] tables" : "system.diameter_distribution") +
+              " and system.init_file are both given: with init_file the grains "
+              "(radius, masses, species_index columns) come from the file; remove "
+              "one of them" +
+              location(sp ? sp : s.node("diameter_distribution")));
+    }
+    if (c.packing_fraction) {
+      s.value_error("packing_fraction",
+                    "is not used with system.init_file (the file gives the box and the grains); "
+                    "remove it");
+    }
+    if (s.has("lattice")) {
+      s.value_error("lattice", "is not used by model = \"mixture\"; remove it");
+    }
+    if (auto g = s.number("growth_rate")) {
+      if (!(*g > 0 && *g <= 1)) s.range_error("growth_rate", "must be in (0, 1]");
+      c.growth_rate = *g;  // (not used: the state comes from the file)
+    }
+    return;
   }
   if (s.has("lattice")) {
     s.value_error("lattice",
@@ -1551,7 +1572,9 @@ void resolve_initial_state(RunConfig& c, const Snapshot& s) {
                           " but system.init_file " + file + " has density N / L^3 = " +
                           format_shortest(density) + " (remove density or make them agree)");
   }
-  if (density > kMaxDensity) {
+  // A mixture's number density may exceed that of unit spheres (small grains); the run checks
+  // its grains for overlaps at their own contact distances.
+  if (density > kMaxDensity && !c.system.mixture()) {
     throw ConfigError("system.init_file", "config: system.init_file " + file + " has density " +
                                               format_shortest(density) +
                                               ", beyond random close packing" +

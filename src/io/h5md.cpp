@@ -695,11 +695,29 @@ H5mdWriter::H5mdWriter(const std::filesystem::path& path, std::size_t n_particle
            "tau-1");
     }
 
+    const bool sizes = !meta.diameter.empty();  // a mixture (docs/mixtures.md)
+    if (sizes && (meta.diameter.size() != N || meta.mass.size() != N ||
+                  (!meta.species.empty() && meta.species.size() != N))) {
+      throw H5mdError("h5md: a mixture needs one diameter and mass (and species label) per grain");
+    }
     std::vector<std::int32_t> species(N, 0);
+    if (sizes && !meta.species.empty()) {
+      for (std::size_t i = 0; i < N; ++i) species[i] = std::max<std::int32_t>(meta.species[i], 0);
+    }
     write_fixed(cx, all.get(), "species", H5T_STD_I32LE, H5T_NATIVE_INT32, {N}, species.data());
     std::vector<double> radius(N, meta.radius);
+    if (sizes) {
+      for (std::size_t i = 0; i < N; ++i) radius[i] = 0.5 * meta.diameter[i];
+    }
     write_fixed(cx, all.get(), "radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {N}, radius.data());
     unit(open_dataset(cx, all.get(), "radius"), "sigma");
+    if (sizes) {
+      write_fixed(cx, all.get(), "diameter", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {N},
+                  meta.diameter.data());
+      unit(open_dataset(cx, all.get(), "diameter"), "sigma");
+      write_fixed(cx, all.get(), "mass", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {N}, meta.mass.data());
+      unit(open_dataset(cx, all.get(), "mass"), "m");
+    }
 
     Handle box = element(all.get(), "box");
     attr_scalar<std::int32_t>(cx, box.get(), "dimension", H5T_STD_I32LE, H5T_NATIVE_INT32,
@@ -1164,6 +1182,18 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
           H5Dread(radius.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, r.data()),
           "read radius");
       meta.radius = r.at(0);
+      // Mixtures: the per-grain diameters, masses and species labels.
+      if (link_exists(f, std::string(kParticles) + "/diameter")) {
+        auto read_all = [&](const char* name, hid_t type, auto& out) {
+          Handle ds = open_dataset(cx, f, std::string(kParticles) + "/" + name);
+          out.resize(n_particles);
+          cx.check_status(H5Dread(ds.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()),
+                          std::string("read ") + name);
+        };
+        read_all("diameter", H5T_NATIVE_DOUBLE, meta.diameter);
+        read_all("mass", H5T_NATIVE_DOUBLE, meta.mass);
+        read_all("species", H5T_NATIVE_INT32, meta.species);
+      }
       meta.angular_velocity = o.angular_velocity.valid();
       meta.dimension = o.dimension;
     }

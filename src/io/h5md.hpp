@@ -13,6 +13,10 @@
 //     velocity/{step, time, value [frame][N][3] float64}      lab frame
 //     image/{step, time, value [frame][N][3] int32}
 //     species  [N] int32 (all 0)          radius [N] float64 (sigma / 2)
+//     mixtures (H5mdMetadata::diameter given, docs/mixtures.md): species [N] the species labels
+//     (0 where a grain has none), radius [N] each grain's d_i / 2, and also
+//     mass [N] float64 and diameter [N] float64 (time-independent per-particle data, as H5MD
+//     allows: a dataset in place of a time series)
 //     box/                          dimension = 3, boundary = ["periodic"] * 3
 //       edges/{step, time, value [frame][3][3] float64}  rows a1 = (L,0,0), a2 = (offset,L,0),
 //                                                          a3 = (0,0,L): a sheared cell
@@ -89,6 +93,10 @@ struct H5mdMetadata {
   // 3, or 2 for hard disks (docs/two-dimensions.md): two columns of position, velocity and
   // image, a 2 x 2 box. resume() and open_existing() take it from the file.
   int dimension = 3;
+  // Mixtures (docs/mixtures.md): one diameter, mass and species label (-1: none) per grain
+  // (empty: identical grains). resume() keeps what the file has.
+  std::vector<double> diameter, mass;
+  std::vector<std::int32_t> species;
 };
 
 // How much a file holds: what a checkpoint records so that a resume can cut the file back.

@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdlib>
+#include <iterator>
 #include <set>
 
 #include "core/lees_edwards.hpp"
@@ -49,6 +51,12 @@ void check_snapshot(const Snapshot& s) {
     throw XyzError("xyz: snapshot has " + std::to_string(s.r.size()) + " positions but " +
                    std::to_string(s.v.size()) + " velocities");
   }
+  if ((!s.diameter.empty() && s.diameter.size() != s.r.size()) ||
+      (!s.mass.empty() && s.mass.size() != s.r.size()) ||
+      (!s.species.empty() && s.species.size() != s.r.size())) {
+    throw XyzError("xyz: snapshot has " + std::to_string(s.r.size()) +
+                   " positions but not as many diameters, masses or species labels");
+  }
   if (!s.omega.empty() && s.omega.size() != s.r.size()) {
     throw XyzError("xyz: snapshot has " + std::to_string(s.r.size()) + " positions but " +
                    std::to_string(s.omega.size()) + " angular velocities");
@@ -74,9 +82,14 @@ std::string header(const Snapshot& s, const XyzInfo& extra, int dimension = 3) {
     if (a) h.push_back(' ');
     append_g17(h, origin[a]);
   }
-  // Rough spheres also carry their angular velocities (omega:R:3, after radius).
-  h += s.omega.empty() ? "\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 Time="
-                       : "\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:omega:R:3 Time=";
+  // Rough spheres also carry their angular velocities (omega:R:3, after radius); mixtures each
+  // grain's mass (masses:R:1, the name of ASE's per-atom masses) and, with species labels, the
+  // label (species_index:I:1).
+  h += "\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1";
+  if (!s.omega.empty()) h += ":omega:R:3";
+  if (!s.mass.empty()) h += ":masses:R:1";
+  if (!s.species.empty()) h += ":species_index:I:1";
+  h += " Time=";
   append_g17(h, s.time);
   h += " Collisions=";
   append_int(h, s.collisions);
@@ -99,13 +112,26 @@ std::string header(const Snapshot& s, const XyzInfo& extra, int dimension = 3) {
   return h;
 }
 
+// The chemical symbol of mixture species k (atomic number k + 1: H, He, Li, ...), so that ASE,
+// which needs chemical symbols, reads the file; "X" (ASE's dummy atom) beyond the table.
+constexpr const char* kElements[] = {
+    "H",  "He", "Li", "Be", "B",  "C",  "N",  "O",  "F",  "Ne", "Na", "Mg", "Al", "Si", "P",
+    "S",  "Cl", "Ar", "K",  "Ca", "Sc", "Ti", "V",  "Cr", "Mn", "Fe", "Co", "Ni", "Cu", "Zn",
+    "Ga", "Ge", "As", "Se", "Br", "Kr", "Rb", "Sr", "Y",  "Zr", "Nb", "Mo", "Tc", "Ru", "Rh",
+    "Pd", "Ag", "Cd", "In", "Sn", "Sb", "Te", "I",  "Xe", "Cs", "Ba", "La", "Ce", "Pr", "Nd",
+    "Pm", "Sm", "Eu", "Gd", "Tb", "Dy", "Ho", "Er", "Tm", "Yb", "Lu", "Hf", "Ta", "W",  "Re",
+    "Os", "Ir", "Pt", "Au", "Hg", "Tl", "Pb", "Bi", "Po", "At", "Rn", "Fr", "Ra", "Ac", "Th",
+    "Pa", "U",  "Np", "Pu", "Am", "Cm", "Bk", "Cf", "Es", "Fm", "Md", "No", "Lr", "Rf", "Db",
+    "Sg", "Bh", "Hs", "Mt", "Ds", "Rg", "Cn", "Nh", "Fl", "Mc", "Lv", "Ts", "Og"};
+
 void append_particle(std::string& out, const Snapshot& s, std::size_t i, const std::string& sp,
                      double radius) {
-  // Mixtures (docs/mixtures.md): each grain's own radius, and its species as S<k>.
+  // Mixtures (docs/mixtures.md): each grain's own radius, mass and species (the species
+  // column a chemical symbol, the label itself in species_index).
   if (!s.diameter.empty()) radius = 0.5 * s.diameter[i];
   if (!s.species.empty() && s.species[i] >= 0) {
-    out.push_back('S');
-    append_int(out, static_cast<std::uint64_t>(s.species[i]));
+    const auto k = static_cast<std::size_t>(s.species[i]);
+    out += k < std::size(kElements) ? kElements[k] : "X";
   } else {
     out += sp;
   }
@@ -121,6 +147,15 @@ void append_particle(std::string& out, const Snapshot& s, std::size_t i, const s
       out.push_back(' ');
       append_g17(out, x);
     }
+  }
+  if (!s.mass.empty()) {
+    out.push_back(' ');
+    append_g17(out, s.mass[i]);
+  }
+  if (!s.species.empty()) {
+    out.push_back(' ');
+    if (s.species[i] < 0) out.push_back('-');
+    append_int(out, static_cast<std::uint64_t>(std::abs(static_cast<std::int64_t>(s.species[i]))));
   }
   out.push_back('\n');
 }
@@ -425,6 +460,10 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   if (spc && (spc->type != 'S' || spc->count != 1)) spc = nullptr;
   const Column* ang = find_column(cols, {"omega", "angular_velocity", "angular_velocities"});
   if (ang && (ang->type != 'R' || ang->count != 3)) ang = nullptr;
+  const Column* mas = find_column(cols, {"masses", "mass"});
+  if (mas && (mas->type != 'R' || mas->count != 1)) mas = nullptr;
+  const Column* sid = find_column(cols, {"species_index"});
+  if (sid && (sid->type != 'I' || sid->count != 1)) sid = nullptr;
   const std::size_t ntok = static_cast<std::size_t>(cols.back().first + cols.back().count);
 
   // Every particle line holds at least 2 * ntok - 1 bytes: refuse a count the file cannot hold
@@ -441,6 +480,8 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   if (rad) f.radius.resize(n);
   if (spc) f.species.resize(n);
   if (ang) s.omega.resize(n);
+  if (mas) f.mass.resize(n);
+  if (sid) f.species_index.resize(n);
   std::vector<std::string_view> tok;
   for (std::size_t i = 0; i < n; ++i) {
     if (!rd.next_line(line)) {
@@ -474,6 +515,12 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
       }
     }
     if (rad) f.radius[i] = num(rad, 0);
+    if (mas) f.mass[i] = num(mas, 0);
+    if (sid) {
+      const auto v = parse_int<std::int32_t>(tok[sid->first]);
+      if (!v) rd.fail("particle " + std::to_string(i) + ": species_index is not an integer");
+      f.species_index[i] = *v;
+    }
     if (ang) {
       for (int k = 0; k < 3; ++k) s.omega[i][k] = num(ang, k);
     }

@@ -6,6 +6,9 @@
 //           Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 Time=t Collisions=c
 //           ShearRate=a LeesEdwardsOffset=offset pbc="T T T" [extra key=value ...]
 //   N lines: species x y z vx vy vz radius
+// (rough spheres: then omega:R:3; mixtures: each grain's radius, then masses:R:1 and, for
+// species, species_index:I:1, with the species column the chemical symbol of atomic number
+// index + 1, so that ASE reads the file)
 //
 // Lattice lists the three cell vectors a1 a2 a3 (ASE and OVITO both read it that way). The
 // Lees-Edwards offset is the x component of a2: the images above the cell are shifted by it, which
@@ -54,6 +57,10 @@ struct XyzFrame {
   std::vector<std::pair<std::string, std::string>> info;
   std::vector<std::string> species;
   std::vector<double> radius;  // empty when the file has no radius column
+  // Mixtures (docs/mixtures.md): the masses:R:1 (or mass:R:1) and species_index:I:1 columns,
+  // empty when the file has none.
+  std::vector<double> mass;
+  std::vector<std::int32_t> species_index;
 
   // Value of a comment-line key, or nullptr.
   const std::string* find(std::string_view key) const;

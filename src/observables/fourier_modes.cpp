@@ -55,9 +55,19 @@ const std::vector<ModeSet>& FourierModes::measure(const Snapshot& s) {
   const double k1 = 2.0 * std::numbers::pi / s.L;
   const bool along_y = axis_ == ModeAxis::y;
   const double dof = dimension_ == 2 ? 2.0 : 3.0;
+  // Mixtures (Snapshot::mass given): the momentum and kinetic-energy fields m_j V_j, m_j |V_j|^2
+  // / d, normalised by the total mass M instead of N (header).
+  const bool weighted = !s.mass.empty();
+  double total_mass = 0;
   for (std::size_t j = 0; j < n; ++j) {
-    const Vec3 V = s.peculiar(j);
-    const double e = norm2(V) / dof;
+    Vec3 V = s.peculiar(j);
+    double e = norm2(V) / dof;
+    if (weighted) {
+      const double m = s.mass[j];
+      V *= m;
+      e *= m;
+      total_mass += m;
+    }
     sq += e;
     const double x = along_y ? s.r[j].y : s.r[j].z;
     for (std::size_t q = 0; q < nm; ++q) {
@@ -74,6 +84,9 @@ const std::vector<ModeSet>& FourierModes::measure(const Snapshot& s) {
   const double nd = static_cast<double>(n);
   const double Tbar = n > 0 ? sq / nd : 0.0;
   const double scale = n > 0 ? 2.0 / nd : 0.0;
+  // Velocity fields of a mixture: (2 / M) sum m_j V_j e^{ikz}, whose noise floor is
+  // 2 sqrt(T / M) (E|sum m V e^{ikz}|^2 = M T).
+  const double vscale = weighted && total_mass > 0 ? 2.0 / total_mass : scale;
   for (std::size_t q = 0; q < nm; ++q) {
     ModeSet& ms = modes_[q];
     const auto& a = acc_[q];
@@ -81,9 +94,12 @@ const std::vector<ModeSet>& FourierModes::measure(const Snapshot& s) {
     ms.k = k1 * m_[q];
     ms.Tbar = Tbar;
     auto set = [&](ModeField f, std::complex<double> v, double floor) {
-      ms.field[static_cast<int>(f)] = ModeAmplitude{scale * v, floor};
+      const bool velocity = f == ModeField::ux || f == ModeField::uy || f == ModeField::uz;
+      ms.field[static_cast<int>(f)] = ModeAmplitude{(velocity ? vscale : scale) * v, floor};
     };
-    const double fv = n > 0 ? velocity_mode_floor(Tbar, n) : 0.0;
+    const double fv = n == 0                       ? 0.0
+                      : weighted && total_mass > 0 ? 2.0 * std::sqrt(Tbar / total_mass)
+                                                   : velocity_mode_floor(Tbar, n);
     set(ModeField::density, a[0], n > 0 ? density_mode_floor(n) : 0.0);
     set(ModeField::temperature, a[1] - Tbar * a[0],
         n > 0 ? temperature_mode_floor(Tbar, n, dimension_) : 0.0);

@@ -17,6 +17,10 @@
 //                                              exactly zero and, at linear order,
 //                                              (n0 + dn)(T0 + dT) - (n0 + dn) T0 = n0 dT: the
 //                                              density contribution is removed and A_T = dT_k.
+// Mixtures (Snapshot::mass given, docs/mixtures.md): the velocity fields are momenta,
+//   A_ua = (2 / M) sum_j m_j V_j,a exp(i k z_j)      M = sum_j m_j (the flow velocity's mode),
+// the temperature field f_j = m_j |V_j|^2 / 3 - Tbar with Tbar = sum_j m_j |V_j|^2 / (3 N), and
+// the velocity floor 2 sqrt(T / M); the density field counts grains as above.
 // Noise floors: for N independent particles, uniform in z, Maxwellian at temperature T, the
 // rms amplitude sqrt(E|A|^2) is
 //   velocity    2 sqrt(T / N)               (E|sum V e^{ikz}|^2 = N T)

@@ -17,6 +17,7 @@ LocalFlowTemperature::LocalFlowTemperature(int bins_per_axis, int dimension)
   const std::size_t nb = static_cast<std::size_t>(bins_) * static_cast<std::size_t>(bins_);
   count_.assign(nb, 0);
   sum_.assign(nb, Vec3{});
+  mass_.assign(nb, 0.0);
 }
 
 LocalTemperatureResult LocalFlowTemperature::measure(const Snapshot& s) {
@@ -28,20 +29,31 @@ LocalTemperatureResult LocalFlowTemperature::measure(const Snapshot& s) {
                static_cast<std::size_t>(bins_) +
            static_cast<std::size_t>(detail::bin_index(s.r[i].z, s.L, bins_));
   };
+  const bool weighted = !s.mass.empty();  // a mixture: centre-of-mass velocities
+  if (weighted) std::fill(mass_.begin(), mass_.end(), 0.0);
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t b = bin_of(i);
     ++count_[b];
-    sum_[b] += s.peculiar(i);
+    if (weighted) {
+      sum_[b] += s.mass[i] * s.peculiar(i);
+      mass_[b] += s.mass[i];
+    } else {
+      sum_[b] += s.peculiar(i);
+    }
   }
   LocalTemperatureResult out;
   for (std::size_t b = 0; b < count_.size(); ++b) {
     if (count_[b] > 0) {
       ++out.nonempty_bins;
-      sum_[b] *= 1.0 / static_cast<double>(count_[b]);  // now the bin mean
+      // now the bin mean
+      sum_[b] *= 1.0 / (weighted ? mass_[b] : static_cast<double>(count_[b]));
     }
   }
   double sq = 0;
-  for (std::size_t i = 0; i < n; ++i) sq += norm2(s.peculiar(i) - sum_[bin_of(i)]);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d2 = norm2(s.peculiar(i) - sum_[bin_of(i)]);
+    sq += weighted ? s.mass[i] * d2 : d2;
+  }
   if (n <= out.nonempty_bins) {
     out.T = std::numeric_limits<double>::quiet_NaN();
     return out;

@@ -13,6 +13,8 @@
 // be low by the factor 1 - B_nonempty / N (10 % for 10 particles per bin).
 // Peculiar velocities are used before binning, so the imposed gradient a y inside a bin (width L/B
 // in y) is removed exactly, not only its bin average.
+// Mixtures (Snapshot::mass given, docs/mixtures.md): Vbar_b is the bin's centre-of-mass velocity
+// sum m_i V_i / sum m_i and each term is weighted, m_i |V_i - Vbar_b|^2 (same degrees of freedom).
 #include <cstddef>
 #include <vector>
 
@@ -38,6 +40,7 @@ class LocalFlowTemperature {
   int bins_;
   int dimension_ = 3;
   std::vector<std::size_t> count_;
+  std::vector<double> mass_;  // mixtures: the bin's total mass
   std::vector<Vec3> sum_;
 };
 

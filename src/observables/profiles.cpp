@@ -34,6 +34,8 @@ Profiles::Profiles(int bins, int dimension) : dimension_(dimension) {
   init(z_, 2, bins);
   sq_y_.assign(static_cast<std::size_t>(bins), 0.0);
   sq_z_.assign(static_cast<std::size_t>(bins), 0.0);
+  mass_y_.assign(static_cast<std::size_t>(bins), 0.0);
+  mass_z_.assign(static_cast<std::size_t>(bins), 0.0);
 }
 
 void Profiles::measure(const Snapshot& s) {
@@ -44,15 +46,30 @@ void Profiles::measure(const Snapshot& s) {
   reset(z_);
   std::fill(sq_y_.begin(), sq_y_.end(), 0.0);
   std::fill(sq_z_.begin(), sq_z_.end(), 0.0);
+  // Mixtures (Snapshot::mass given): mass-weighted velocities (momentum / mass per bin) and T.
+  const bool weighted = !s.mass.empty();
+  if (weighted) {
+    std::fill(mass_y_.begin(), mass_y_.end(), 0.0);
+    std::fill(mass_z_.begin(), mass_z_.end(), 0.0);
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 V = s.peculiar(i);
     for (Profile* p : {&y_, &z_}) {
       const auto b = static_cast<std::size_t>(detail::bin_index(s.r[i][p->axis], L, nb));
       p->count[b] += 1;
-      p->ux_lab[b] += s.v[i].x;
-      p->ux[b] += V.x;
-      p->uy[b] += V.y;
-      p->uz[b] += V.z;
+      if (weighted) {
+        const double m = s.mass[i];
+        p->ux_lab[b] += m * s.v[i].x;
+        p->ux[b] += m * V.x;
+        p->uy[b] += m * V.y;
+        p->uz[b] += m * V.z;
+        (p == &y_ ? mass_y_ : mass_z_)[b] += m;
+      } else {
+        p->ux_lab[b] += s.v[i].x;
+        p->ux[b] += V.x;
+        p->uy[b] += V.y;
+        p->uz[b] += V.z;
+      }
     }
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -65,7 +82,13 @@ void Profiles::measure(const Snapshot& s) {
       p->center[ub] = -0.5 * L + (b + 0.5) * L / nb;
       const double c = p->count[ub];
       p->density[ub] = c / slab;
-      if (c > 0) {
+      if (c > 0 && weighted) {
+        const double mb = (p == &y_ ? mass_y_ : mass_z_)[ub];
+        p->ux_lab[ub] /= mb;
+        p->ux[ub] /= mb;
+        p->uy[ub] /= mb;
+        p->uz[ub] /= mb;
+      } else if (c > 0) {
         p->ux_lab[ub] /= c;
         p->ux[ub] /= c;
         p->uy[ub] /= c;
@@ -79,8 +102,14 @@ void Profiles::measure(const Snapshot& s) {
     const Vec3 V = s.peculiar(i);
     const auto by = static_cast<std::size_t>(detail::bin_index(s.r[i].y, L, nb));
     const auto bz = static_cast<std::size_t>(detail::bin_index(s.r[i].z, L, nb));
-    sq_y_[by] += norm2(V - Vec3{y_.ux[by], y_.uy[by], y_.uz[by]});
-    sq_z_[bz] += norm2(V - Vec3{z_.ux[bz], z_.uy[bz], z_.uz[bz]});
+    const double m = weighted ? s.mass[i] : 1.0;
+    if (weighted) {
+      sq_y_[by] += m * norm2(V - Vec3{y_.ux[by], y_.uy[by], y_.uz[by]});
+      sq_z_[bz] += m * norm2(V - Vec3{z_.ux[bz], z_.uy[bz], z_.uz[bz]});
+    } else {
+      sq_y_[by] += norm2(V - Vec3{y_.ux[by], y_.uy[by], y_.uz[by]});
+      sq_z_[bz] += norm2(V - Vec3{z_.ux[bz], z_.uy[bz], z_.uz[bz]});
+    }
   }
   for (int b = 0; b < nb; ++b) {
     const auto ub = static_cast<std::size_t>(b);

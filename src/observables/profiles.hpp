@@ -11,6 +11,9 @@
 //            the bin's 3 degrees of freedom removed (unbiased); the imposed gradient inside a y bin
 //            is removed exactly because peculiar velocities are binned.
 // Bins with n_b = 0 report NaN velocities and T; bins with n_b = 1 report NaN T.
+// Mixtures (Snapshot::mass given, docs/mixtures.md): ux_lab, ux, uy, uz are the bin's
+// centre-of-mass velocities (momentum / mass) and T = sum m_i |V_i - Vbar_b|^2 / (3 (n_b - 1));
+// density stays the number density.
 #include <cstddef>
 #include <vector>
 
@@ -37,7 +40,8 @@ class Profiles {
 
  private:
   Profile y_, z_;
-  std::vector<double> sq_y_, sq_z_;  // scratch: sum |V - Vbar|^2 per bin
+  std::vector<double> sq_y_, sq_z_;      // scratch: sum |V - Vbar|^2 per bin
+  std::vector<double> mass_y_, mass_z_;  // scratch (mixtures): the mass per bin
   int dimension_ = 3;
 };
 

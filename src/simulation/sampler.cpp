@@ -1,5 +1,8 @@
 #include "simulation/sampler.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -37,10 +40,12 @@ std::string mode_stem(const char* field, int m) {
 }  // namespace
 
 Sampler::Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins,
-                 std::vector<int> modes, bool rough, int dimension)
+                 std::vector<int> modes, bool rough, int dimension,
+                 std::vector<std::int32_t> species)
     : n_(n_particles),
       rough_(rough),
       dimension_(dimension),
+      species_(std::move(species)),
       local_(local_flow_bins, dimension),
       modes_(modes, dimension == 2 ? observables::ModeAxis::y : observables::ModeAxis::z,
              dimension),
@@ -73,6 +78,10 @@ Sampler::Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins,
     names_.push_back("T_rot");
     names_.push_back("beta");
   }
+  // Mixtures with species (docs/output-formats.md): one temperature per species, appended.
+  for (std::int32_t k : species_) names_.push_back(fmt::format("T_S{}", k));
+  species_sum_.assign(species_.size(), 0.0);
+  species_count_.assign(species_.size(), 0.0);
   values_.assign(names_.size(), kNaN);
 }
 
@@ -143,6 +152,25 @@ void Sampler::measure(const Snapshot& s, const Accumulators& window, const Sampl
     for (const Vec3& w : s.omega) w2 += norm2(w);
     values_[k++] = s.omega.empty() ? kNaN : s.inertia * w2 / (3.0 * static_cast<double>(n_));
     values_[k++] = ctx.beta;
+  }
+  if (!species_.empty()) {
+    // T_S<k> = sum_{i in k} m_i |V_i|^2 / (3 N_k): peculiar velocities about the imposed
+    // profile; the centre-of-mass velocity is zero in an engine's state, so none is removed
+    // (the same definition as species_temperature() in engine/mixture_state.hpp).
+    std::fill(species_sum_.begin(), species_sum_.end(), 0.0);
+    std::fill(species_count_.begin(), species_count_.end(), 0.0);
+    for (std::size_t i = 0; i < s.size() && s.species.size() == s.size(); ++i) {
+      const auto it = std::lower_bound(species_.begin(), species_.end(), s.species[i]);
+      if (it == species_.end() || *it != s.species[i]) continue;
+      const auto q = static_cast<std::size_t>(it - species_.begin());
+      const double m = s.mass.empty() ? 1.0 : s.mass[i];
+      species_sum_[q] += m * norm2(s.peculiar(i));
+      species_count_[q] += 1;
+    }
+    for (std::size_t q = 0; q < species_.size(); ++q) {
+      values_[k++] =
+          species_count_[q] > 0 ? species_sum_[q] / (dimension_ * species_count_[q]) : kNaN;
+    }
   }
 }
 

@@ -27,8 +27,12 @@ class Sampler {
   // rough: rough spheres (snapshots carry spins): the columns T_rot and beta follow the others.
   // dimension 2 (hard disks, docs/two-dimensions.md): T with 2 degrees of freedom, the pressure
   // tensor per area, Z = (P_xx + P_yy) / (2 n T), and the mode_* columns along y (there is no z).
+  // species (mixtures, docs/mixtures.md): the distinct species labels (>= 0, ascending) of the
+  // grains; a column T_S<k> per label follows the others: sum_{i in k} m_i |V_i|^2 / (3 N_k).
+  // Empty (identical grains, a continuous size distribution): no such columns. The other
+  // columns of a mixture are mass-weighted (the observables take Snapshot::mass).
   Sampler(std::size_t n_particles, int profile_bins, int local_flow_bins, std::vector<int> modes,
-          bool rough = false, int dimension = 3);
+          bool rough = false, int dimension = 3, std::vector<std::int32_t> species = {});
 
   // Column names of timeseries.csv: collisions, events, time, stage, then values().
   std::vector<std::string> columns() const;
@@ -52,6 +56,8 @@ class Sampler {
   std::size_t n_;
   bool rough_ = false;
   int dimension_ = 3;
+  std::vector<std::int32_t> species_;
+  std::vector<double> species_sum_, species_count_;  // scratch per label
   std::vector<std::string> names_;
   std::vector<double> values_;
   observables::LocalFlowTemperature local_;

@@ -17,6 +17,8 @@
 #include "engine/disk_engine.hpp"
 #include "engine/event_engine.hpp"
 #include "engine/initial_state.hpp"
+#include "engine/mixture_engine.hpp"
+#include "engine/mixture_state.hpp"
 #include "engine/rough_engine.hpp"
 #include "granshear/version.hpp"
 #include "io/atomic_file.hpp"
@@ -24,6 +26,7 @@
 #include "io/csv.hpp"
 #include "io/h5md.hpp"
 #include "io/json.hpp"
+#include "io/mixture_xyz.hpp"
 #include "io/number_format.hpp"
 #include "io/xyz.hpp"
 #include "observables/temperature.hpp"
@@ -97,9 +100,16 @@ struct DriverState {
 // One engine type per collision rule (rules/registry.hpp) and grain model (rules/grain_model.hpp).
 template <class Rule>
 using Engine = EventEngine<Rule>;
-// The rough and the disk engines are compiled in their own units (engine/rough_engine.hpp says
-// why).
-using AnyEngine = Rules::Apply3<Engine, RoughEngine, DiskEngine>;
+// The rough, disk and mixture engines are compiled in their own units (engine/rough_engine.hpp
+// and engine/walled_engine.hpp say why).
+template <class V1, class V2>
+struct JoinVariants;
+template <class... A, class... B>
+struct JoinVariants<std::variant<A...>, std::variant<B...>> {
+  using type = std::variant<A..., B...>;
+};
+using AnyEngine =
+    JoinVariants<Rules::Apply3<Engine, RoughEngine, DiskEngine>, Rules::Apply<MixtureEngine>>::type;
 
 // Dispatch once per call on the rule type; the event loop itself is a template instance.
 template <class F>
@@ -148,7 +158,21 @@ SystemState state_from_snapshot(const Snapshot& s) {
   st.v = s.v;
   st.image = s.image;
   st.omega = s.omega;
+  st.diameter = s.diameter;
+  st.mass = s.mass;
+  st.species = s.species;
   return st;
+}
+
+// The distinct species labels (>= 0, ascending) of a mixture's grains.
+std::vector<std::int32_t> species_labels(const std::vector<std::int32_t>& species) {
+  std::vector<std::int32_t> out;
+  for (std::int32_t k : species) {
+    if (k >= 0) out.push_back(k);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 }  // namespace
@@ -176,6 +200,10 @@ struct Simulation::Impl {
 
   std::size_t particle_count = 0;
   double box = 0;
+  // Mixtures (docs/mixtures.md): the grains' diameters, masses and species labels (by original
+  // id, as the snapshots have them), for the sampler and the H5MD writer; empty otherwise.
+  std::vector<double> grain_diameter, grain_mass;
+  std::vector<std::int32_t> grain_species;
 
   // status.json (write_status): rewritten at the start, at every checkpoint, at most every
   // opt.status_every_seconds during a stage (from the progress check between chunks, never inside
@@ -212,9 +240,9 @@ struct Simulation::Impl {
   }
 
   std::unique_ptr<Sampler> new_sampler() const {
-    return std::make_unique<Sampler>(particle_count, cfg.output.profile_bins,
-                                     cfg.output.local_flow_bins, cfg.output.modes,
-                                     cfg.system.rough(), cfg.system.dimension);
+    return std::make_unique<Sampler>(
+        particle_count, cfg.output.profile_bins, cfg.output.local_flow_bins, cfg.output.modes,
+        cfg.system.rough(), cfg.system.dimension, species_labels(grain_species));
   }
 
   void make_sampler() {
@@ -227,16 +255,94 @@ struct Simulation::Impl {
   // The tangential restitution of the current stage (NaN for smooth spheres).
   double stage_beta() const { return cfg.system.rough() ? stage_cfg().beta : kNaN; }
 
+  // A mixture's initial state (docs/mixtures.md section 3): from the file's radius (masses,
+  // species_index) columns, or the grains of the configuration placed at random at a low
+  // packing fraction and compressed by Lubachevsky-Stillinger growth to the box of the
+  // configuration.
+  void build_mixture_state() {
+    if (cfg.system.init_file) {
+      const std::string& file = *cfg.system.init_file;
+      const io::XyzFrame f = io::read_xyz_frame(file);
+      if (f.radius.size() != f.snapshot.size()) {
+        throw io::ConfigError(
+            "system.init_file",
+            "config: system.init_file '" + file +
+                "' has no radius column (Properties=...:radius:R:1): model = \"mixture\" "
+                "needs each grain's radius (and takes its mass from a masses:R:1 column, else "
+                "diameter^3); granshear's mixture snapshots have them");
+      }
+      try {
+        initial = io::mixture_state_from_xyz(f);
+      } catch (const io::XyzError& e) {
+        throw io::ConfigError("system.init_file",
+                              "config: system.init_file '" + file + "': " + e.what());
+      }
+      io::resolve_initial_state(cfg, f.snapshot);
+      initial.time = 0;
+      initial.collisions = 0;
+      check_initial_state(file);
+    } else {
+      const io::MixtureGrains g = io::mixture_grains(cfg.system);
+      double volume = 0;  // of the grains
+      for (double d : g.diameter) volume += M_PI / 6.0 * d * d * d;
+      const double N = static_cast<double>(g.diameter.size());
+      const double L = cfg.system.box       ? *cfg.system.box
+                       : cfg.system.density ? std::cbrt(N / *cfg.system.density)
+                                            : std::cbrt(volume / *cfg.system.packing_fraction);
+      const double packing = volume / (L * L * L);
+      const std::string key = cfg.system.box       ? "system.box"
+                              : cfg.system.density ? "system.density"
+                                                   : "system.packing_fraction";
+      GrowthOptions grow;
+      grow.temperature = cfg.system.temperature;
+      grow.rate = cfg.system.growth_rate;
+      grow.seed = cfg.system.seed;
+      GrowthReport rep;
+      try {
+        // compressed_mixture() with the box side kept exactly: placement at the packing
+        // fraction kPlacementPacking (diameters scaled down), Maxwell velocities, growth.
+        const double start = std::min(packing, kPlacementPacking);
+        const double shrink = std::cbrt(start / packing);
+        std::vector<double> d0 = g.diameter;
+        for (double& d : d0) d *= shrink;
+        initial = random_placement(d0, g.mass, g.species, L, cfg.system.seed);
+        mixture_velocities(initial, cfg.system.temperature, cfg.system.seed + 1);
+        if (start < packing) {
+          rep = grow_to_packing(initial, packing, grow);
+        } else {
+          rep.packing = packing_fraction(initial);
+        }
+        initial.diameter = g.diameter;
+      } catch (const std::exception& e) {
+        throw io::ConfigError(
+            key, "config: " + key + ": the initial state of the mixture (packing " + "fraction " +
+                     fmt::format("{:.4g}", packing) + ") could not be made: " + e.what());
+      }
+      if (!opt.quiet) {
+        fmt::print(stderr,
+                   "granshear run: mixture of {} grains placed at packing fraction {:.3g} and "
+                   "grown to {:.4g} ({} stages, {} collisions)\n",
+                   g.diameter.size(), std::min(packing, kPlacementPacking), rep.packing, rep.stages,
+                   rep.collisions);
+      }
+      // The grown state: the velocities about zero total momentum at the temperature asked for.
+      if (initial.species.size() == initial.size()) {
+        bool any = false;
+        for (std::int32_t k : initial.species) any = any || k >= 0;
+        if (!any) initial.species.clear();
+      }
+    }
+    particle_count = initial.size();
+    box = initial.L;
+    grain_diameter = initial.diameter;
+    grain_mass = initial.mass;
+    grain_species = initial.species;
+  }
+
   void build_initial_state() {
     if (cfg.system.mixture()) {
-      // The engine, the initial state and the tests have mixtures (docs/mixtures.md); the run
-      // driver's samplers, checkpoints and writers do not yet.
-      throw io::ConfigError("system.model",
-                            "config: system.model = 'mixture' is not run by granshear run yet: "
-                            "allowed values for a run: smooth, rough (mixtures: see "
-                            "docs/mixtures.md section 6)");
-    }
-    if (cfg.system.init_file) {
+      build_mixture_state();
+    } else if (cfg.system.init_file) {
       const Snapshot s = io::read_xyz(*cfg.system.init_file);
       io::resolve_initial_state(cfg, s);
       initial = state_from_snapshot(s);
@@ -267,16 +373,22 @@ struct Simulation::Impl {
                       cfg.system.seed);
       }
     }
-    particle_count = initial.size();
-    box = initial.L;
-    // The cell grid needs at least 4 cells per side (sheared widths if any stage shears).
+    if (!cfg.system.mixture()) {
+      particle_count = initial.size();
+      box = initial.L;
+    }
+    // The cell grid needs at least 4 cells per side (sheared widths if any stage shears), each
+    // at least the largest contact distance wide (the largest diameter of a mixture).
     bool sheared = initial.shear_rate != 0 || initial.strain != 0;
     for (const auto& st : cfg.stages) {
       sheared = sheared || st.shear_rate.energy_balance || st.shear_rate.value != 0;
     }
     ShearedCellGrid probe;
     try {
-      probe.init(box, sheared, 1.0, 1);
+      const double sigma = grain_diameter.empty()
+                               ? 1.0
+                               : *std::max_element(grain_diameter.begin(), grain_diameter.end());
+      probe.init(box, sheared, sigma, 1);
     } catch (const std::invalid_argument& e) {
       throw io::ConfigError("system", std::string("config: system: ") + e.what());
     }
@@ -291,6 +403,15 @@ struct Simulation::Impl {
     }
     if (const std::optional<Overlap> o = find_overlap(initial)) {
       const std::string d = fmt::format("{:.10g}", o->distance);
+      if (!initial.diameter.empty()) {
+        throw io::ConfigError(
+            "system.init_file",
+            "config: system.init_file '" + file + "': grains " + std::to_string(o->i) + " and " +
+                std::to_string(o->j) + " overlap (centre distance " + d + " < contact distance " +
+                fmt::format("{:.10g}", o->contact) +
+                " = the sum of their radii, Lees-Edwards minimum image); hard spheres must not "
+                "overlap: fix the state (or the radius column) in that file");
+      }
       throw io::ConfigError(
           "system.init_file",
           "config: system.init_file '" + file + "': grains " + std::to_string(o->i) + " and " +
@@ -387,6 +508,9 @@ struct Simulation::Impl {
       meta.parameters = {{"version", std::string(kVersion) + " (" + kGitDescribe + ")"}};
       meta.angular_velocity = cfg.system.rough();
       meta.dimension = cfg.system.dimension;
+      meta.diameter = grain_diameter;  // mixtures: per-grain datasets (empty otherwise)
+      meta.mass = grain_mass;
+      meta.species = grain_species;
       h5.emplace(dir / "trajectory.h5", particle_count, meta);
     }
   }
@@ -408,6 +532,9 @@ struct Simulation::Impl {
           } else if (cfg.system.rough()) {
             engine.emplace(std::in_place_type<RoughEngine<R>>, from, r,
                            io::stage_rough_model(cfg.system, stage_cfg()), engine_options);
+          } else if (cfg.system.mixture()) {
+            engine.emplace(std::in_place_type<MixtureEngine<R>>, from, r, Mixture{},
+                           engine_options);
           } else {
             engine.emplace(std::in_place_type<EventEngine<R>>, from, r, engine_options);
           }
@@ -430,7 +557,8 @@ struct Simulation::Impl {
     initial = SystemState{};
     const io::StageConfig& sc = stage_cfg();
     const int d = cfg.system.dimension;
-    const double T = profile_temperature(s, d);
+    // Mixtures: mass-weighted, sum m_i |V_i|^2 / (3 (N - 1)).
+    const double T = cfg.system.mixture() ? mixture_temperature(s) : profile_temperature(s, d);
     double a = sc.shear_rate.value;
     AnyRule rule;
     try {
@@ -678,6 +806,9 @@ struct Simulation::Impl {
         h5->append_observable(scalar, c, t, vals[find(scalar)]);
       }
       if (cfg.system.rough()) h5->append_observable("T_rot", c, t, vals[find("T_rot")]);
+      for (std::size_t k = 0; k < names.size(); ++k) {  // mixtures: the species temperatures
+        if (names[k].rfind("T_S", 0) == 0) h5->append_observable(names[k], c, t, vals[k]);
+      }
       const std::size_t it = find("Txx"), ip = find("Pxx"), im = find("px");
       if (cfg.system.dimension == 2) {
         // Disks: the 2 x 2 tensors (xx, yy, xy) and (px, py); the z components are exactly 0.
@@ -900,7 +1031,12 @@ struct Simulation::Impl {
 
   void write_summary() {
     flush_outputs();
-    write_summary_json(dir, cfg, particle_count, box, stage_orders);
+    if (grain_diameter.empty()) {
+      write_summary_json(dir, cfg, particle_count, box, stage_orders);
+    } else {
+      const MixtureGrainsInfo g{grain_diameter, grain_mass, grain_species};
+      write_summary_json(dir, cfg, particle_count, box, stage_orders, &g);
+    }
   }
 
   // --- resume ---------------------------------------------------------------------------------
@@ -986,6 +1122,9 @@ struct Simulation::Impl {
     const EngineImage& img = lc.img;
     particle_count = img.particles.size();
     box = img.le.L;
+    grain_diameter = img.diameter;  // mixtures (by original id; empty otherwise)
+    grain_mass = img.mass;
+    grain_species = img.species;
     AnyRule rule;
     if (lc.reader->has("rule")) {
       try {
@@ -1235,6 +1374,13 @@ struct Simulation::Impl {
     double a = ds.shear_rate;
     if (rate) {
       a = rate->value;
+      if (rate->energy_balance && cfg.system.mixture()) {
+        throw io::ConfigError("shear_rate",
+                              "shear_rate = 'energy-balance' is not allowed with system.model = '" +
+                                  cfg.system.model +
+                                  "': the theory's energy balance is that of identical spheres; "
+                                  "give a number");
+      }
       if (rate->energy_balance) {
         const int d = cfg.system.dimension;
         const double density =

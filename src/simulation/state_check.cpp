@@ -22,7 +22,11 @@ double distance(const SystemState& s, const LeesEdwards& le, std::size_t i, std:
 template <class F>
 void for_near_pairs(const SystemState& s, F&& visit) {
   const LeesEdwards le{s.L, s.shear_rate, s.strain};
-  const int M = static_cast<int>(std::floor(s.L));
+  // Cells at least one contact distance wide: the largest diameter of a mixture, else sigma = 1.
+  const double dmax =
+      s.diameter.empty() ? 1.0 : *std::max_element(s.diameter.begin(), s.diameter.end());
+  const int M = s.diameter.empty() ? static_cast<int>(std::floor(s.L))
+                                   : static_cast<int>(std::floor(s.L / dmax));
   if (M < 3) {
     for (std::size_t i = 0; i < s.size(); ++i) {
       for (std::size_t j = i + 1; j < s.size(); ++j) visit(i, j, distance(s, le, i, j));
@@ -98,6 +102,20 @@ double min_pair_distance_all(const SystemState& s) {
 
 std::optional<Overlap> find_overlap(const SystemState& s, double tolerance) {
   std::optional<Overlap> worst;
+  if (!s.diameter.empty()) {
+    // A mixture: each pair at its own contact distance (d_i + d_j) / 2; the worst is the one
+    // with the smallest ratio of distance to contact distance.
+    double worst_ratio = 0;
+    for_near_pairs(s, [&](std::size_t i, std::size_t j, double d) {
+      const double contact = 0.5 * (s.diameter[i] + s.diameter[j]);
+      const double ratio = d / contact;
+      if (!(ratio >= 1.0 - tolerance) && (!worst || !(ratio >= worst_ratio))) {
+        worst = Overlap{i, j, d, contact};
+        worst_ratio = ratio;
+      }
+    });
+    return worst;
+  }
   for_near_pairs(s, [&](std::size_t i, std::size_t j, double d) {
     if (!(d >= 1.0 - tolerance) && (!worst || !(d >= worst->distance))) worst = Overlap{i, j, d};
   });

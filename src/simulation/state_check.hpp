@@ -20,10 +20,12 @@ double min_pair_distance_all(const SystemState& s);
 struct Overlap {
   std::size_t i = 0, j = 0;  // grain indices (rows of the state), i < j
   double distance = 0;       // centre distance, < 1 - tolerance
+  double contact = 1;        // the pair's contact distance (d_i + d_j) / 2 (1: identical)
 };
-// The closest overlapping pair (distance < 1 - tolerance), if any. Positions of a state read
-// from a 17-digit file resolve contact to ~1e-15 L, so a tolerance of 1e-9 accepts touching
-// spheres (a snapshot taken at a collision) and refuses real overlaps.
+// The closest overlapping pair (distance < 1 - tolerance), if any; for a mixture (diameters
+// given) distance < (d_i + d_j) / 2 (1 - tolerance), the pair of smallest ratio. Positions of a
+// state read from a 17-digit file resolve contact to ~1e-15 L, so a tolerance of 1e-9 accepts
+// touching spheres (a snapshot taken at a collision) and refuses real overlaps.
 std::optional<Overlap> find_overlap(const SystemState& s, double tolerance = 1e-9);
 
 }  // namespace granshear::simulation

@@ -216,9 +216,60 @@ std::vector<std::string> stage_warnings(const nlohmann::ordered_json& summary, s
   return out;
 }
 
+namespace {
+// summary.json's "mixture" block: the packing fraction and, per species label, the count,
+// diameter and mass (a continuous distribution: the range and means of the diameters).
+json mixture_json(const MixtureGrainsInfo& g, double box) {
+  json m;
+  double volume = 0;
+  for (double d : g.diameter) volume += M_PI / 6.0 * d * d * d;
+  m["packing_fraction"] = volume / (box * box * box);
+  std::vector<std::int32_t> labels;
+  for (std::int32_t k : g.species) {
+    if (k >= 0) labels.push_back(k);
+  }
+  std::sort(labels.begin(), labels.end());
+  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  if (labels.empty()) {
+    const auto [lo, hi] = std::minmax_element(g.diameter.begin(), g.diameter.end());
+    double sd = 0, sm = 0;
+    for (std::size_t i = 0; i < g.diameter.size(); ++i) {
+      sd += g.diameter[i];
+      sm += g.mass[i];
+    }
+    const double n = static_cast<double>(g.diameter.size());
+    m["species"] = json::array();
+    m["diameter_min"] = *lo;
+    m["diameter_max"] = *hi;
+    m["diameter_mean"] = sd / n;
+    m["mass_mean"] = sm / n;
+    return m;
+  }
+  json species = json::array();
+  for (std::int32_t k : labels) {
+    std::size_t count = 0;
+    double d = 0, mass = 0;
+    for (std::size_t i = 0; i < g.species.size(); ++i) {
+      if (g.species[i] != k) continue;
+      ++count;
+      d = g.diameter[i];
+      mass = g.mass[i];
+    }
+    json e;
+    e["name"] = fmt::format("S{}", k);
+    e["count"] = count;
+    e["diameter"] = d;
+    e["mass"] = mass;
+    species.push_back(e);
+  }
+  m["species"] = species;
+  return m;
+}
+}  // namespace
+
 void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& cfg,
-                        std::size_t n_particles, double box,
-                        const std::vector<StageOrder>& orders) {
+                        std::size_t n_particles, double box, const std::vector<StageOrder>& orders,
+                        const MixtureGrainsInfo* mixture) {
   const io::CsvTable table = io::read_csv(dir / "timeseries.csv");
   // Disks (system.dimension = 2): number density per area, N / L^2.
   const double density =
@@ -250,6 +301,17 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
   if (cfg.system.dimension != 3) out["dimension"] = cfg.system.dimension;
   out["density"] = density;
   out["box"] = box;
+  const bool mix = mixture != nullptr && !mixture->diameter.empty();
+  // Mixtures: the species temperatures T_S<k> of timeseries.csv (none for a continuous
+  // distribution).
+  std::vector<std::string> species_columns;
+  if (mix) {
+    out["model"] = "mixture";
+    out["mixture"] = mixture_json(*mixture, box);
+    for (const std::string& c : table.columns) {
+      if (c.rfind("T_S", 0) == 0) species_columns.push_back(c);
+    }
+  }
   out["averaging"] =
       "block averages (Flyvbjerg-Petersen) over each stage's samples after the first " +
       std::to_string(static_cast<int>(100 * kSummarySkipFraction)) +
@@ -303,6 +365,15 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
       js["T_rot"] = stat(series(trot));
       js["T_rot_over_T"] = stat(ratio);
     }
+    for (const std::string& c : species_columns) {
+      // Mixtures: each species' temperature and its ratio to the mixture's T, sample by sample
+      // (docs/output-formats.md, "Summary").
+      const std::vector<double> ts = col(c.c_str());
+      std::vector<double> ratio;
+      for (std::size_t r : window) ratio.push_back(ts[r] / T[r]);
+      js[c] = stat(series(ts));
+      js[fmt::format("{}_over_T", c)] = stat(ratio);
+    }
     // Reduced quantities per sample, then averaged: a* = a / nu0(T), eta* = -P_xy / (eta0(T) a),
     // and the normal stress differences in units of n T.
     const double a = shear[rows.back()];
@@ -328,8 +399,15 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
       n2.push_back((pyy[r] - pzz[r]) / (density * T[r]));
       t_over_a2.push_back(a != 0 ? T[r] / (a * a) : NAN);
     }
-    js["a_star"] = stat(a_star);
-    js["eta_star"] = stat(eta_star);
+    if (mix) {
+      // The reference scales nu0, eta0 are those of identical unit spheres: no reduced shear
+      // rate or viscosity for a mixture (docs/output-formats.md).
+      js["a_star"] = nullptr;
+      js["eta_star"] = nullptr;
+    } else {
+      js["a_star"] = stat(a_star);
+      js["eta_star"] = stat(eta_star);
+    }
     js["N1"] = stat(n1);
     js["N2"] = stat(n2);
     js["T_over_a2"] = stat(t_over_a2);

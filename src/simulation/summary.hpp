@@ -50,9 +50,17 @@ Steadiness judge_steadiness(std::size_t N, std::span<const double> T,
                             std::span<const double> ux_thermal, std::span<const double> density,
                             std::span<const double> temperature);
 
+// The grains of a mixture (docs/mixtures.md), by original id: what summary.json's "mixture"
+// block describes. Empty diameters: identical grains.
+struct MixtureGrainsInfo {
+  std::vector<double> diameter, mass;
+  std::vector<std::int32_t> species;  // empty or -1: no labels (a continuous distribution)
+};
+
 void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& cfg,
                         std::size_t n_particles, double box,
-                        const std::vector<StageOrder>& orders = {});
+                        const std::vector<StageOrder>& orders = {},
+                        const MixtureGrainsInfo* mixture = nullptr);
 
 // The warnings for one stage of a summary (as written by write_summary_json): not steady, and
 // still crystalline. Empty if neither; each a full sentence.
