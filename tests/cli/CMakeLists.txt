@@ -41,6 +41,13 @@ add_test(NAME cli_rough_run
 set_tests_properties(cli_rough_run PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 300)
 
+# Size mixtures (issue 18): a binary mixture end to end (growth, species temperatures, radii and
+# masses in every output, resume, init_file), equipartition and its breaking, bad input.
+add_test(NAME cli_mixture_run
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_mixture_run.py)
+set_tests_properties(cli_mixture_run PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 300)
+
 # `granshear theory` (issue 19): JSON keys, --dimension 2, directions and box modes, --out files.
 add_test(NAME cli_theory COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_theory.py)
 set_tests_properties(cli_theory PROPERTIES LABELS cli
