@@ -163,5 +163,35 @@ TEST(IoConfigMixture, BadValuesAreRefused) {
                {"both [[species]] and system.diameter_distribution are given"});
 }
 
+// init_file for mixtures: the grains come from the file (read by the run); the configuration
+// accepts it alone and refuses the keys that would give the grains or the box another way.
+TEST(IoConfigMixture, InitFileGivesTheGrains) {
+  const std::string text = R"(
+[system]
+model = "mixture"
+init_file = "state.xyz"
+
+[[stage]]
+collisions = 10
+)";
+  const RunConfig c = parse_config(text, {}, "run.toml");
+  EXPECT_TRUE(c.system.mixture());
+  ASSERT_TRUE(c.system.init_file);
+  EXPECT_TRUE(c.system.species.empty());
+  // The effective configuration (with N and box, as the run writes it) reads back equal.
+  RunConfig resolved = c;
+  resolved.system.N = 500;
+  resolved.system.box = 9.5;
+  EXPECT_EQ(parse_config(to_toml(resolved), {}, "config.toml"), resolved);
+  expect_error(text + "\n[[species]]\ndiameter = 1.0\nfraction = 1.0\n",
+               {"[[species]] tables and system.init_file are both given"});
+  expect_error(replace(text, "init_file = \"state.xyz\"",
+                       "init_file = \"state.xyz\"\npacking_fraction = 0.3"),
+               {"system.packing_fraction", "is not used with system.init_file"});
+  expect_error(
+      replace(text, "init_file = \"state.xyz\"", "init_file = \"state.xyz\"\nlattice = \"fcc\""),
+      {"system.lattice"});
+}
+
 }  // namespace
 }  // namespace granshear::io
