@@ -268,8 +268,49 @@ class Simulation:
         """All grains at the current time (a copy): positions (N, 3) in the primary cell,
         velocities (N, 3) in the lab frame, image (N, 3) int32, and L, shear_rate, offset,
         time, collisions; for rough spheres (``[system] model = "rough"``) also
-        angular_velocities (N, 3) and inertia (the moment of inertia I = q m sigma^2 / 4)."""
+        angular_velocities (N, 3) and inertia (the moment of inertia I = q m sigma^2 / 4); for
+        mixtures (``model = "mixture"``, docs/mixtures.md) also diameters (N,), masses (N,)
+        and species (N,) int32 (the species label, -1 for a continuous size distribution)."""
         return self._core_sim().snapshot()
+
+    @property
+    def is_mixture(self) -> bool:
+        """True for a size mixture ([system] model = "mixture", docs/mixtures.md)."""
+        return "diameters" in self.snapshot()
+
+    @property
+    def diameters(self) -> np.ndarray:
+        """(N,) float64 diameters by grain id (a copy): each grain's own for a mixture, all 1
+        (sigma, the unit of length) for identical grains."""
+        s = self.snapshot()
+        return s["diameters"] if "diameters" in s else np.ones(len(s["positions"]))
+
+    @property
+    def masses(self) -> np.ndarray:
+        """(N,) float64 masses by grain id (a copy): each grain's own for a mixture, all 1 (the
+        unit of mass) for identical grains."""
+        s = self.snapshot()
+        return s["masses"] if "masses" in s else np.ones(len(s["positions"]))
+
+    @property
+    def species(self) -> np.ndarray:
+        """(N,) int32 species labels by grain id: a mixture's [[species]] index (-1 for a
+        continuous size distribution), 0 for identical grains."""
+        s = self.snapshot()
+        return s["species"] if "species" in s else np.zeros(len(s["positions"]), np.int32)
+
+    def species_temperatures(self) -> dict:
+        """A mixture's temperature per species, {"S0": T_S0, ...}: sum_{i in s} m_i |V_i|^2 /
+        (3 N_s), the T_S<k> columns of timeseries.csv; {} for a continuous size distribution
+        and for identical grains."""
+        s = self.snapshot()
+        if "species" not in s:
+            return {}
+        V = s["velocities"]
+        V[:, 0] -= s["shear_rate"] * s["positions"][:, 1]
+        e = s["masses"] * np.einsum("ij,ij->i", V, V)
+        return {f"S{k}": float(e[s["species"] == k].sum() / (3 * np.count_nonzero(
+            s["species"] == k))) for k in sorted(set(s["species"].tolist())) if k >= 0}
 
     @property
     def positions(self) -> np.ndarray:
@@ -328,8 +369,15 @@ class Simulation:
     def temperature(self) -> float:
         """Granular temperature relative to the imposed profile a y, the T of timeseries.csv:
         sum_i |V_i - Vbar|^2 / (3 (N - 1)) with V = v - a y x (docs/observables.md); for hard disks
-        (dimension 2) / (2 (N - 1))."""
-        V = self.peculiar_velocities
+        (dimension 2) / (2 (N - 1)). Mixtures: mass-weighted, sum_i m_i |V_i - Vbar|^2 /
+        (3 (N - 1)) with Vbar the centre-of-mass velocity."""
+        s = self.snapshot()
+        V = s["velocities"]
+        V[:, 0] -= s["shear_rate"] * s["positions"][:, 1]
+        if "masses" in s:
+            m = s["masses"]
+            V = V - (m[:, None] * V).sum(axis=0) / m.sum()
+            return float(np.einsum("i,ij,ij->", m, V, V) / (3 * (len(V) - 1)))
         V = V - V.mean(axis=0)
         return float(np.einsum("ij,ij->", V, V) / (self.dimension * (len(V) - 1)))
 
@@ -339,8 +387,12 @@ class Simulation:
 
     def kinetic_pressure_tensor(self) -> np.ndarray:
         """Instantaneous kinetic pressure tensor sum_i V_i V_i^T / L^3, (3, 3) (hard disks: / L^2,
-        the z row and column 0)."""
-        V = self.peculiar_velocities
+        the z row and column 0; mixtures: sum_i m_i V_i V_i^T / L^3)."""
+        s = self.snapshot()
+        V = s["velocities"]
+        V[:, 0] -= s["shear_rate"] * s["positions"][:, 1]
+        if "masses" in s:
+            return (s["masses"][:, None] * V).T @ V / self.box ** 3
         return V.T @ V / self.box ** self.dimension
 
     def pressure_tensors(self) -> dict:

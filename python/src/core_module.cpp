@@ -101,6 +101,14 @@ py::dict snapshot_dict(const gs::Snapshot& s) {
     d["angular_velocities"] = vec3_array(s.omega);
     d["inertia"] = s.inertia;
   }
+  if (!s.diameter.empty()) {  // mixtures (docs/mixtures.md)
+    d["diameters"] = doubles(s.diameter);
+    d["masses"] = doubles(s.mass);
+    py::array_t<std::int32_t> sp(static_cast<py::ssize_t>(s.size()));
+    auto w = sp.mutable_unchecked<1>();
+    for (std::size_t i = 0; i < s.size(); ++i) w(i) = s.species.empty() ? -1 : s.species[i];
+    d["species"] = sp;
+  }
   return d;
 }
 
