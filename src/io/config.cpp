@@ -342,16 +342,14 @@ SystemConfig read_disk_system(const Section& s, const toml::table* t, SystemConf
                                  only_smooth);
     }
   }
-  if (c.init_file) {
-    s.value_error("init_file",
-                  "is not available with dimension = 2: a 2-D run starts from a lattice "
-                  "(remove init_file, or use dimension = 3)");
-  }
+  // With init_file the disks come from the file (a 2-D extended XYZ: pbc="T T F", z = 0):
+  // N and the density are then optional and must agree with it (resolve_initial_state).
+  const bool from_file = c.init_file.has_value();
   if (auto n = s.integer("N")) {
     if (*n <= 0) s.range_error("N", "must be > 0 (the number of disks)");
     if (*n > kMaxParticles) s.range_error("N", "must be at most " + std::to_string(kMaxParticles));
     c.N = *n;
-  } else {
+  } else if (!from_file) {
     throw ConfigError("system.N",
                       "config: system.N is required (the number of disks; with lattice "
                       "'hexagonal' N = M_x M_y with M_y even, e.g. 780 = 26 x 30)" +
@@ -368,7 +366,7 @@ SystemConfig read_disk_system(const Section& s, const toml::table* t, SystemConf
     c.lattice = *l;
   }
   const int given = s.has("density") + s.has("box") + s.has("area_fraction");
-  if (given != 1) {
+  if (given > 1 || (given == 0 && !from_file)) {
     throw ConfigError(
         "system.density",
         "config: " +
@@ -397,7 +395,7 @@ SystemConfig read_disk_system(const Section& s, const toml::table* t, SystemConf
   }
   if (auto L = s.number("box")) {
     if (*L <= 0) s.range_error("box", "must be > 0 (the side L of the square, in units of sigma)");
-    const double n = static_cast<double>(*c.N) / (*L * *L);
+    const double n = c.N ? static_cast<double>(*c.N) / (*L * *L) : 0.0;
     if (!(n <= n_max)) {
       throw ConfigError("system.box", "config: system.box = " + show(*s.node("box")) +
                                           " with N = " + std::to_string(*c.N) + " gives density " +
@@ -406,9 +404,13 @@ SystemConfig read_disk_system(const Section& s, const toml::table* t, SystemConf
     }
     c.box = *L;
   }
-  const double density = c.density ? *c.density : static_cast<double>(*c.N) / (*c.box * *c.box);
-  const double L = std::sqrt(static_cast<double>(*c.N) / density);
-  if (c.lattice == "hexagonal") {
+  const double density = from_file   ? 0.0
+                         : c.density ? *c.density
+                                     : static_cast<double>(*c.N) / (*c.box * *c.box);
+  const double L = from_file ? 0.0 : std::sqrt(static_cast<double>(*c.N) / density);
+  if (from_file) {
+    // No lattice: the state is the file's (checked for overlaps by the run).
+  } else if (c.lattice == "hexagonal") {
     const auto m = hexagonal_cells(*c.N);
     if (!m) {
       throw ConfigError("system.N", "config: system.N = " + std::to_string(*c.N) +
@@ -1559,7 +1561,8 @@ void resolve_initial_state(RunConfig& c, const Snapshot& s) {
                                       std::to_string(n_file) +
                                       " grains (remove N or make them agree)");
   }
-  const double density = static_cast<double>(n_file) / (s.L * s.L * s.L);
+  const bool disks = c.system.dimension == 2;  // density per area (docs/two-dimensions.md)
+  const double density = static_cast<double>(n_file) / (disks ? s.L * s.L : s.L * s.L * s.L);
   auto differ = [](double a, double b) { return std::abs(a - b) > 1e-12 * std::abs(b); };
   if (c.system.box && differ(*c.system.box, s.L)) {
     throw ConfigError("system.box", "config: system.box = " + format_shortest(*c.system.box) +
@@ -1569,12 +1572,20 @@ void resolve_initial_state(RunConfig& c, const Snapshot& s) {
   if (c.system.density && differ(*c.system.density, density)) {
     throw ConfigError("system.density",
                       "config: system.density = " + format_shortest(*c.system.density) +
-                          " but system.init_file " + file + " has density N / L^3 = " +
-                          format_shortest(density) + " (remove density or make them agree)");
+                          " but system.init_file " + file + " has density N / L^" +
+                          (disks ? "2" : "3") + " = " + format_shortest(density) +
+                          " (remove density or make them agree)");
+  }
+  if (disks && density > 4 * kMaxAreaFraction / std::numbers::pi) {
+    throw ConfigError(
+        "system.init_file",
+        "config: system.init_file " + file + " has density N / L^2 = " + format_shortest(density) +
+            ", area fraction " + format_shortest(std::numbers::pi * density / 4) + " > " +
+            format_shortest(kMaxAreaFraction) + " (random close packing of disks is 0.82)");
   }
   // A mixture's number density may exceed that of unit spheres (small grains); the run checks
   // its grains for overlaps at their own contact distances.
-  if (density > kMaxDensity && !c.system.mixture()) {
+  if (density > kMaxDensity && !c.system.mixture() && !disks) {
     throw ConfigError("system.init_file", "config: system.init_file " + file + " has density " +
                                               format_shortest(density) +
                                               ", beyond random close packing" +

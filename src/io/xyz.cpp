@@ -363,7 +363,10 @@ const std::string* XyzFrame::find(std::string_view key) const {
   return nullptr;
 }
 
-XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
+XyzFrame parse_xyz_frame(std::string_view text, std::string_view source, int dimension) {
+  if (dimension != 2 && dimension != 3) {
+    throw XyzError("xyz: dimension must be 2 or 3, got " + std::to_string(dimension));
+  }
   Reader rd{text, std::string(source)};
   std::string_view line;
   if (!rd.next_line(line)) {
@@ -422,9 +425,13 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   }
   if (const auto* v = f.find("pbc")) {
     const auto p = split_ws(*v);
-    for (auto t : p) {
-      if (t != "T" && t != "t" && t != "True" && t != "true" && t != "1") {
-        rd.fail("pbc=\"" + *v + "\": granshear needs a periodic cell in all three directions");
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const auto t = p[k];
+      const bool on = t == "T" || t == "t" || t == "True" || t == "true" || t == "1";
+      // Hard disks (dimension 2): z may be non-periodic (granshear writes pbc="T T F").
+      if (!on && !(dimension == 2 && k == 2)) {
+        rd.fail("pbc=\"" + *v + "\": granshear needs a periodic cell in all three directions" +
+                std::string(dimension == 2 ? " (hard disks: in x and y)" : ""));
       }
     }
   }
@@ -529,9 +536,10 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
 
   // Centre the cell on 0 (ours already is: Origin = -(a1 + a2 + a3) / 2) and wrap grains into
   // the primary cell [-L/2, L/2)^3 with the Lees-Edwards rule.
+  // Hard disks: the plane z = 0 stays where it is (no Origin or any Origin z).
   const Vec3 centre{origin.x + 0.5 * (lat[0] + lat[3] + lat[6]),
                     origin.y + 0.5 * (lat[1] + lat[4] + lat[7]),
-                    origin.z + 0.5 * (lat[2] + lat[5] + lat[8])};
+                    dimension == 2 ? 0.0 : origin.z + 0.5 * (lat[2] + lat[5] + lat[8])};
   const bool shift = !(centre == Vec3{0, 0, 0});
   LeesEdwards le;
   le.L = L;
@@ -544,6 +552,12 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   const double far = 1e6 * L;
   for (std::size_t i = 0; i < n; ++i) {
     Vec3& r = s.r[i];
+    if (dimension == 2 && (r.z != 0 || s.v[i].z != 0)) {
+      rd.line = 2 + i + 1;
+      rd.fail("particle " + std::to_string(i) + " has z = " + format_shortest(r.z) +
+              ", v_z = " + format_shortest(s.v[i].z) +
+              ": hard disks (dimension = 2) lie in the plane z = 0 with v_z = 0");
+    }
     if (shift) r -= centre;
     if (!(std::abs(r.x) <= far && std::abs(r.y) <= far && std::abs(r.z) <= far)) {
       rd.line = 2 + i + 1;
@@ -564,14 +578,14 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   return f;
 }
 
-XyzFrame read_xyz_frame(const std::filesystem::path& path) {
+XyzFrame read_xyz_frame(const std::filesystem::path& path, int dimension) {
   std::string text;
   try {
     text = read_file(path);
   } catch (const IoError& e) {
     throw XyzError(std::string("xyz: ") + e.what());
   }
-  return parse_xyz_frame(text, path.string());
+  return parse_xyz_frame(text, path.string(), dimension);
 }
 
 Snapshot read_xyz(const std::filesystem::path& path) {

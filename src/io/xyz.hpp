@@ -72,8 +72,10 @@ struct XyzFrame {
 // not centred on 0 (no Origin, as ASE writes them) are shifted to the centred convention and
 // grains outside the primary cell are wrapped with the Lees-Edwards rule. Errors are XyzError
 // messages "xyz <file>:<line>: <problem>".
-XyzFrame read_xyz_frame(const std::filesystem::path& path);
-XyzFrame parse_xyz_frame(std::string_view text, std::string_view source);
+// dimension 2 (hard disks, docs/two-dimensions.md): pbc may be "T T F", the cell's z is not
+// shifted, and every grain must have z = 0 and v_z = 0 (as granshear's 2-D snapshots have).
+XyzFrame read_xyz_frame(const std::filesystem::path& path, int dimension = 3);
+XyzFrame parse_xyz_frame(std::string_view text, std::string_view source, int dimension = 3);
 Snapshot read_xyz(const std::filesystem::path& path);
 
 }  // namespace granshear::io

@@ -343,7 +343,8 @@ struct Simulation::Impl {
     if (cfg.system.mixture()) {
       build_mixture_state();
     } else if (cfg.system.init_file) {
-      const Snapshot s = io::read_xyz(*cfg.system.init_file);
+      // Hard disks (dimension 2): a 2-D file (pbc "T T F", every z and v_z 0).
+      const Snapshot s = io::read_xyz_frame(*cfg.system.init_file, cfg.system.dimension).snapshot;
       io::resolve_initial_state(cfg, s);
       initial = state_from_snapshot(s);
       initial.time = 0;
