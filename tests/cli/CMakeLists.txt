@@ -48,6 +48,12 @@ add_test(NAME cli_mixture_run
 set_tests_properties(cli_mixture_run PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 300)
 
+# Hard disks from an XYZ file (issue 18, docs/two-dimensions.md): a 2-D snapshot as init_file.
+add_test(NAME cli_disk_init_file
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_disk_init_file.py)
+set_tests_properties(cli_disk_init_file PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 300)
+
 # `granshear theory` (issue 19): JSON keys, --dimension 2, directions and box modes, --out files.
 add_test(NAME cli_theory COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_theory.py)
 set_tests_properties(cli_theory PROPERTIES LABELS cli

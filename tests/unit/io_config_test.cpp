@@ -649,8 +649,19 @@ TEST(IoConfigDisksErrors, ThreeDimensionalKeysInATwoDimensionalRun) {
   expect_error(replace(kDisks, "N = 780", "N = 780\nrotational_temperature = 1"),
                {"system.rotational_temperature", "not available in 2-D"});
   expect_error(kDisks + "beta = 0.5\n", {"beta", "rough spheres"});
-  expect_error(replace(kDisks, "N = 780", "N = 780\ninit_file = \"s.xyz\""),
-               {"system.init_file", "dimension = 2"});
+  // init_file is a 2-D state too (docs/two-dimensions.md): N and the density then optional.
+  {
+    const RunConfig c =
+        parse_config("[system]\ndimension = 2\ninit_file = \"s.xyz\"\n[[stage]]\ncollisions = 10\n",
+                     {}, "run.toml");
+    EXPECT_EQ(c.system.dimension, 2);
+    EXPECT_TRUE(c.system.init_file.has_value());
+    EXPECT_FALSE(c.system.N.has_value());
+  }
+  expect_error(
+      "[system]\ndimension = 2\ninit_file = \"s.xyz\"\ndensity = 0.5\nbox = 4\n"
+      "[[stage]]\ncollisions = 10\n",
+      {"more than one of system.density"});
   // And the 2-D key in a 3-D run.
   expect_error(replace(kMinimal, "density = 0.25", "area_fraction = 0.3"),
                {"system.area_fraction = 0.3", "2-D", "dimension = 2"});
