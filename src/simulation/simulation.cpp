@@ -315,7 +315,7 @@ struct Simulation::Impl {
         initial.diameter = g.diameter;
       } catch (const std::exception& e) {
         throw io::ConfigError(
-            key, "config: " + key + ": the initial state of the mixture (packing " + "fraction " +
+            key, "config: " + key + ": the initial state of the mixture (packing fraction " +
                      fmt::format("{:.4g}", packing) + ") could not be made: " + e.what());
       }
       if (!opt.quiet) {
@@ -325,7 +325,7 @@ struct Simulation::Impl {
                    g.diameter.size(), std::min(packing, kPlacementPacking), rep.packing, rep.stages,
                    rep.collisions);
       }
-      // The grown state: the velocities about zero total momentum at the temperature asked for.
+      // A continuous size distribution (every label -1): no species rows.
       if (initial.species.size() == initial.size()) {
         bool any = false;
         for (std::int32_t k : initial.species) any = any || k >= 0;
@@ -386,10 +386,7 @@ struct Simulation::Impl {
     }
     ShearedCellGrid probe;
     try {
-      const double sigma = grain_diameter.empty()
-                               ? 1.0
-                               : *std::max_element(grain_diameter.begin(), grain_diameter.end());
-      probe.init(box, sheared, sigma, 1);
+      probe.init(box, sheared, largest_diameter(), 1);
     } catch (const std::invalid_argument& e) {
       throw io::ConfigError("system", std::string("config: system: ") + e.what());
     }
@@ -420,6 +417,12 @@ struct Simulation::Impl {
               " < sigma = 1, Lees-Edwards minimum image); hard spheres must not overlap: fix "
               "the state (or the box side Lattice= and LeesEdwardsOffset=) in that file");
     }
+  }
+
+  // The largest contact distance: the largest diameter of a mixture, sigma = 1 otherwise.
+  double largest_diameter() const {
+    return grain_diameter.empty() ? 1.0
+                                  : *std::max_element(grain_diameter.begin(), grain_diameter.end());
   }
 
   bool holds_run() const {
@@ -1396,7 +1399,7 @@ struct Simulation::Impl {
         // The cell grid of an unsheared start may be too small for sheared cell widths.
         ShearedCellGrid probe;
         try {
-          probe.init(s.L, true, 1.0, 1);
+          probe.init(s.L, true, largest_diameter(), 1);
         } catch (const std::invalid_argument& e) {
           throw io::ConfigError("shear_rate", std::string("shear_rate: ") + e.what());
         }
