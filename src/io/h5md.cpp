@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -1293,6 +1294,166 @@ const std::filesystem::path& H5mdWriter::path() const {
 }
 std::size_t H5mdWriter::particles() const {
   return impl_->n;
+}
+
+// ---------------------------------------------------------------------------------------------
+// A frame as a starting state (system.init_file)
+
+namespace {
+
+// Row `row` of the [F][N][k] dataset at `name` (k = `width` values per grain).
+template <class T>
+std::vector<T> read_frame_row(const Context& cx, hid_t file, const std::string& name, hid_t mem,
+                              hsize_t row, std::size_t n, std::size_t width) {
+  Handle ds = open_dataset(cx, file, name);
+  const auto d = dataset_dims(cx, ds.get());
+  if (d.size() != 3 || d[1] != n || d[2] != width || d[0] <= row) {
+    cx.fail(name + " does not have the shape [" + std::to_string(row + 1) + "+][" +
+            std::to_string(n) + "][" + std::to_string(width) + "]");
+  }
+  std::vector<T> out(n * width);
+  read_rows(cx, ds.get(), mem, row, 1, out.data(), name);
+  return out;
+}
+
+// The [F] or [F][1] dataset at `name`, entry `row`.
+template <class T>
+T read_frame_scalar(const Context& cx, hid_t file, const std::string& name, hid_t mem,
+                    hsize_t row) {
+  Handle ds = open_dataset(cx, file, name);
+  const auto d = dataset_dims(cx, ds.get());
+  if (d.empty() || d.size() > 2 || (d.size() == 2 && d[1] != 1) || d[0] <= row) {
+    cx.fail(name + " does not have one entry per frame");
+  }
+  T v{};
+  read_rows(cx, ds.get(), mem, row, 1, &v, name);
+  return v;
+}
+
+// A time-independent [N] dataset (radius, mass, species), empty if the file has none.
+template <class T>
+std::vector<T> read_per_grain(const Context& cx, hid_t file, const std::string& name, hid_t mem,
+                              std::size_t n) {
+  if (!link_exists(file, name)) return {};
+  Handle ds = open_dataset(cx, file, name);
+  const auto d = dataset_dims(cx, ds.get());
+  if (d.size() != 1 || d[0] != n) cx.fail(name + " does not have one entry per grain");
+  std::vector<T> out(n);
+  cx.check_status(H5Dread(ds.get(), mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()),
+                  "read " + name);
+  return out;
+}
+
+std::vector<Vec3> to_vec3(const std::vector<double>& packed, std::size_t width) {
+  std::vector<Vec3> out(packed.size() / width);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i] = {packed[i * width], packed[i * width + 1], width == 3 ? packed[i * width + 2] : 0.0};
+  }
+  return out;
+}
+
+}  // namespace
+
+bool is_hdf5_file(const std::filesystem::path& path) {
+  static constexpr char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
+  char head[8] = {};
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  const std::size_t got = std::fread(head, 1, sizeof head, f);
+  std::fclose(f);
+  return got == sizeof head && std::memcmp(head, kSignature, sizeof head) == 0;
+}
+
+XyzFrame read_h5md_frame(const std::filesystem::path& path, int dimension) {
+  QuietErrors quiet;
+  const Context cx{path.string()};
+  if (!std::filesystem::exists(path)) cx.fail("cannot open the file: it does not exist");
+  if (H5Fis_hdf5(path.c_str()) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    cx.fail("not an HDF5 file (or damaged beyond repair)");
+  }
+  Handle fapl = file_access_plist(cx);
+  Handle file{cx.check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), "open the file"),
+              H5Fclose};
+  const hid_t f = file.get();
+  const std::string P = kParticles;
+  for (const std::string& required :
+       {P + "/position/value", P + "/velocity/value", P + "/box/edges/value",
+        std::string(kFrameStep), std::string(kFrameTime)}) {
+    if (!link_exists(f, required)) {
+      cx.fail("has no " + required + " (an H5MD trajectory as granshear writes it is needed)");
+    }
+  }
+  Handle pos = open_dataset(cx, f, P + "/position/value");
+  const auto pd = dataset_dims(cx, pos.get());
+  if (pd.size() != 3 || (pd[2] != 2 && pd[2] != 3)) {
+    cx.fail("position/value does not have shape [frame][N][3] or [frame][N][2]");
+  }
+  const auto width = static_cast<std::size_t>(pd[2]);
+  if (static_cast<int>(width) != dimension) {
+    cx.fail("holds " + std::to_string(width) +
+            "-D frames, but the run has system.dimension = " + std::to_string(dimension));
+  }
+  if (pd[0] == 0) cx.fail("has no frames");
+  const hsize_t row = pd[0] - 1;
+  const auto n = static_cast<std::size_t>(pd[1]);
+
+  XyzFrame out;
+  Snapshot& s = out.snapshot;
+  s.r = to_vec3(
+      read_frame_row<double>(cx, f, P + "/position/value", H5T_NATIVE_DOUBLE, row, n, width),
+      width);
+  s.v = to_vec3(
+      read_frame_row<double>(cx, f, P + "/velocity/value", H5T_NATIVE_DOUBLE, row, n, width),
+      width);
+  s.image.assign(n, {0, 0, 0});
+  if (link_exists(f, P + "/image/value")) {
+    const auto im =
+        read_frame_row<std::int32_t>(cx, f, P + "/image/value", H5T_NATIVE_INT32, row, n, width);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = 0; k < width; ++k) s.image[i][k] = im[i * width + k];
+    }
+  }
+  // The cell: rows (L, 0[, 0]), (offset, L[, 0])[, (0, 0, L)].
+  const auto e =
+      read_frame_row<double>(cx, f, P + "/box/edges/value", H5T_NATIVE_DOUBLE, row, width, width);
+  s.L = e[0];
+  bool cubic = s.L > 0 && std::isfinite(s.L) && e[width + 1] == s.L;
+  for (std::size_t a = 0; a < width; ++a) {
+    for (std::size_t b = 0; b < width; ++b) {
+      if (a != b && !(a == 1 && b == 0)) cubic = cubic && e[a * width + b] == 0;
+    }
+    cubic = cubic && e[a * width + a] == s.L;
+  }
+  if (!cubic) {
+    cx.fail("box/edges of the last frame is not a " + std::string(width == 3 ? "cube" : "square") +
+            " of side L sheared along x by y");
+  }
+  s.offset = e[width];
+  if (link_exists(f, P + "/lees_edwards/offset/value")) {
+    s.offset =
+        read_frame_scalar<double>(cx, f, P + "/lees_edwards/offset/value", H5T_NATIVE_DOUBLE, row);
+  }
+  if (link_exists(f, P + "/lees_edwards/shear_rate/value")) {
+    s.shear_rate = read_frame_scalar<double>(cx, f, P + "/lees_edwards/shear_rate/value",
+                                             H5T_NATIVE_DOUBLE, row);
+  }
+  const auto step = read_frame_scalar<std::int64_t>(cx, f, kFrameStep, H5T_NATIVE_INT64, row);
+  if (step < 0) cx.fail("position/step of the last frame is negative");
+  s.collisions = static_cast<std::uint64_t>(step);
+  s.time = read_frame_scalar<double>(cx, f, kFrameTime, H5T_NATIVE_DOUBLE, row);
+  if (width == 3 && link_exists(f, P + "/angular_velocity/value")) {
+    s.omega = to_vec3(
+        read_frame_row<double>(cx, f, P + "/angular_velocity/value", H5T_NATIVE_DOUBLE, row, n, 3),
+        3);
+  }
+  out.radius = read_per_grain<double>(cx, f, P + "/radius", H5T_NATIVE_DOUBLE, n);
+  out.mass = read_per_grain<double>(cx, f, P + "/mass", H5T_NATIVE_DOUBLE, n);
+  if (link_exists(f, P + "/diameter")) {  // a mixture's file: its species are labels
+    out.species_index = read_per_grain<std::int32_t>(cx, f, P + "/species", H5T_NATIVE_INT32, n);
+  }
+  out.info = {{"Time", format_g17(s.time)}, {"Collisions", std::to_string(s.collisions)}};
+  return out;
 }
 
 }  // namespace granshear::io

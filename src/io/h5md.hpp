@@ -58,6 +58,7 @@
 
 #include "core/snapshot.hpp"
 #include "io/error.hpp"
+#include "io/xyz.hpp"
 
 namespace granshear::io {
 
@@ -109,6 +110,19 @@ struct H5mdCounts {
   static H5mdCounts parse(std::string_view text);
   friend bool operator==(const H5mdCounts&, const H5mdCounts&) = default;
 };
+
+// The last frame of an H5MD trajectory as a starting state (system.init_file,
+// docs/configuration.md): positions, lab-frame velocities, images, the cubic (square) box and
+// its Lees-Edwards offset from box/edges, the shear rate from lees_edwards/shear_rate (0 if the
+// file has none), the frame's time and step (as time and collision count), angular velocities if
+// present, and the per-grain radius, mass and species datasets (a mixture's file has them all)
+// as the radius, mass and species_index columns of an XYZ frame. Positions must lie in the cell
+// centred on 0, as granshear writes them. `dimension` is the run's: a file with the other
+// layout is refused. Errors are H5mdError "h5md <file>: <problem>".
+XyzFrame read_h5md_frame(const std::filesystem::path& path, int dimension = 3);
+
+// Whether the file begins with the HDF5 signature (then it is read by read_h5md_frame).
+bool is_hdf5_file(const std::filesystem::path& path);
 
 class H5mdWriter {
  public:

@@ -28,6 +28,7 @@
 #include "io/json.hpp"
 #include "io/mixture_xyz.hpp"
 #include "io/number_format.hpp"
+#include "io/state_file.hpp"
 #include "io/xyz.hpp"
 #include "observables/temperature.hpp"
 #include "rules/registry.hpp"
@@ -255,6 +256,18 @@ struct Simulation::Impl {
   // The tangential restitution of the current stage (NaN for smooth spheres).
   double stage_beta() const { return cfg.system.rough() ? stage_cfg().beta : kNaN; }
 
+  // The state system.init_file holds (an XYZ snapshot or an H5MD trajectory's last frame); what
+  // is wrong with the file is an error of that key (exit 2).
+  io::XyzFrame read_init_file() const {
+    const std::string& file = *cfg.system.init_file;
+    try {
+      return io::read_state_file(file, cfg.system.dimension);
+    } catch (const io::Error& e) {
+      throw io::ConfigError("system.init_file",
+                            "config: system.init_file '" + file + "': " + e.what());
+    }
+  }
+
   // A mixture's initial state (docs/mixtures.md section 3): from the file's radius (masses,
   // species_index) columns, or the grains of the configuration placed at random at a low
   // packing fraction and compressed by Lubachevsky-Stillinger growth to the box of the
@@ -262,14 +275,15 @@ struct Simulation::Impl {
   void build_mixture_state() {
     if (cfg.system.init_file) {
       const std::string& file = *cfg.system.init_file;
-      const io::XyzFrame f = io::read_xyz_frame(file);
+      const io::XyzFrame f = read_init_file();
       if (f.radius.size() != f.snapshot.size()) {
         throw io::ConfigError(
             "system.init_file",
             "config: system.init_file '" + file +
-                "' has no radius column (Properties=...:radius:R:1): model = \"mixture\" "
-                "needs each grain's radius (and takes its mass from a masses:R:1 column, else "
-                "diameter^3); granshear's mixture snapshots have them");
+                "' has no radius column (XYZ: Properties=...:radius:R:1; H5MD: "
+                "/particles/all/radius): model = \"mixture\" needs each grain's radius (and "
+                "takes its mass from a masses:R:1 column or mass dataset, else diameter^3); "
+                "granshear's mixture snapshots and trajectories have them");
       }
       try {
         initial = io::mixture_state_from_xyz(f);
@@ -344,7 +358,7 @@ struct Simulation::Impl {
       build_mixture_state();
     } else if (cfg.system.init_file) {
       // Hard disks (dimension 2): a 2-D file (pbc "T T F", every z and v_z 0).
-      const Snapshot s = io::read_xyz_frame(*cfg.system.init_file, cfg.system.dimension).snapshot;
+      const Snapshot s = read_init_file().snapshot;
       io::resolve_initial_state(cfg, s);
       initial = state_from_snapshot(s);
       initial.time = 0;
