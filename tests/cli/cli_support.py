@@ -1,5 +1,6 @@
-"""What the command-line tests share: a scratch directory per test and the comparison of two
-run directories (the checks that a resumed run equals the run that never stopped)."""
+"""What the command-line tests share: the configuration most of them run (a melt, then a sheared
+production), a scratch directory per test and the comparison of two run directories (the checks
+that a resumed run equals the run that never stopped)."""
 import subprocess
 import sys
 import tempfile
@@ -8,6 +9,32 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 COMPARE_H5 = HERE.parent / "unit" / "data" / "compare_h5.py"
+
+
+def melt_and_shear(melt, prod, seed, n=500, alpha=0.7, melt_name="equilibrate", **output):
+    """The text of a two-stage run: an elastic melt of `melt` collisions, then `prod` collisions at
+    `alpha` and the energy-balance shear rate, N = n at density 0.25; `output` gives the [output]
+    keys (e.g. every_collisions=10000)."""
+    lines = "".join("%s = %s\n" % kv for kv in output.items())
+    return f"""
+[system]
+N = {n}
+density = 0.25
+seed = {seed}
+
+[[stage]]
+name = "{melt_name}"
+alpha = 1.0
+collisions = {melt}
+
+[[stage]]
+name = "production"
+alpha = {alpha}
+shear_rate = "energy-balance"
+collisions = {prod}
+
+[output]
+{lines}"""
 
 
 class RunDirTestCase(unittest.TestCase):

@@ -35,7 +35,7 @@ import time
 import unittest
 from pathlib import Path
 
-from cli_support import RunDirTestCase
+from cli_support import RunDirTestCase, melt_and_shear
 
 EXE = os.path.abspath(os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear"))
 HERE = Path(__file__).resolve().parent
@@ -44,30 +44,14 @@ SCALE = float(os.environ.get("GRANSHEAR_FAULT_SCALE", "1"))
 SEED = int(os.environ.get("GRANSHEAR_FAULT_SEED", "2024"))
 REPORT = os.environ.get("GRANSHEAR_FAULT_REPORT")
 
-# Frequent checkpoints, samples, snapshots and frames, so that random kills land in every phase.
-KILL_CONFIG = """
-[system]
-N = 500
-density = 0.25
-seed = 11
 
-[[stage]]
-name = "equilibrate"
-alpha = 1.0
-collisions = 200000
+def kill_config(prod):
+    """Frequent checkpoints, samples, snapshots and frames, so that random kills land in every
+    phase."""
+    return melt_and_shear(200000, prod, seed=11, every_collisions=10000,
+                          snapshot_every_collisions=100000, trajectory_every_collisions=50000,
+                          checkpoint_every_collisions=20000)
 
-[[stage]]
-name = "production"
-alpha = 0.7
-shear_rate = "energy-balance"
-collisions = {prod}
-
-[output]
-every_collisions = 10000
-snapshot_every_collisions = 100000
-trajectory_every_collisions = 50000
-checkpoint_every_collisions = 20000
-"""
 
 COLLAPSE_CONFIG = """
 [system]
@@ -128,7 +112,7 @@ class Kills(Base):
     def test_random_sigkills_then_resume_equals_straight_run(self):
         rng = random.Random(SEED)
         prod = int(1000000 * SCALE) // 20000 * 20000
-        cfg = self.config(KILL_CONFIG.format(prod=prod))
+        cfg = self.config(kill_config(prod))
         total = 200000 + prod
         a, b = self.dir / "a", self.dir / "b"
         t0 = time.time()
@@ -324,12 +308,12 @@ def damage_cases(good, other_config_ckpt):
 
 class DamagedCheckpoints(Base):
     def test_each_damage_is_refused_and_the_run_survives(self):
-        cfg = self.config(KILL_CONFIG.format(prod=200000))
+        cfg = self.config(kill_config(200000))
         a, b, o = self.dir / "a", self.dir / "b", self.dir / "other"
         self.assertEqual(run(["run", str(cfg), "--out", str(a), "--quiet"]).returncode, 0)
         r = run(["run", str(cfg), "--out", str(b), "--quiet", "--stop-at-collisions", "250000"])
         self.assertEqual(r.returncode, 128 + signal.SIGTERM, r.stderr)
-        other = self.config(KILL_CONFIG.format(prod=220000), "other.toml")
+        other = self.config(kill_config(220000), "other.toml")
         r = run(["run", str(other), "--out", str(o), "--quiet", "--stop-at-collisions", "250000"])
         self.assertEqual(r.returncode, 128 + signal.SIGTERM, r.stderr)
         ckpt = b / "checkpoint.bin"
@@ -388,7 +372,7 @@ class DamagedCheckpoints(Base):
         self.assertIn("no checkpoint.bin", r.stderr)
 
     def test_killed_before_the_first_checkpoint_restarts_in_place(self):
-        cfg = self.config(KILL_CONFIG.format(prod=100000))
+        cfg = self.config(kill_config(100000))
         a, b = self.dir / "a", self.dir / "b"
         self.assertEqual(run(["run", str(cfg), "--out", str(a), "--quiet"]).returncode, 0)
         self.assertEqual(run(["run", str(cfg), "--out", str(b), "--quiet",
@@ -414,7 +398,7 @@ def file_size_limit(limit):
 
 class DiskFull(Base):
     def test_write_failure_mid_run_then_resume_equals_straight_run(self):
-        cfg = self.config(KILL_CONFIG.format(prod=600000))
+        cfg = self.config(kill_config(600000))
         a, b = self.dir / "a", self.dir / "b"
         self.assertEqual(run(["run", str(cfg), "--out", str(a), "--quiet"]).returncode, 0)
         size = (a / "trajectory.h5").stat().st_size

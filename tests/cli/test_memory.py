@@ -14,30 +14,16 @@ import tempfile
 import unittest
 from pathlib import Path
 
+from cli_support import melt_and_shear
+
 EXE = os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear")
 
-CONFIG = """
-[system]
-N = {n}
-density = 0.25
-seed = 3
 
-[[stage]]
-name = "melt"
-alpha = 1.0
-collisions = {melt}
+def config(n, melt, every):
+    return melt_and_shear(melt, melt, seed=3, n=n, alpha=0.8, melt_name="melt",
+                          every_collisions=every, snapshot_every_collisions=every,
+                          checkpoint_every_collisions=every)
 
-[[stage]]
-name = "production"
-alpha = 0.8
-shear_rate = "energy-balance"
-collisions = {melt}
-
-[output]
-every_collisions = {every}
-snapshot_every_collisions = {every}
-checkpoint_every_collisions = {every}
-"""
 
 # Run granshear in a child of a fresh interpreter, which then prints the largest peak resident
 # memory of its children (Linux: KiB): that of the one run, measured by the kernel.
@@ -60,7 +46,7 @@ class PeakResidentMemory(unittest.TestCase):
 
     def run_one(self, n, melt, every):
         cfg = self.dir / ("n%d.toml" % n)
-        cfg.write_text(CONFIG.format(n=n, melt=melt, every=every))
+        cfg.write_text(config(n, melt, every))
         out = self.dir / ("n%d" % n)
         r = subprocess.run([sys.executable, "-c", MEASURE, EXE, "run", str(cfg), "--out",
                             str(out), "--quiet"], capture_output=True, text=True)

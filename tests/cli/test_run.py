@@ -23,7 +23,7 @@ import time
 import unittest
 from pathlib import Path
 
-from cli_support import RunDirTestCase
+from cli_support import RunDirTestCase, melt_and_shear
 
 import h5py
 import numpy as np
@@ -31,29 +31,12 @@ import numpy as np
 EXE = os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear")
 HERE = Path(__file__).resolve().parent
 
-BASE = """
-[system]
-N = 500
-density = 0.25
-seed = 5
 
-[[stage]]
-name = "equilibrate"
-alpha = 1.0
-collisions = {melt}
-
-[[stage]]
-name = "production"
-alpha = 0.7
-shear_rate = "energy-balance"
-collisions = {prod}
-
-[output]
-every_collisions = 20000
-snapshot_every_collisions = 500000
-trajectory_every_collisions = 250000
-checkpoint_every_collisions = 300000
-"""
+def base(melt, prod):
+    """The run most tests here make: N = 500, seed 5, every output on."""
+    return melt_and_shear(melt, prod, seed=5, every_collisions=20000,
+                          snapshot_every_collisions=500000, trajectory_every_collisions=250000,
+                          checkpoint_every_collisions=300000)
 
 
 def run(args, **kw):
@@ -103,7 +86,7 @@ class BadInput(Base):
                 self.assertFalse(out.exists(), label + ": output directory was created")
 
     def test_unwritable_directory(self):
-        cfg = self.config(BASE.format(melt=1000, prod=1000))
+        cfg = self.config(base(1000, 1000))
         blocker = self.dir / "file"
         blocker.write_text("not a directory")
         r = run(["run", str(cfg), "--out", str(blocker / "sub"), "--quiet"])
@@ -111,7 +94,7 @@ class BadInput(Base):
         self.assertIn(str(blocker), r.stderr)
 
     def test_existing_run_is_not_overwritten(self):
-        cfg = self.config(BASE.format(melt=20000, prod=20000))
+        cfg = self.config(base(20000, 20000))
         out = self.dir / "out"
         self.assertEqual(run(["run", str(cfg), "--out", str(out), "--quiet"]).returncode, 0)
         before = (out / "timeseries.csv").read_bytes()
@@ -121,7 +104,7 @@ class BadInput(Base):
         self.assertEqual((out / "timeseries.csv").read_bytes(), before)
 
     def test_bad_override(self):
-        cfg = self.config(BASE.format(melt=1000, prod=1000))
+        cfg = self.config(base(1000, 1000))
         r = run(["run", str(cfg), "--out", str(self.dir / "o"),
                  "--set", "stage.production.alpha=2"])
         self.assertEqual(r.returncode, 2)
@@ -132,7 +115,7 @@ class BadInput(Base):
 class Resume(Base):
     def test_stop_and_resume_equals_straight_run(self):
         # 2e6 collisions straight vs 1e6 + resume 1e6 (the stop is inside the production stage).
-        cfg = self.config(BASE.format(melt=400000, prod=1600000))
+        cfg = self.config(base(400000, 1600000))
         a, b = self.dir / "a", self.dir / "b"
         self.assertEqual(run(["run", str(cfg), "--out", str(a), "--quiet"]).returncode, 0)
         r = run(["run", str(cfg), "--out", str(b), "--quiet", "--stop-at-collisions", "1000000"])
@@ -146,8 +129,8 @@ class Resume(Base):
         self.assert_same_run(a, b)
 
     def test_resume_with_other_config_is_refused(self):
-        cfg = self.config(BASE.format(melt=100000, prod=100000))
-        other = self.config(BASE.format(melt=100000, prod=200000), "other.toml")
+        cfg = self.config(base(100000, 100000))
+        other = self.config(base(100000, 200000), "other.toml")
         b = self.dir / "b"
         run(["run", str(cfg), "--out", str(b), "--quiet", "--stop-at-collisions", "60000"])
         r = run(["run", str(other), "--resume", str(b), "--quiet"])
@@ -200,7 +183,7 @@ checkpoint_every_collisions = 2000
 
 class Signals(Base):
     def interrupt_and_resume(self, sig):
-        cfg = self.config(BASE.format(melt=1000000, prod=3000000))
+        cfg = self.config(base(1000000, 3000000))
         a, b = self.dir / "a", self.dir / "b"
         self.assertEqual(run(["run", str(cfg), "--out", str(a), "--quiet"]).returncode, 0)
         p = subprocess.Popen([EXE, "run", str(cfg), "--out", str(b), "--quiet"],
@@ -236,7 +219,7 @@ class Outputs(Base):
         cls.tmpc = tempfile.TemporaryDirectory(prefix="granshear-out-")
         d = Path(cls.tmpc.name)
         cfg = d / "c.toml"
-        cfg.write_text(BASE.format(melt=300000, prod=300000))
+        cfg.write_text(base(300000, 300000))
         cls.out = d / "out"
         r = run(["run", str(cfg), "--out", str(cls.out), "--quiet"])
         assert r.returncode == 0, r.stderr

@@ -27,33 +27,15 @@ import subprocess
 import time
 import unittest
 
-from cli_support import RunDirTestCase
+from cli_support import RunDirTestCase, melt_and_shear
 
 EXE = os.path.abspath(os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear"))
 
-CONFIG = """
-[system]
-N = 500
-density = 0.25
-seed = 17
 
-[[stage]]
-name = "equilibrate"
-alpha = 1.0
-collisions = 200000
-
-[[stage]]
-name = "production"
-alpha = 0.7
-shear_rate = "energy-balance"
-collisions = {prod}
-
-[output]
-every_collisions = 10000
-snapshot_every_collisions = 100000
-trajectory_every_collisions = 50000
-checkpoint_every_collisions = {ckpt}
-"""
+def config(prod, ckpt):
+    return melt_and_shear(200000, prod, seed=17, every_collisions=10000,
+                          snapshot_every_collisions=100000, trajectory_every_collisions=50000,
+                          checkpoint_every_collisions=ckpt)
 
 
 def run(args, **kw):
@@ -95,7 +77,7 @@ class Base(RunDirTestCase):
     prefix = "granshear-rundir-"
 
     def straight(self, prod, ckpt, name="a"):
-        cfg = self.config(CONFIG.format(prod=prod, ckpt=ckpt))
+        cfg = self.config(config(prod, ckpt))
         a = self.dir / name
         r = run(["run", str(cfg), "--out", str(a), "--quiet"])
         self.assertEqual(r.returncode, 0, r.stderr)
@@ -206,7 +188,7 @@ class OneWriter(Base):
         self.assertNotEqual(st["pid"], p.pid)
 
     def test_lock_file_of_another_host(self):
-        cfg = self.config(CONFIG.format(prod=100000, ckpt=50000))
+        cfg = self.config(config(100000, 50000))
         b = self.dir / "b"
         r = run(["run", str(cfg), "--out", str(b), "--quiet", "--stop-at-collisions", "250000"])
         self.assertEqual(r.returncode, 128 + signal.SIGTERM, r.stderr)
@@ -240,7 +222,7 @@ class OneWriter(Base):
 class Status(Base):
     def test_status_is_updated_within_a_stage_and_shows_a_dead_run(self):
         # No periodic checkpoint: only the updates every --status-every seconds show progress.
-        cfg = self.config(CONFIG.format(prod=100000, ckpt=0).replace(
+        cfg = self.config(config(100000, 0).replace(
             "collisions = 200000", "collisions = 200000000"))
         b = self.dir / "b"
         p = subprocess.Popen([EXE, "run", str(cfg), "--out", str(b), "--quiet",
@@ -328,7 +310,7 @@ class TwoCheckpoints(Base):
         self.assert_same_run(a, c)
 
     def test_both_checkpoints_damaged_is_refused(self):
-        cfg = self.config(CONFIG.format(prod=200000, ckpt=20000))
+        cfg = self.config(config(200000, 20000))
         b = self.dir / "b"
         r = run(["run", str(cfg), "--out", str(b), "--quiet", "--stop-at-collisions", "250000"])
         self.assertEqual(r.returncode, 128 + signal.SIGTERM, r.stderr)
