@@ -15,6 +15,7 @@
 #include <limits>
 #include <vector>
 
+#include "support/block_statistics.hpp"
 #include "support/engine_fixtures.hpp"
 #include "theory/enskog.hpp"
 #include "theory/uniform_shear.hpp"
@@ -25,16 +26,8 @@ namespace {
 using Disks = EventEngine<ConstantAlpha, SmoothDisks>;
 constexpr double kSigmas = 4;
 
-struct MeanError {
-  double mean = 0, error = 0;
-};
-MeanError mean_and_error(const std::vector<double>& x) {
-  double s = 0, ss = 0;
-  for (double v : x) s += v;
-  const double m = s / x.size();
-  for (double v : x) ss += (v - m) * (v - m);
-  return {m, std::sqrt(ss / (x.size() - 1) / x.size())};
-}
+using testing::mean_and_error;
+using testing::MeanError;
 
 void expect_planar(const SystemState& s) {
   for (std::size_t i = 0; i < s.size(); ++i) {

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "support/block_statistics.hpp"
 #include "support/engine_fixtures.hpp"
 
 namespace granshear {
@@ -25,17 +26,8 @@ double carnahan_starling(double density) {
   return (1 + phi + phi * phi - phi * phi * phi) / std::pow(1 - phi, 3);
 }
 
-struct MeanError {
-  double mean = 0, error = 0;
-};
-
-MeanError mean_and_error(const std::vector<double>& x) {
-  double s = 0, ss = 0;
-  for (double v : x) s += v;
-  const double m = s / x.size();
-  for (double v : x) ss += (v - m) * (v - m);
-  return {m, std::sqrt(ss / (x.size() - 1) / x.size())};
-}
+using testing::mean_and_error;
+using testing::MeanError;
 
 TEST(EquationOfState, MatchesCarnahanStarling) {
   const std::int64_t n = 864;

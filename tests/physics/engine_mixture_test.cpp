@@ -22,6 +22,7 @@
 #include "io/checkpoint_file.hpp"
 #include "rules/constant_alpha.hpp"
 #include "simulation/engine_checkpoint.hpp"
+#include "support/block_statistics.hpp"
 #include "theory/mixture_theory.hpp"
 
 namespace granshear {
@@ -45,19 +46,8 @@ Binary binary(int n1, double d1, double m1, int n2, double d2, double m2) {
   return b;
 }
 
-struct MeanError {
-  double mean = 0, error = 0;
-};
-MeanError block_mean(const std::vector<double>& x) {
-  MeanError r;
-  for (double v : x) r.mean += v;
-  r.mean /= static_cast<double>(x.size());
-  double var = 0;
-  for (double v : x) var += (v - r.mean) * (v - r.mean);
-  var /= static_cast<double>(x.size() - 1);
-  r.error = std::sqrt(var / static_cast<double>(x.size()));
-  return r;
-}
+using testing::mean_and_error;
+using testing::MeanError;
 
 TEST(MixtureGrowth, ReachesHalfPackingWithoutOverlap) {
   // 400 + 400 spheres, size ratio 0.6, masses ~ d^3.
@@ -157,16 +147,10 @@ TEST(MixtureGrowth, JammedCompressionSaysSo) {
 // mixtures at size ratio 0.6 for packing fractions up to 0.4 (its error grows as phi^3 ... at
 // phi = 0.5 it is about 1 %), and the finite-N correction at N = 1000 is below 0.1 %: the
 // tolerance is 4 standard errors plus 0.5 % of Z.
-void pressure_case(double packing, std::uint64_t seed) {
-  const int n1 = 500, n2 = 500;
-  const double d2 = 0.6;
-  const Binary b = binary(n1, 1.0, 1.0, n2, d2, d2 * d2 * d2);
-  GrowthOptions opt;
-  opt.seed = seed;
-  SystemState s = compressed_mixture(b.d, b.m, b.species, packing, opt);
-  MixEngine e(s, ConstantAlpha{1.0}, Mixture{});
-  const std::uint64_t n = s.size();
-  e.run(e.collisions() + 50 * n);  // equilibrate
+// Z = 1 + virial / kinetic (both traces of the run's accumulators) in 20 blocks of 20 collisions
+// per grain, after 50 per grain of equilibration.
+std::vector<double> compressibility_blocks(MixEngine& e, std::uint64_t n) {
+  e.run(e.collisions() + 50 * n);
   std::vector<double> z;
   Accumulators prev = e.accumulators();
   for (int blk = 0; blk < 20; ++blk) {
@@ -176,10 +160,23 @@ void pressure_case(double packing, std::uint64_t seed) {
     prev = now;
     z.push_back(1.0 + w.virial.trace() / w.kinetic.trace());
   }
+  return z;
+}
+
+void pressure_case(double packing, std::uint64_t seed) {
+  const int n1 = 500, n2 = 500;
+  const double d2 = 0.6;
+  const Binary b = binary(n1, 1.0, 1.0, n2, d2, d2 * d2 * d2);
+  GrowthOptions opt;
+  opt.seed = seed;
+  SystemState s = compressed_mixture(b.d, b.m, b.species, packing, opt);
+  MixEngine e(s, ConstantAlpha{1.0}, Mixture{});
+  const std::uint64_t n = s.size();
+  const std::vector<double> z = compressibility_blocks(e, n);
   const double V = s.L * s.L * s.L;
   const std::vector<theory::MixtureSpecies> sp{{n1 / V, 1.0, 1.0}, {n2 / V, d2, d2 * d2 * d2}};
   const double z_th = theory::bmcsl_compressibility(sp);
-  const MeanError m = block_mean(z);
+  const MeanError m = mean_and_error(z);
   std::printf("phi %.2f: Z = %.4f +- %.4f, BMCSL %.4f (CS for one size at this phi: %.4f)\n",
               packing, m.mean, m.error, z_th,
               (1 + packing + packing * packing - std::pow(packing, 3)) / std::pow(1 - packing, 3));
@@ -207,21 +204,12 @@ TEST(MixturePressure, BmcslContinuousAtPacking035) {
   SystemState s = compressed_mixture(d, m, {}, 0.35, opt);
   MixEngine e(s, ConstantAlpha{1.0}, Mixture{});
   const std::uint64_t n = s.size();
-  e.run(e.collisions() + 50 * n);
-  std::vector<double> z;
-  Accumulators prev = e.accumulators();
-  for (int blk = 0; blk < 20; ++blk) {
-    e.run(e.collisions() + 20 * n);
-    const Accumulators now = e.accumulators();
-    const Accumulators w = now - prev;
-    prev = now;
-    z.push_back(1.0 + w.virial.trace() / w.kinetic.trace());
-  }
+  const std::vector<double> z = compressibility_blocks(e, n);
   const double V = s.L * s.L * s.L;
   std::vector<theory::MixtureSpecies> sp;
   for (std::size_t i = 0; i < d.size(); ++i) sp.push_back({1.0 / V, d[i], m[i]});
   const double z_th = theory::bmcsl_compressibility(sp);
-  const MeanError r = block_mean(z);
+  const MeanError r = mean_and_error(z);
   std::printf("continuous, phi 0.35: Z = %.4f +- %.4f, BMCSL %.4f\n", r.mean, r.error, z_th);
   EXPECT_NEAR(r.mean, z_th, 4 * r.error + 0.005 * z_th);
 }
@@ -263,7 +251,7 @@ void cooling_case(double mass_ratio, std::uint64_t seed, double d2 = 1.0) {
     for (std::size_t j = k; j < k + 20; ++j) sum += samples[j];
     blocks.push_back(sum / 20);
   }
-  const MeanError m = block_mean(blocks);
+  const MeanError m = mean_and_error(blocks);
   const double V = s.L * s.L * s.L;
   const std::vector<theory::MixtureSpecies> sp{{n1 / V, 1.0, mass_ratio}, {n2 / V, d2, 1.0}};
   const double r_th = theory::hcs_temperature_ratio(sp, alpha);
