@@ -4,7 +4,8 @@
 - Kills: a run with frequent checkpoints is killed with SIGKILL at random points many times
   (and a few times exactly while a checkpoint, snapshot or trajectory file is being written),
   resumed with --resume after every kill, and must end with the same time series, profiles,
-  summary, snapshots and trajectory content as a run that was never interrupted.
+  summary, snapshots and trajectory content as a run that was never interrupted; the same,
+  with fewer kills, for a sheared run of hard disks (d = 2).
 - Damaged checkpoints: truncated, corrupted, incompatible (format version, byte order, section
   layout, other configuration), empty, not a checkpoint, a directory: each refused with exit 2
   and a message naming the file and the problem, without touching the run; the intact
@@ -51,6 +52,33 @@ def kill_config(prod):
     return melt_and_shear(200000, prod, seed=11, every_collisions=10000,
                           snapshot_every_collisions=100000, trajectory_every_collisions=50000,
                           checkpoint_every_collisions=20000)
+
+
+DISKS_KILL_CONFIG = """
+[system]
+dimension = 2
+N = 224                    # 14 x 16 hexagonal
+area_fraction = 0.236
+seed = 13
+
+[[stage]]
+name = "melt"
+alpha = 1.0
+collisions = 20000
+
+[[stage]]
+name = "sheared"
+alpha = 0.8
+shear_rate = "energy-balance"
+collisions = {prod}
+
+[output]
+every_collisions = 10000
+snapshot_every_collisions = 500000
+trajectory_every_collisions = 250000
+checkpoint_every_collisions = 50000
+h5md = true
+"""
 
 
 COLLAPSE_CONFIG = """
@@ -110,10 +138,20 @@ class Kills(Base):
     """SIGKILL at random points, resume each time, compare with the uninterrupted run."""
 
     def test_random_sigkills_then_resume_equals_straight_run(self):
-        rng = random.Random(SEED)
         prod = int(1000000 * SCALE) // 20000 * 20000
-        cfg = self.config(kill_config(prod))
-        total = 200000 + prod
+        self.kill_resume_and_compare(kill_config(prod), 200000 + prod, KILLS, REPORT)
+
+    def test_random_sigkills_of_a_run_of_hard_disks(self):
+        """The same for hard disks (d = 2), their 2-D H5MD trajectory included."""
+        prod = int(3000000 * SCALE) // 50000 * 50000
+        # The delays between kills add up to about the straight run (below), so the run ends
+        # after some 8 of the 12 kills: at least 5 must land, as 10 of 30 above.
+        self.kill_resume_and_compare(DISKS_KILL_CONFIG.format(prod=prod), 20000 + prod,
+                                     min(KILLS, 12), at_least=5)
+
+    def kill_resume_and_compare(self, text, total, kills, report=None, at_least=10):
+        rng = random.Random(SEED)
+        cfg = self.config(text)
         a, b = self.dir / "a", self.dir / "b"
         t0 = time.time()
         r = run(["run", str(cfg), "--out", str(a), "--quiet"])
@@ -126,7 +164,7 @@ class Kills(Base):
                  "checkpoint_collisions": [], "straight_seconds": straight,
                  "total_collisions": total, "seed": SEED}
         # Random delays after the run is under way add up to about the whole run.
-        mean_delay = max(straight / (0.7 * max(KILLS, 1)), 0.02)
+        mean_delay = max(straight / (0.7 * max(kills, 1)), 0.02)
         while True:
             # As a user would: killed before config.toml was written, the run is started again
             # with its configuration; otherwise it is resumed.
@@ -142,7 +180,7 @@ class Kills(Base):
             ino = inode(b / "status.json")
             p = subprocess.Popen([EXE] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                  text=True)
-            if stats["kills"] >= KILLS:
+            if stats["kills"] >= kills:
                 _, err = p.communicate(timeout=600)
                 self.assertEqual(p.returncode, 0, err)
                 break
@@ -188,13 +226,13 @@ class Kills(Base):
         self.assertEqual(cc, sorted(cc))
         self.assert_same_run(a, b)
         stats["identical"] = True
-        if REPORT:
-            Path(REPORT).write_text(json.dumps(stats, indent=2) + "\n")
+        if report:
+            Path(report).write_text(json.dumps(stats, indent=2) + "\n")
         print("\nkills: %(kills)d %(kills_by_phase)s, with a temporary file present: "
               "%(kills_with_temporary_present)d %(temporaries_seen)s, resumes: %(resumes)d, "
               "restarts before the first checkpoint: %(restarted_without_checkpoint)d"
               % stats, file=sys.stderr)
-        self.assertGreaterEqual(stats["kills"], min(KILLS, 10))
+        self.assertGreaterEqual(stats["kills"], min(kills, at_least))
 
 
 # --- damaged checkpoints ------------------------------------------------------------------------
