@@ -79,3 +79,9 @@ add_test(NAME cli_two_dimensions
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_two_dimensions.py)
 set_tests_properties(cli_two_dimensions PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 600)
+
+# The user guide names every output of a run and every configuration key the reader allows.
+add_test(NAME cli_docs_describe_outputs
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_docs_describe_outputs.py)
+set_tests_properties(cli_docs_describe_outputs PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 120)
