@@ -1,8 +1,9 @@
 """A small TOML writer for configuration dictionaries (Simulation(config: dict)).
 
 The dictionary has the shape of a configuration file (docs/configuration.md): tables are dicts
-("system", "output", "engine", "meta"), the stages a list of dicts under "stage" (the file's
-[[stage]] array of tables). Values: bool, int, float, str, and lists of those. The text is then
+("system", "output", "engine", "meta"; a dict inside one of them is a sub-table, e.g.
+system["diameter_distribution"]), the stages a list of dicts under "stage" (the file's [[stage]]
+array of tables; likewise "species"). Values: bool, int, float, str, and lists of those. The text is then
 validated by the same code as `granshear run` reads a file with.
 """
 import math
@@ -62,14 +63,21 @@ def _value(v, where: str) -> str:
                      "float, str or a list of them")
 
 
-def _table(d: dict, prefix: str) -> list[str]:
-    lines = []
+def _table(d: dict, prefix: str, header: str, nested: bool = True) -> list[str]:
+    """The lines of table `header` and, after them, of its sub-tables (one level, as
+    [system.diameter_distribution] of a mixture, docs/mixtures.md)."""
+    lines, subtables = [header], []
     for k, v in d.items():
         if isinstance(v, dict):
-            raise ValueError(f"config: {prefix}.{k} is a table nested in [{prefix}]; "
-                             "configurations have one level of tables (docs/configuration.md)")
+            if not nested:
+                raise ValueError(f"config: {prefix}.{k} is a table nested in [{prefix}]; "
+                                 "configurations have at most two levels of tables "
+                                 "(docs/configuration.md)")
+            subtables += _table(v, f"{prefix}.{k}", f"[{prefix}.{_key(k)}]", nested=False)
+            continue
         lines.append(f"{_key(k)} = {_value(v, f'{prefix}.{k}')}")
-    return lines
+    lines.append("")
+    return lines + subtables
 
 
 def dumps(config: dict) -> str:
@@ -79,14 +87,10 @@ def dumps(config: dict) -> str:
     top, tables, arrays = [], [], []
     for k, v in config.items():
         if isinstance(v, dict):
-            tables.append(f"[{_key(k)}]")
-            tables += _table(v, str(k))
-            tables.append("")
+            tables += _table(v, str(k), f"[{_key(k)}]")
         elif isinstance(v, (list, tuple)) and v and all(isinstance(x, dict) for x in v):
             for i, x in enumerate(v):
-                arrays.append(f"[[{_key(k)}]]")
-                arrays += _table(x, f"{k}[{i}]")
-                arrays.append("")
+                arrays += _table(x, f"{k}[{i}]", f"[[{_key(k)}]]", nested=False)
         else:
             top.append(f"{_key(k)} = {_value(v, str(k))}")
     return "\n".join(top + [""] + tables + arrays) + "\n"

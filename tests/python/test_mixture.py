@@ -83,3 +83,31 @@ collisions = 100
     assert np.array_equal(sim.masses, np.ones(256))
     assert sim.species_temperatures() == {}
     sim.close()
+
+
+def test_continuous_distribution_from_a_dict_and_a_new_shear_rate(tmp_path):
+    # A nested table ([system.diameter_distribution]) in the configuration dict.
+    cfg = {
+        "system": {"N": 200, "model": "mixture", "density": 0.3, "seed": 3,
+                   "diameter_distribution": {"kind": "uniform", "min": 0.7, "max": 1.1}},
+        "stage": [{"alpha": 0.9, "shear_rate": 0.0, "collisions": 8000}],
+    }
+    sim = granshear.Simulation(cfg, out=tmp_path / "c")
+    d = sim.diameters
+    assert d.min() >= 0.7 and d.max() <= 1.1 and len(set(d.tolist())) > 100
+    assert np.allclose(sim.masses, d ** 3, rtol=1e-15)
+    assert np.all(sim.species == -1)
+    assert sim.species_temperatures() == {}
+    assert sim.box == pytest.approx((200 / 0.3) ** (1 / 3), rel=1e-15)
+    sim.run(collisions=2000)
+    sim.set(shear_rate=0.5)  # from an unsheared start: the cell grid for the largest diameter
+    sim.observe()  # the window starts
+    sim.run(collisions=3000)
+    assert sim.observe()["values"]["Pxy"] < 0
+    with pytest.raises(ValueError, match="energy-balance.*mixture"):
+        sim.set(shear_rate="energy-balance")
+    sim.run()
+    sim.close()
+    with open(tmp_path / "c" / "timeseries.csv") as f:
+        header = f.readline().strip().split(",")
+    assert not [c for c in header if c.startswith("T_S")]
