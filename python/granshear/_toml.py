@@ -3,8 +3,8 @@
 The dictionary has the shape of a configuration file (docs/configuration.md): tables are dicts
 ("system", "output", "engine", "meta"; a dict inside one of them is a sub-table, e.g.
 system["diameter_distribution"]), the stages a list of dicts under "stage" (the file's [[stage]]
-array of tables; likewise "species"). Values: bool, int, float, str, and lists of those. The text is then
-validated by the same code as `granshear run` reads a file with.
+array of tables; likewise "species"). Values: bool, int, float, str, and lists of those. The
+text is then validated by the same code as `granshear run` reads a file with.
 """
 import math
 
