@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdlib>
+#include <iterator>
 #include <set>
 
 #include "core/lees_edwards.hpp"
@@ -49,6 +51,12 @@ void check_snapshot(const Snapshot& s) {
     throw XyzError("xyz: snapshot has " + std::to_string(s.r.size()) + " positions but " +
                    std::to_string(s.v.size()) + " velocities");
   }
+  if ((!s.diameter.empty() && s.diameter.size() != s.r.size()) ||
+      (!s.mass.empty() && s.mass.size() != s.r.size()) ||
+      (!s.species.empty() && s.species.size() != s.r.size())) {
+    throw XyzError("xyz: snapshot has " + std::to_string(s.r.size()) +
+                   " positions but not as many diameters, masses or species labels");
+  }
   if (!s.omega.empty() && s.omega.size() != s.r.size()) {
     throw XyzError("xyz: snapshot has " + std::to_string(s.r.size()) + " positions but " +
                    std::to_string(s.omega.size()) + " angular velocities");
@@ -74,9 +82,14 @@ std::string header(const Snapshot& s, const XyzInfo& extra, int dimension = 3) {
     if (a) h.push_back(' ');
     append_g17(h, origin[a]);
   }
-  // Rough spheres also carry their angular velocities (omega:R:3, after radius).
-  h += s.omega.empty() ? "\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 Time="
-                       : "\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:omega:R:3 Time=";
+  // Rough spheres also carry their angular velocities (omega:R:3, after radius); mixtures each
+  // grain's mass (masses:R:1, the name of ASE's per-atom masses) and, with species labels, the
+  // label (species_index:I:1).
+  h += "\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1";
+  if (!s.omega.empty()) h += ":omega:R:3";
+  if (!s.mass.empty()) h += ":masses:R:1";
+  if (!s.species.empty()) h += ":species_index:I:1";
+  h += " Time=";
   append_g17(h, s.time);
   h += " Collisions=";
   append_int(h, s.collisions);
@@ -99,13 +112,26 @@ std::string header(const Snapshot& s, const XyzInfo& extra, int dimension = 3) {
   return h;
 }
 
+// The chemical symbol of mixture species k (atomic number k + 1: H, He, Li, ...), so that ASE,
+// which needs chemical symbols, reads the file; "X" (ASE's dummy atom) beyond the table.
+constexpr const char* kElements[] = {
+    "H",  "He", "Li", "Be", "B",  "C",  "N",  "O",  "F",  "Ne", "Na", "Mg", "Al", "Si", "P",
+    "S",  "Cl", "Ar", "K",  "Ca", "Sc", "Ti", "V",  "Cr", "Mn", "Fe", "Co", "Ni", "Cu", "Zn",
+    "Ga", "Ge", "As", "Se", "Br", "Kr", "Rb", "Sr", "Y",  "Zr", "Nb", "Mo", "Tc", "Ru", "Rh",
+    "Pd", "Ag", "Cd", "In", "Sn", "Sb", "Te", "I",  "Xe", "Cs", "Ba", "La", "Ce", "Pr", "Nd",
+    "Pm", "Sm", "Eu", "Gd", "Tb", "Dy", "Ho", "Er", "Tm", "Yb", "Lu", "Hf", "Ta", "W",  "Re",
+    "Os", "Ir", "Pt", "Au", "Hg", "Tl", "Pb", "Bi", "Po", "At", "Rn", "Fr", "Ra", "Ac", "Th",
+    "Pa", "U",  "Np", "Pu", "Am", "Cm", "Bk", "Cf", "Es", "Fm", "Md", "No", "Lr", "Rf", "Db",
+    "Sg", "Bh", "Hs", "Mt", "Ds", "Rg", "Cn", "Nh", "Fl", "Mc", "Lv", "Ts", "Og"};
+
 void append_particle(std::string& out, const Snapshot& s, std::size_t i, const std::string& sp,
                      double radius) {
-  // Mixtures (docs/mixtures.md): each grain's own radius, and its species as S<k>.
+  // Mixtures (docs/mixtures.md): each grain's own radius, mass and species (the species
+  // column a chemical symbol, the label itself in species_index).
   if (!s.diameter.empty()) radius = 0.5 * s.diameter[i];
   if (!s.species.empty() && s.species[i] >= 0) {
-    out.push_back('S');
-    append_int(out, static_cast<std::uint64_t>(s.species[i]));
+    const auto k = static_cast<std::size_t>(s.species[i]);
+    out += k < std::size(kElements) ? kElements[k] : "X";
   } else {
     out += sp;
   }
@@ -121,6 +147,15 @@ void append_particle(std::string& out, const Snapshot& s, std::size_t i, const s
       out.push_back(' ');
       append_g17(out, x);
     }
+  }
+  if (!s.mass.empty()) {
+    out.push_back(' ');
+    append_g17(out, s.mass[i]);
+  }
+  if (!s.species.empty()) {
+    out.push_back(' ');
+    if (s.species[i] < 0) out.push_back('-');
+    append_int(out, static_cast<std::uint64_t>(std::abs(static_cast<std::int64_t>(s.species[i]))));
   }
   out.push_back('\n');
 }
@@ -328,7 +363,10 @@ const std::string* XyzFrame::find(std::string_view key) const {
   return nullptr;
 }
 
-XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
+XyzFrame parse_xyz_frame(std::string_view text, std::string_view source, int dimension) {
+  if (dimension != 2 && dimension != 3) {
+    throw XyzError("xyz: dimension must be 2 or 3, got " + std::to_string(dimension));
+  }
   Reader rd{text, std::string(source)};
   std::string_view line;
   if (!rd.next_line(line)) {
@@ -387,9 +425,13 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   }
   if (const auto* v = f.find("pbc")) {
     const auto p = split_ws(*v);
-    for (auto t : p) {
-      if (t != "T" && t != "t" && t != "True" && t != "true" && t != "1") {
-        rd.fail("pbc=\"" + *v + "\": granshear needs a periodic cell in all three directions");
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const auto t = p[k];
+      const bool on = t == "T" || t == "t" || t == "True" || t == "true" || t == "1";
+      // Hard disks (dimension 2): z may be non-periodic (granshear writes pbc="T T F").
+      if (!on && !(dimension == 2 && k == 2)) {
+        rd.fail("pbc=\"" + *v + "\": granshear needs a periodic cell in all three directions" +
+                std::string(dimension == 2 ? " (hard disks: in x and y)" : ""));
       }
     }
   }
@@ -425,6 +467,10 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   if (spc && (spc->type != 'S' || spc->count != 1)) spc = nullptr;
   const Column* ang = find_column(cols, {"omega", "angular_velocity", "angular_velocities"});
   if (ang && (ang->type != 'R' || ang->count != 3)) ang = nullptr;
+  const Column* mas = find_column(cols, {"masses", "mass"});
+  if (mas && (mas->type != 'R' || mas->count != 1)) mas = nullptr;
+  const Column* sid = find_column(cols, {"species_index"});
+  if (sid && (sid->type != 'I' || sid->count != 1)) sid = nullptr;
   const std::size_t ntok = static_cast<std::size_t>(cols.back().first + cols.back().count);
 
   // Every particle line holds at least 2 * ntok - 1 bytes: refuse a count the file cannot hold
@@ -441,6 +487,8 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   if (rad) f.radius.resize(n);
   if (spc) f.species.resize(n);
   if (ang) s.omega.resize(n);
+  if (mas) f.mass.resize(n);
+  if (sid) f.species_index.resize(n);
   std::vector<std::string_view> tok;
   for (std::size_t i = 0; i < n; ++i) {
     if (!rd.next_line(line)) {
@@ -474,6 +522,12 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
       }
     }
     if (rad) f.radius[i] = num(rad, 0);
+    if (mas) f.mass[i] = num(mas, 0);
+    if (sid) {
+      const auto v = parse_int<std::int32_t>(tok[sid->first]);
+      if (!v) rd.fail("particle " + std::to_string(i) + ": species_index is not an integer");
+      f.species_index[i] = *v;
+    }
     if (ang) {
       for (int k = 0; k < 3; ++k) s.omega[i][k] = num(ang, k);
     }
@@ -482,9 +536,10 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
 
   // Centre the cell on 0 (ours already is: Origin = -(a1 + a2 + a3) / 2) and wrap grains into
   // the primary cell [-L/2, L/2)^3 with the Lees-Edwards rule.
+  // Hard disks: the plane z = 0 stays where it is (no Origin or any Origin z).
   const Vec3 centre{origin.x + 0.5 * (lat[0] + lat[3] + lat[6]),
                     origin.y + 0.5 * (lat[1] + lat[4] + lat[7]),
-                    origin.z + 0.5 * (lat[2] + lat[5] + lat[8])};
+                    dimension == 2 ? 0.0 : origin.z + 0.5 * (lat[2] + lat[5] + lat[8])};
   const bool shift = !(centre == Vec3{0, 0, 0});
   LeesEdwards le;
   le.L = L;
@@ -497,6 +552,12 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   const double far = 1e6 * L;
   for (std::size_t i = 0; i < n; ++i) {
     Vec3& r = s.r[i];
+    if (dimension == 2 && (r.z != 0 || s.v[i].z != 0)) {
+      rd.line = 2 + i + 1;
+      rd.fail("particle " + std::to_string(i) + " has z = " + format_shortest(r.z) +
+              ", v_z = " + format_shortest(s.v[i].z) +
+              ": hard disks (dimension = 2) lie in the plane z = 0 with v_z = 0");
+    }
     if (shift) r -= centre;
     if (!(std::abs(r.x) <= far && std::abs(r.y) <= far && std::abs(r.z) <= far)) {
       rd.line = 2 + i + 1;
@@ -517,14 +578,14 @@ XyzFrame parse_xyz_frame(std::string_view text, std::string_view source) {
   return f;
 }
 
-XyzFrame read_xyz_frame(const std::filesystem::path& path) {
+XyzFrame read_xyz_frame(const std::filesystem::path& path, int dimension) {
   std::string text;
   try {
     text = read_file(path);
   } catch (const IoError& e) {
     throw XyzError(std::string("xyz: ") + e.what());
   }
-  return parse_xyz_frame(text, path.string());
+  return parse_xyz_frame(text, path.string(), dimension);
 }
 
 Snapshot read_xyz(const std::filesystem::path& path) {

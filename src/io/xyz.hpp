@@ -6,6 +6,9 @@
 //           Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 Time=t Collisions=c
 //           ShearRate=a LeesEdwardsOffset=offset pbc="T T T" [extra key=value ...]
 //   N lines: species x y z vx vy vz radius
+// (rough spheres: then omega:R:3; mixtures: each grain's radius, then masses:R:1 and, for
+// species, species_index:I:1, with the species column the chemical symbol of atomic number
+// index + 1, so that ASE reads the file)
 //
 // Lattice lists the three cell vectors a1 a2 a3 (ASE and OVITO both read it that way). The
 // Lees-Edwards offset is the x component of a2: the images above the cell are shifted by it, which
@@ -54,6 +57,10 @@ struct XyzFrame {
   std::vector<std::pair<std::string, std::string>> info;
   std::vector<std::string> species;
   std::vector<double> radius;  // empty when the file has no radius column
+  // Mixtures (docs/mixtures.md): the masses:R:1 (or mass:R:1) and species_index:I:1 columns,
+  // empty when the file has none.
+  std::vector<double> mass;
+  std::vector<std::int32_t> species_index;
 
   // Value of a comment-line key, or nullptr.
   const std::string* find(std::string_view key) const;
@@ -65,8 +72,10 @@ struct XyzFrame {
 // not centred on 0 (no Origin, as ASE writes them) are shifted to the centred convention and
 // grains outside the primary cell are wrapped with the Lees-Edwards rule. Errors are XyzError
 // messages "xyz <file>:<line>: <problem>".
-XyzFrame read_xyz_frame(const std::filesystem::path& path);
-XyzFrame parse_xyz_frame(std::string_view text, std::string_view source);
+// dimension 2 (hard disks, docs/two-dimensions.md): pbc may be "T T F", the cell's z is not
+// shifted, and every grain must have z = 0 and v_z = 0 (as granshear's 2-D snapshots have).
+XyzFrame read_xyz_frame(const std::filesystem::path& path, int dimension = 3);
+XyzFrame parse_xyz_frame(std::string_view text, std::string_view source, int dimension = 3);
 Snapshot read_xyz(const std::filesystem::path& path);
 
 }  // namespace granshear::io
