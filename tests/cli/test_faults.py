@@ -4,7 +4,8 @@
 - Kills: a run with frequent checkpoints is killed with SIGKILL at random points many times
   (and a few times exactly while a checkpoint, snapshot or trajectory file is being written),
   resumed with --resume after every kill, and must end with the same time series, profiles,
-  summary, snapshots and trajectory content as a run that was never interrupted.
+  summary, snapshots and trajectory content as a run that was never interrupted; the same,
+  with fewer kills, for a sheared run of hard disks (d = 2).
 - Damaged checkpoints: truncated, corrupted, incompatible (format version, byte order, section
   layout, other configuration), empty, not a checkpoint, a directory: each refused with exit 2
   and a message naming the file and the problem, without touching the run; the intact
@@ -35,7 +36,7 @@ import time
 import unittest
 from pathlib import Path
 
-from cli_support import RunDirTestCase
+from cli_support import RunDirTestCase, melt_and_shear
 
 EXE = os.path.abspath(os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear"))
 HERE = Path(__file__).resolve().parent
@@ -44,30 +45,41 @@ SCALE = float(os.environ.get("GRANSHEAR_FAULT_SCALE", "1"))
 SEED = int(os.environ.get("GRANSHEAR_FAULT_SEED", "2024"))
 REPORT = os.environ.get("GRANSHEAR_FAULT_REPORT")
 
-# Frequent checkpoints, samples, snapshots and frames, so that random kills land in every phase.
-KILL_CONFIG = """
+
+def kill_config(prod):
+    """Frequent checkpoints, samples, snapshots and frames, so that random kills land in every
+    phase."""
+    return melt_and_shear(200000, prod, seed=11, every_collisions=10000,
+                          snapshot_every_collisions=100000, trajectory_every_collisions=50000,
+                          checkpoint_every_collisions=20000)
+
+
+DISKS_KILL_CONFIG = """
 [system]
-N = 500
-density = 0.25
-seed = 11
+dimension = 2
+N = 224                    # 14 x 16 hexagonal
+area_fraction = 0.236
+seed = 13
 
 [[stage]]
-name = "equilibrate"
+name = "melt"
 alpha = 1.0
-collisions = 200000
+collisions = 20000
 
 [[stage]]
-name = "production"
-alpha = 0.7
+name = "sheared"
+alpha = 0.8
 shear_rate = "energy-balance"
 collisions = {prod}
 
 [output]
 every_collisions = 10000
-snapshot_every_collisions = 100000
-trajectory_every_collisions = 50000
-checkpoint_every_collisions = 20000
+snapshot_every_collisions = 500000
+trajectory_every_collisions = 250000
+checkpoint_every_collisions = 50000
+h5md = true
 """
+
 
 COLLAPSE_CONFIG = """
 [system]
@@ -126,10 +138,20 @@ class Kills(Base):
     """SIGKILL at random points, resume each time, compare with the uninterrupted run."""
 
     def test_random_sigkills_then_resume_equals_straight_run(self):
-        rng = random.Random(SEED)
         prod = int(1000000 * SCALE) // 20000 * 20000
-        cfg = self.config(KILL_CONFIG.format(prod=prod))
-        total = 200000 + prod
+        self.kill_resume_and_compare(kill_config(prod), 200000 + prod, KILLS, REPORT)
+
+    def test_random_sigkills_of_a_run_of_hard_disks(self):
+        """The same for hard disks (d = 2), their 2-D H5MD trajectory included."""
+        prod = int(3000000 * SCALE) // 50000 * 50000
+        # The delays between kills add up to about the straight run (below), so the run ends
+        # after some 8 of the 12 kills: at least 5 must land, as 10 of 30 above.
+        self.kill_resume_and_compare(DISKS_KILL_CONFIG.format(prod=prod), 20000 + prod,
+                                     min(KILLS, 12), at_least=5)
+
+    def kill_resume_and_compare(self, text, total, kills, report=None, at_least=10):
+        rng = random.Random(SEED)
+        cfg = self.config(text)
         a, b = self.dir / "a", self.dir / "b"
         t0 = time.time()
         r = run(["run", str(cfg), "--out", str(a), "--quiet"])
@@ -142,7 +164,7 @@ class Kills(Base):
                  "checkpoint_collisions": [], "straight_seconds": straight,
                  "total_collisions": total, "seed": SEED}
         # Random delays after the run is under way add up to about the whole run.
-        mean_delay = max(straight / (0.7 * max(KILLS, 1)), 0.02)
+        mean_delay = max(straight / (0.7 * max(kills, 1)), 0.02)
         while True:
             # As a user would: killed before config.toml was written, the run is started again
             # with its configuration; otherwise it is resumed.
@@ -158,7 +180,7 @@ class Kills(Base):
             ino = inode(b / "status.json")
             p = subprocess.Popen([EXE] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                  text=True)
-            if stats["kills"] >= KILLS:
+            if stats["kills"] >= kills:
                 _, err = p.communicate(timeout=600)
                 self.assertEqual(p.returncode, 0, err)
                 break
@@ -204,13 +226,13 @@ class Kills(Base):
         self.assertEqual(cc, sorted(cc))
         self.assert_same_run(a, b)
         stats["identical"] = True
-        if REPORT:
-            Path(REPORT).write_text(json.dumps(stats, indent=2) + "\n")
+        if report:
+            Path(report).write_text(json.dumps(stats, indent=2) + "\n")
         print("\nkills: %(kills)d %(kills_by_phase)s, with a temporary file present: "
               "%(kills_with_temporary_present)d %(temporaries_seen)s, resumes: %(resumes)d, "
               "restarts before the first checkpoint: %(restarted_without_checkpoint)d"
               % stats, file=sys.stderr)
-        self.assertGreaterEqual(stats["kills"], min(KILLS, 10))
+        self.assertGreaterEqual(stats["kills"], min(kills, at_least))
 
 
 # --- damaged checkpoints ------------------------------------------------------------------------
@@ -324,12 +346,12 @@ def damage_cases(good, other_config_ckpt):
 
 class DamagedCheckpoints(Base):
     def test_each_damage_is_refused_and_the_run_survives(self):
-        cfg = self.config(KILL_CONFIG.format(prod=200000))
+        cfg = self.config(kill_config(200000))
         a, b, o = self.dir / "a", self.dir / "b", self.dir / "other"
         self.assertEqual(run(["run", str(cfg), "--out", str(a), "--quiet"]).returncode, 0)
         r = run(["run", str(cfg), "--out", str(b), "--quiet", "--stop-at-collisions", "250000"])
         self.assertEqual(r.returncode, 128 + signal.SIGTERM, r.stderr)
-        other = self.config(KILL_CONFIG.format(prod=220000), "other.toml")
+        other = self.config(kill_config(220000), "other.toml")
         r = run(["run", str(other), "--out", str(o), "--quiet", "--stop-at-collisions", "250000"])
         self.assertEqual(r.returncode, 128 + signal.SIGTERM, r.stderr)
         ckpt = b / "checkpoint.bin"
@@ -388,7 +410,7 @@ class DamagedCheckpoints(Base):
         self.assertIn("no checkpoint.bin", r.stderr)
 
     def test_killed_before_the_first_checkpoint_restarts_in_place(self):
-        cfg = self.config(KILL_CONFIG.format(prod=100000))
+        cfg = self.config(kill_config(100000))
         a, b = self.dir / "a", self.dir / "b"
         self.assertEqual(run(["run", str(cfg), "--out", str(a), "--quiet"]).returncode, 0)
         self.assertEqual(run(["run", str(cfg), "--out", str(b), "--quiet",
@@ -414,7 +436,7 @@ def file_size_limit(limit):
 
 class DiskFull(Base):
     def test_write_failure_mid_run_then_resume_equals_straight_run(self):
-        cfg = self.config(KILL_CONFIG.format(prod=600000))
+        cfg = self.config(kill_config(600000))
         a, b = self.dir / "a", self.dir / "b"
         self.assertEqual(run(["run", str(cfg), "--out", str(a), "--quiet"]).returncode, 0)
         size = (a / "trajectory.h5").stat().st_size
