@@ -98,3 +98,10 @@ add_test(NAME cli_docs_describe_outputs
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_docs_describe_outputs.py)
 set_tests_properties(cli_docs_describe_outputs PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 120)
+
+# system.init_file from an H5MD trajectory's last frame: the same trajectory as from the XYZ
+# snapshot of that frame (smooth, rough, mixture, disks); bad files exit 2.
+add_test(NAME cli_h5md_init_file
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_h5md_init_file.py)
+set_tests_properties(cli_h5md_init_file PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 300)
