@@ -256,6 +256,7 @@ WriteCounts write_sweep_directory(const Plan& plan, const fs::path& dir) {
   j["base"] = plan.spec.base.string();
   j["stage"] = plan.stage_name;
   j["stage_index"] = plan.stage_index;
+  j["dimension"] = plan.dimension;
   j["base_seed"] = plan.base_seed;
   j["seed_rule"] = plan.spec.melt.reuse ? kMeltSeedRule : kSeedRule;
   j["melt_reuse"] = plan.spec.melt.reuse;

@@ -17,9 +17,16 @@ namespace granshear::apps::sweep {
 
 namespace {
 
-// Collisions per unit time of N grains at density n and temperature T (Enskog, Carnahan-Starling
-// contact value): N / 2 * 4 sqrt(pi) n chi sqrt(T) (sigma = 1).
-double collision_rate(double N, double density, double T) {
+// Collisions per unit time of N grains at density n and temperature T (Enskog, sigma = 1):
+// spheres (d = 3, Carnahan-Starling contact value) N / 2 * 4 sqrt(pi) n chi sqrt(T); disks
+// (d = 2, Henderson's contact value chi = (1 - 7 phi / 16) / (1 - phi)^2, phi = pi n / 4)
+// N / 2 * 2 sqrt(pi) n chi sqrt(T).
+double collision_rate(double N, double density, double T, int dimension) {
+  if (dimension == 2) {
+    const double phi = std::numbers::pi * density / 4.0;
+    const double chi = (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi));
+    return 0.5 * N * 2.0 * std::sqrt(std::numbers::pi) * density * chi * std::sqrt(T);
+  }
   const double phi = std::numbers::pi * density / 6.0;
   const double chi = (1.0 - phi / 2.0) / std::pow(1.0 - phi, 3);
   return 0.5 * N * 4.0 * std::sqrt(std::numbers::pi) * density * chi * std::sqrt(T);
@@ -98,6 +105,14 @@ Plan make_plan(const SweepSpec& spec, const fs::path& sweep_dir) {
   plan.stage_name = base.stages[plan.stage_index].name;
   plan.base_seed = spec.seed ? *spec.seed : base.system.seed;
 
+  plan.dimension = base.system.dimension;
+  if (spec.melt.reuse && plan.dimension == 2) {
+    fail(
+        "[melt] reuse = true is not available with dimension = 2 (hard disks): a shared melt "
+        "hands its final state to the productions through system.init_file, which 2-D runs do "
+        "not read; set melt.reuse = false (every run then melts on its own)" +
+        spec.melt.reuse_at);
+  }
   if (spec.melt.reuse && plan.stage_index == 0) {
     fail("[melt] reuse = true needs a melt: the stages before sweep.stage ('" + plan.stage_name +
          "' is the first stage of " + spec.base.string() + ")");
@@ -134,7 +149,7 @@ Plan make_plan(const SweepSpec& spec, const fs::path& sweep_dir) {
     } else if (base.system.density) {
       density = *base.system.density;
     } else if (base.system.box) {
-      density = static_cast<double>(N) / std::pow(*base.system.box, 3);
+      density = static_cast<double>(N) / std::pow(*base.system.box, plan.dimension);
     } else {
       fail(p.origin +
            ": the density is not known (the base configuration takes the box from "
@@ -184,6 +199,7 @@ Plan make_plan(const SweepSpec& spec, const fs::path& sweep_dir) {
       if (p.density) {
         sys->insert_or_assign("density", density);
         sys->erase("box");
+        sys->erase("area_fraction");  // 2-D: the sweep's density is n sigma^2
       }
       sys->insert_or_assign("seed", static_cast<std::int64_t>(run.seed));
       if (p.alpha) stage_table(root, plan.stage_index)->insert_or_assign("alpha", alpha);
@@ -197,9 +213,11 @@ Plan make_plan(const SweepSpec& spec, const fs::path& sweep_dir) {
         // The theory at the melt's temperature (an elastic melt keeps it exactly).
         const ProductionSpec& ps = spec.production;
         try {
-          const theory::StabilitySummary ss =
-              theory::stability_summary(density, alpha, static_cast<double>(N), melt_T);
-          const theory::LinearizedHydrodynamics op(density, melt_T, alpha);
+          // d = 3: k along z; d = 2: k along y (the only stationary direction of disks).
+          const theory::StabilitySummary ss = theory::stability_summary(
+              density, alpha, static_cast<double>(N), melt_T, plan.dimension);
+          const theory::LinearizedHydrodynamics op =
+              theory::LinearizedHydrodynamics::steady(density, melt_T, alpha, plan.dimension);
           run.growth_rate = ss.growth_rate;
           run.k1 = ss.k_box;
           run.N_c = ss.N_c;
@@ -220,7 +238,8 @@ Plan make_plan(const SweepSpec& spec, const fs::path& sweep_dir) {
         run.every_time =
             std::max(run.every_time, run.production_time / static_cast<double>(ps.max_samples));
         run.est_collisions =
-            collision_rate(static_cast<double>(N), density, melt_T) * run.production_time;
+            collision_rate(static_cast<double>(N), density, melt_T, plan.dimension) *
+            run.production_time;
         toml::table* st = stage_table(root, plan.stage_index);
         st->erase("collisions");
         st->insert_or_assign("time", run.production_time);

@@ -47,6 +47,7 @@ struct Plan {
   std::string stage_name;
   std::size_t stage_index = 0;
   std::uint64_t base_seed = 0;
+  int dimension = 3;  // the base configuration's system.dimension (2: hard disks)
   std::vector<Run> runs;
   std::vector<Melt> melts;
 };

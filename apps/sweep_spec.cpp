@@ -212,6 +212,7 @@ SweepSpec read_sweep_file(const fs::path& path) {
       auto b = n->value_exact<bool>();
       if (!b) fail("melt.reuse must be true or false, got " + describe(*n), n);
       s.melt.reuse = *b;
+      s.melt.reuse_at = where(*n);
     }
     if (const toml::node* n = t->get("collisions_per_particle")) {
       const double c = number_value(*n, "melt.collisions_per_particle");

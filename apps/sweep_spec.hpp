@@ -39,6 +39,7 @@ struct ResourceRule {
 // [melt]: one melt per (N, density, replica), reused by every alpha of that replica.
 struct MeltSpec {
   bool reuse = false;
+  std::string reuse_at;  // " (at file:line:col)" of melt.reuse, for messages
   std::optional<double> collisions_per_particle;  // replaces the melt stage's collisions
 };
 

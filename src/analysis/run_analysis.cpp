@@ -35,6 +35,7 @@ RunAnalysis analyse_run(const std::filesystem::path& dir, const std::string& nam
   a.N = summary.at("N").get<std::size_t>();
   a.density = summary.at("density").get<double>();
   a.box = summary.at("box").get<double>();
+  a.dimension = summary.value("dimension", 3);  // 2: hard disks, the modes along y
   const io::CsvTable table = io::read_csv(dir / "timeseries.csv");
   const std::vector<double> stage = table.column_as_double("stage");
   if (stage.empty()) throw std::runtime_error("run " + dir.string() + ": no samples");
@@ -78,7 +79,7 @@ RunAnalysis analyse_run(const std::filesystem::path& dir, const std::string& nam
   a.max_mode_ux = *std::max_element(ux_th.begin(), ux_th.end());
   const std::vector<double> w_T = window(T), w_ux = window(ux_th), w_n = window(n),
                             w_t = window(t_rel);
-  a.verdict = observables::stability_verdict({a.N, w_T, w_ux, w_n, w_t});
+  a.verdict = observables::stability_verdict({a.N, w_T, w_ux, w_n, w_t, a.dimension});
 
   // The mode that leaves its noise floor first, and its growth rate.
   std::optional<std::size_t> first;
@@ -96,9 +97,10 @@ RunAnalysis analyse_run(const std::filesystem::path& dir, const std::string& nam
     }
   }
 
-  // Theory for the same density, alpha and box (stability_summary is at T = 1).
+  // Theory for the same density, alpha and box (stability_summary is at T = 1); in d = 2 for k
+  // along y.
   const theory::StabilitySummary th =
-      theory::stability_summary(a.density, a.alpha, static_cast<double>(a.N));
+      theory::stability_summary(a.density, a.alpha, static_cast<double>(a.N), 1.0, a.dimension);
   a.k_c = th.k_c;
   a.N_c = th.N_c;
   a.alpha_c = th.alpha_c;
@@ -113,6 +115,7 @@ json to_json(const RunAnalysis& a) {
   j["name"] = a.name;
   j["dir"] = a.dir.string();
   j["N"] = a.N;
+  j["dimension"] = a.dimension;
   j["alpha"] = a.alpha;
   j["density"] = a.density;
   j["box"] = a.box;

@@ -18,6 +18,7 @@ struct RunAnalysis {
   std::string name;
   std::filesystem::path dir;
   std::size_t N = 0;
+  int dimension = 3;  // summary.json's dimension (2: hard disks; modes along y)
   double alpha = 1, density = 0, box = 0, shear_rate = 0;
   std::size_t samples = 0;  // production samples
   double production_collisions = 0, production_time = 0;

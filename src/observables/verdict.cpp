@@ -41,6 +41,9 @@ Exceed exceed(std::span<const double> x, double threshold) {
 
 StabilityVerdict stability_verdict(const VerdictInput& in) {
   if (in.N == 0) throw std::invalid_argument("stability_verdict: N must be positive");
+  if (in.dimension != 2 && in.dimension != 3)
+    throw std::invalid_argument("stability_verdict: dimension must be 2 or 3");
+  const double d = static_cast<double>(in.dimension);
   StabilityVerdict v;
   v.N = in.N;
   const double sqrtN = std::sqrt(static_cast<double>(in.N));
@@ -51,8 +54,8 @@ StabilityVerdict stability_verdict(const VerdictInput& in) {
   v.T_samples = T.count();
   v.T_mean = T.mean();
   v.T_relative_std = T.count() >= 2 ? T.relative_stddev() : 0.0;
-  v.T_relative_std_bound =
-      std::max(kTRelStdMin, kTRelStdNoiseMultiple * std::sqrt(2.0 / (3.0 * in.N)));
+  v.T_relative_std_bound = std::max(
+      kTRelStdMin, kTRelStdNoiseMultiple * std::sqrt(2.0 / (d * static_cast<double>(in.N))));
   v.unsteady_T = T.count() >= 2 && v.T_relative_std > v.T_relative_std_bound;
 
   v.ux_floor = 2.0 / sqrtN;
@@ -71,7 +74,7 @@ StabilityVerdict stability_verdict(const VerdictInput& in) {
   v.density_max = dn.max;
   v.density_structure = dn.n > 0 && dn.fraction >= fs;
 
-  v.temperature_floor = 2.0 * std::sqrt(2.0 / 3.0) / sqrtN;
+  v.temperature_floor = 2.0 * std::sqrt(2.0 / d) / sqrtN;
   v.temperature_threshold = kModeFloorMultiple * v.temperature_floor;
   const Exceed tm = exceed(in.temperature, v.temperature_threshold);
   v.temperature_samples = tm.n;

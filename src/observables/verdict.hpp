@@ -8,7 +8,8 @@
 //   density      |n(k1)| / n               (relative density mode)
 //   temperature  |T(k1)| / T               (relative temperature mode)
 // and N. Floors (ideal, fourier_modes.hpp) in these units: 2/sqrt(N) for ux and density,
-// 2 sqrt(2/3)/sqrt(N) for the temperature mode. Empty series switch their sub-criterion off.
+// 2 sqrt(2/3)/sqrt(N) for the temperature mode (2 sqrt(2/d)/sqrt(N) in d dimensions: 2/sqrt(N)
+// for disks). Empty series switch their sub-criterion off.
 //
 // Rule: unstable  iff  FLOW  and  (DENSITY or TEMPERATURE_MODE or UNSTEADY_T), where
 //   FLOW: the fraction of samples with ux_thermal > kUxThermalThreshold is at least
@@ -18,7 +19,8 @@
 //   TEMPERATURE_MODE: the fraction with temperature > kModeFloorMultiple * floor_T is at least
 //         kSustainedFraction;
 //   UNSTEADY_T: the relative std of T over the window exceeds
-//         max(kTRelStdMin, kTRelStdNoiseMultiple * sqrt(2 / (3 N))).
+//         max(kTRelStdMin, kTRelStdNoiseMultiple * sqrt(2 / (3 N))) (sqrt(2 / (d N)) in d
+//         dimensions).
 // The reasoning behind each constant is at its definition and in docs/observables.md.
 #include <cstddef>
 #include <span>
@@ -61,6 +63,9 @@ struct VerdictInput {
   std::span<const double> ux_thermal;
   std::span<const double> density;
   std::span<const double> temperature;
+  // 3: spheres; 2: hard disks (the modes are along y). The temperature floors use d degrees of
+  // freedom: 2 sqrt(2/d)/sqrt(N) for the temperature mode, sqrt(2 / (d N)) for T's relative std.
+  int dimension = 3;
 };
 
 struct StabilityVerdict {
