@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
@@ -54,26 +55,29 @@ struct Theory {
          growth_rate_T1 = NAN;
 };
 
-// Navier-Stokes (Enskog) rheology of the energy-balance state at T = 1: T/a^2 = 1 / a^2,
-// a* = a / nu0 with nu0 = (16/5) n sqrt(pi T) (observables/pressure.hpp), eta* = eta / eta0.
-void rheology_theory(double density, double alpha, Theory& t) {
+// Navier-Stokes (Enskog) rheology of the energy-balance state at T = 1 in d dimensions:
+// T/a^2 = 1 / a^2, a* = a / nu0 with nu0 = n T / eta0(T) ((16/5) n sqrt(pi T) for spheres,
+// observables/pressure.hpp; 2 n sqrt(pi T) for disks), eta* = eta / eta0.
+void rheology_theory(double density, double alpha, int dimension, Theory& t) {
   try {
-    const double a = theory::energy_balance_shear_rate(density, 1.0, alpha);
+    const double a = theory::energy_balance_shear_rate(density, 1.0, alpha, dimension);
     if (a > 0) {
       t.T_over_a2 = 1.0 / (a * a);
-      t.a_star = a / ((16.0 / 5.0) * density * std::sqrt(std::numbers::pi));
+      t.a_star = dimension == 2 ? a * theory::eta0(1.0, 2) / density
+                                : a / ((16.0 / 5.0) * density * std::sqrt(std::numbers::pi));
     }
-    t.eta_star = theory::reduced_coefficients(density, alpha).eta_star;
+    t.eta_star = theory::reduced_coefficients(density, alpha, dimension).eta_star;
   } catch (const std::exception&) {
   }
 }
 
-// The above plus the linear stability of a cube of N particles.
-Theory theory_at(double density, double alpha, double N) {
+// The above plus the linear stability of a cube (d = 3, k along z) or square (d = 2, k along y)
+// of N particles.
+Theory theory_at(double density, double alpha, double N, int dimension) {
   Theory t;
-  rheology_theory(density, alpha, t);
+  rheology_theory(density, alpha, dimension, t);
   try {
-    const theory::StabilitySummary s = theory::stability_summary(density, alpha, N);
+    const theory::StabilitySummary s = theory::stability_summary(density, alpha, N, 1.0, dimension);
     t.N_c = s.N_c;
     t.alpha_c = s.alpha_c;
     t.growth_rate_T1 = s.growth_rate;
@@ -84,10 +88,13 @@ Theory theory_at(double density, double alpha, double N) {
 
 // Largest real part of the longitudinal (n, T, u_z) block at k: the heat-mode branch that goes
 // unstable, at the run's own state (measured temperature, imposed shear rate; the base state is
-// then not exactly steady, docs/theory.md).
-double heat_mode_rate(double density, double T, double alpha, double shear_rate, double k) {
+// then not exactly steady, docs/theory.md). In d = 2 (k along y) n, T, u_x and u_y are coupled by
+// the shear and have no separate longitudinal block: the largest real part of the whole spectrum.
+double heat_mode_rate(double density, double T, double alpha, double shear_rate, double k,
+                      int dimension) {
   try {
-    const theory::LinearizedHydrodynamics op(density, T, alpha, shear_rate);
+    const theory::LinearizedHydrodynamics op(density, T, alpha, shear_rate, dimension);
+    if (dimension == 2) return theory::growth_rate(op, k);
     const Eigen::EigenSolver<Eigen::Matrix3d> es(op.longitudinal_block(k), false);
     double best = -INFINITY;
     for (int i = 0; i < 3; ++i) best = std::max(best, es.eigenvalues()[i].real());
@@ -158,6 +165,12 @@ int aggregate_command(const fs::path& dir_arg, const std::string& report_dir) {
     std::fprintf(stderr, "granshear sweep --aggregate: %s/runs.csv: %s\n", dir.c_str(), e.what());
     return kUsageExit;
   }
+  // The dimension of the sweep's runs (sweep.json; 3 for sweeps planned before it was recorded).
+  int dimension = 3;
+  try {
+    dimension = io::read_json(dir / "sweep.json").value("dimension", 3);
+  } catch (const std::exception&) {
+  }
   json runs = json::array();
   std::vector<std::string> unfinished;
   std::set<double> densities, alphas;
@@ -183,7 +196,7 @@ int aggregate_command(const fs::path& dir_arg, const std::string& report_dir) {
     const std::string state = run_state(run_dir);
     r["state"] = state;
     cost_of(run_dir, r);
-    const Theory th = theory_at(density, alpha, N);
+    const Theory th = theory_at(density, alpha, N, dimension);
     r["theory"] = {{"N_c", finite(th.N_c)},
                    {"alpha_c", finite(th.alpha_c)},
                    {"T_over_a2", finite(th.T_over_a2)},
@@ -257,8 +270,8 @@ int aggregate_command(const fs::path& dir_arg, const std::string& report_dir) {
                                   {"points", ra.growth.n_points}};
       }
       a["T_growth_window"] = finite(T_fit);
-      a["heat_mode_rate_own_state"] = finite(
-          heat_mode_rate(density, T_fit, alpha, ra.shear_rate, 2.0 * std::numbers::pi / ra.box));
+      a["heat_mode_rate_own_state"] = finite(heat_mode_rate(
+          density, T_fit, alpha, ra.shear_rate, 2.0 * std::numbers::pi / ra.box, dimension));
       r["analysis"] = a;
     } catch (const std::exception& e) {
       r["state"] = "error";
@@ -289,13 +302,13 @@ int aggregate_command(const fs::path& dir_arg, const std::string& report_dir) {
   for (double density : densities) {
     std::vector<theory::AlphaCurvePoint> curve;
     try {
-      curve = theory::critical_curve_vs_alpha(density, 241, alpha_lo);
+      curve = theory::critical_curve_vs_alpha(density, 241, alpha_lo, dimension);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "[aggregate] no theory curve at density %g: %s\n", density, e.what());
     }
     for (const auto& p : curve) {
       Theory t;
-      rheology_theory(density, p.alpha, t);
+      rheology_theory(density, p.alpha, dimension, t);
       curves.push_back({{"density", density},
                         {"alpha", p.alpha},
                         {"k_c", finite(p.k_c)},
@@ -307,11 +320,14 @@ int aggregate_command(const fs::path& dir_arg, const std::string& report_dir) {
   }
   json density_lines = json::array();
   for (double alpha : alphas) {
+    // n sigma^3 up to 0.5 (spheres), n sigma^2 up to 0.9 (disks, area fraction 0.71).
+    const double n_max = dimension == 2 ? 0.9 : 0.5;
     for (int i = 0; i <= 120; ++i) {
-      const double n = 0.01 + 0.49 * i / 120.0;
+      const double n = 0.01 + (n_max - 0.01) * i / 120.0;
       double N_c = NAN, k_c = NAN;
       try {
-        const theory::StabilitySummary s = theory::stability_summary(n, alpha, 1000.0);
+        const theory::StabilitySummary s =
+            theory::stability_summary(n, alpha, 1000.0, 1.0, dimension);
         N_c = s.N_c;
         k_c = s.k_c;
       } catch (const std::exception&) {
@@ -321,17 +337,62 @@ int aggregate_command(const fs::path& dir_arg, const std::string& report_dir) {
     }
   }
 
+  // Per (density, alpha) line of N: the theory's growth rate at k1 = 2 pi / L against the box
+  // size, 97 sizes evenly spaced in log N from a third of the smallest N to three times the
+  // largest (the size-scan figure of docs/two-dimensions.md).
+  std::map<std::pair<double, double>, std::pair<double, double>> n_range;
+  for (const json& r : runs) {
+    const auto key = std::make_pair(r["density"].get<double>(), r["alpha"].get<double>());
+    const double N = r["N"].get<double>();
+    auto [it, fresh] = n_range.try_emplace(key, N, N);
+    it->second.first = std::min(it->second.first, N);
+    it->second.second = std::max(it->second.second, N);
+  }
+  json size_lines = json::array();
+  for (const auto& [key, range] : n_range) {
+    const double lo = std::log(range.first / 3.0), hi = std::log(range.second * 3.0);
+    for (int i = 0; i <= 96; ++i) {
+      const double N = std::exp(lo + (hi - lo) * i / 96.0);
+      json p = {{"density", key.first}, {"alpha", key.second}, {"N", N}};
+      try {
+        const theory::StabilitySummary s =
+            theory::stability_summary(key.first, key.second, N, 1.0, dimension);
+        p["box_length"] = finite(s.box_length);
+        p["growth_rate_T1"] = finite(s.growth_rate);
+        p["N_c"] = finite(s.N_c);
+      } catch (const std::exception&) {
+        p["box_length"] = nullptr;
+        p["growth_rate_T1"] = nullptr;
+        p["N_c"] = nullptr;
+      }
+      size_lines.push_back(p);
+    }
+  }
+
   json out;
   out["version"] = std::string(kVersion) + " (" + kGitDescribe + ")";
   out["sweep_dir"] = dir.string();
   out["runs_total"] = runs.size();
   out["finished"] = runs.size() - unfinished.size();
   out["unfinished"] = unfinished;
+  out["dimension"] = dimension;
   out["verdict_rule"] = std::string(observables::stability_rule_text());
+  if (dimension == 2) {
+    out["verdict_rule"] =
+        out["verdict_rule"].get<std::string>() +
+        " Hard disks (d = 2): the modes are along y (k = 2 pi / L along the gradient), the "
+        "temperature mode's floor is 2 / sqrt(N) and T's noise sqrt(2 / (2 N)) (d = 2 degrees "
+        "of freedom).";
+  }
   out["theory_note"] =
-      "Enskog / Navier-Stokes (docs/theory.md): N_c = n (2 pi / k_c)^3; T/a^2 = 1 / a(T=1)^2 at "
-      "the energy-balance shear rate; eta* = eta / eta0; a* = a / nu0; growth_rate_T1 = the "
-      "largest Re lambda at k = 2 pi / L at T = 1";
+      dimension == 2
+          ? "Enskog / Navier-Stokes for hard disks (d = 2, docs/theory.md): k along y, N_c = n (2 "
+            "pi / k_c)^2 of a square box; T/a^2 = 1 / a(T=1)^2 at the d = 2 energy-balance shear "
+            "rate; eta* = eta / eta0 (eta0 = sqrt(T / pi) / 2); a* = a / nu0 (nu0 = n T / eta0); "
+            "growth_rate_T1 = the largest Re lambda at k = 2 pi / L along y at T = 1"
+          : "Enskog / Navier-Stokes (docs/theory.md): N_c = n (2 pi / k_c)^3; T/a^2 = 1 / "
+            "a(T=1)^2 at the energy-balance shear rate; eta* = eta / eta0; a* = a / nu0; "
+            "growth_rate_T1 = the largest Re lambda at k = 2 pi / L at T = 1";
   try {
     out["plan"] = io::read_json(dir / "sweep.json");
   } catch (const std::exception&) {
@@ -341,6 +402,7 @@ int aggregate_command(const fs::path& dir_arg, const std::string& report_dir) {
   out["melts"] = melts;
   out["theory_curves"] = curves;
   out["theory_density_lines"] = density_lines;
+  out["theory_size_lines"] = size_lines;
   io::write_json_atomic(dir / "analysis.json", out);
 
   if (!unfinished.empty()) {

@@ -41,6 +41,35 @@ from pathlib import Path
 
 from granshear.sweep_boundary import PointVerdict, boundary_bracket, compare_with_theory
 
+
+class Geometry:
+    """What the sweep's dimension changes in the tables and plots: spheres in a cubic cell with the
+    theory's k along z (d = 3), or hard disks in a square with k along y (d = 2)."""
+
+    def __init__(self, dimension: int = 3):
+        self.dimension = 2 if int(dimension) == 2 else 3
+        disks = self.dimension == 2
+        self.direction = "y" if disks else "z"
+        self.cell = "square" if disks else "cubic"
+        self.density = "n sigma^2" if disks else "n sigma^3"
+        self.density_tex = r"$n\sigma^2$" if disks else r"$n\sigma^3$"
+        self.nc_formula = "N_c = n (2 pi / k_c)^2" if disks else "N_c = n (2 pi / k_c)^3"
+
+    def density_text(self, n: float) -> str:
+        """'n sigma^3 = 0.25', or for disks 'n sigma^2 = 0.6 (area fraction 0.471)'."""
+        if self.dimension == 2:
+            return f"{self.density} = {n:g} (area fraction {math.pi * n / 4:.3g})"
+        return f"{self.density} = {n:g}"
+
+
+def geometry_of(data: dict) -> Geometry:
+    """The Geometry of an analysis.json (its `dimension`; 3 when absent)."""
+    dim = data.get("dimension")
+    if dim is None:
+        dim = (data.get("plan") or {}).get("dimension", 3)
+    return Geometry(dim or 3)
+
+
 SWEEP_COLUMNS = [
     "id", "N", "density", "alpha", "replica", "seed", "state", "dir", "melt",
     "planned_production_time", "every_time", "cpu_seconds", "collisions",
@@ -195,7 +224,8 @@ BOUNDARY_COLUMNS = ["density", "alpha", "points", "N_values", "kind", "N_stable"
                     "comparison", "comparison_text"]
 
 
-def boundary_rows(ensemble: list[dict], theory_nc) -> list[dict]:
+def boundary_rows(ensemble: list[dict], theory_nc, geo: Geometry | None = None) -> list[dict]:
+    geo = geo or Geometry()
     lines: dict[tuple, list[dict]] = defaultdict(list)
     for e in ensemble:
         lines[(e["density"], e["alpha"])].append(e)
@@ -205,7 +235,7 @@ def boundary_rows(ensemble: list[dict], theory_nc) -> list[dict]:
         b = boundary_bracket([PointVerdict(N=e["N"], analysed=e["analysed"],
                                            unstable=e["unstable"]) for e in pts])
         nc = theory_nc(density, alpha)
-        code, text = compare_with_theory(b, nc)
+        code, text = compare_with_theory(b, nc, geo.direction)
         out.append({"density": density, "alpha": alpha, "points": b.points,
                     "N_values": " ".join(cell(e["N"]) for e in pts), "kind": b.kind,
                     "N_stable": b.N_stable, "N_unstable": b.N_unstable, "lower": b.lower,
@@ -224,12 +254,21 @@ GROWTH_COLUMNS = ["id", "N", "density", "alpha", "growing_mode", "heat_mode_bran
                   "heat_left_noise", "heat_theory_growth_factor", "heat_measured_growth_factor"]
 
 # The modes of the longitudinal (heat-mode) branch; a u_x (or u_y) that leaves its floor first is
-# the shear's transient lift-up, not the eigen-instability (docs/reproduction.md).
+# the shear's transient lift-up, not the eigen-instability (docs/reproduction.md). In d = 2 (k along
+# y) the shear couples n, T, u_x and u_y into one block, and u_x is part of the unstable mode.
 HEAT_MODE_FIELDS = ("n", "T", "uz")
+HEAT_MODE_FIELDS_2D = ("n", "T", "ux", "uy")
+
+# Why a 2-D run has no heat-mode projection fit.
+NO_PROJECTION_2D = ("not fitted: the heat-mode projection is that of the longitudinal (n, T, u_z) "
+                    "block for k along z (d = 3); for disks (k along y) see the first departing "
+                    "mode")
 
 
-def heat_fit(sweep_dir: Path, r: dict) -> dict:
+def heat_fit(sweep_dir: Path, r: dict, geo: Geometry | None = None) -> dict:
     """The heat-mode projection growth fit of one run (granshear.heat_mode_growth), or why not."""
+    if geo is not None and geo.dimension == 2:
+        return {"heat_fit": NO_PROJECTION_2D}
     from granshear import heat_mode_growth
     run_dir = Path(r.get("dir") or "")
     if not run_dir.is_absolute():
@@ -241,7 +280,7 @@ def heat_fit(sweep_dir: Path, r: dict) -> dict:
         return {"heat_fit": f"not fitted: {e}"}
 
 
-def growth_rows(runs: list[dict], sweep_dir: Path) -> list[dict]:
+def growth_rows(runs: list[dict], sweep_dir: Path, geo: Geometry | None = None) -> list[dict]:
     """Per unstable run: the first departing mode's growth fit (from the run analysis) and the
     heat-mode projection's growth fit, each against the theory's heat-mode eigenvalue at the run's
     own state."""
@@ -252,10 +291,12 @@ def growth_rows(runs: list[dict], sweep_dir: Path) -> list[dict]:
         m, e = fnum(r.get("measured_growth_rate")), fnum(r.get("measured_growth_rate_error"))
         th = fnum(r.get("heat_mode_rate_own_state"))
         row = {k: r.get(k) for k in GROWTH_COLUMNS if k in r}
-        row["heat_mode_branch"] = r.get("growing_mode") in HEAT_MODE_FIELDS
+        fields = HEAT_MODE_FIELDS_2D if geo is not None and geo.dimension == 2 else \
+            HEAT_MODE_FIELDS
+        row["heat_mode_branch"] = r.get("growing_mode") in fields
         row["ratio"] = m / th if th != 0.0 and math.isfinite(th) else math.nan
         row["deviation_in_errors"] = (m - th) / e if e > 0 and math.isfinite(th) else math.nan
-        row.update(heat_fit(sweep_dir, r))
+        row.update(heat_fit(sweep_dir, r, geo))
         hr, ht = fnum(row.get("heat_rate")), fnum(row.get("heat_rate_theory"))
         row["heat_ratio"] = hr / ht if ht != 0.0 and math.isfinite(ht) else math.nan
         out.append(row)
@@ -300,7 +341,8 @@ def _verdict_marker(frac: float):
     return dict(marker="D", mfc="tab:orange", mec="tab:orange")
 
 
-def stability_map_png(ensemble, boundary, curves, out: Path) -> None:
+def stability_map_png(ensemble, boundary, curves, out: Path, geo: Geometry | None = None) -> None:
+    geo = geo or Geometry()
     plt = _plt()
     densities = sorted({e["density"] for e in ensemble})
     # the map's densities: those with more than one alpha
@@ -313,7 +355,8 @@ def stability_map_png(ensemble, boundary, curves, out: Path) -> None:
                     key=lambda c: c["alpha"])
         if cv:
             ax.plot([c["alpha"] for c in cv], [c["N_c"] for c in cv], "k-", lw=1.5,
-                    label=r"theory $N_c(\alpha)$")
+                    label=r"theory $N_c(\alpha)$"
+                    + (" (d = 2, k along y)" if geo.dimension == 2 else ""))
         for e in ensemble:
             if e["density"] != d or e["analysed"] == 0:
                 continue
@@ -346,7 +389,7 @@ def stability_map_png(ensemble, boundary, curves, out: Path) -> None:
         ax.set_ylim(ylo, yhi)
         ax.set_xlabel(r"$\alpha$")
         ax.set_ylabel("N")
-        ax.set_title(f"n sigma^3 = {d:g}")
+        ax.set_title(geo.density_text(d))
         ax.plot([], [], ls="none", **_verdict_marker(0), label="stable (all seeds)")
         ax.plot([], [], ls="none", **_verdict_marker(1), label="unstable (all seeds)")
         ax.plot([], [], ls="none", **_verdict_marker(0.5), label="mixed (k/n unstable)")
@@ -358,7 +401,8 @@ def stability_map_png(ensemble, boundary, curves, out: Path) -> None:
     plt.close(fig)
 
 
-def density_line_png(ensemble, boundary, lines, out: Path) -> None:
+def density_line_png(ensemble, boundary, lines, out: Path, geo: Geometry | None = None) -> None:
+    geo = geo or Geometry()
     plt = _plt()
     alphas = sorted({e["alpha"] for e in ensemble
                      if len({x["density"] for x in ensemble if x["alpha"] == e["alpha"]}) > 1})
@@ -374,7 +418,7 @@ def density_line_png(ensemble, boundary, lines, out: Path) -> None:
         none = [t["density"] for t in th if t["N_c"] is None or t["N_c"] >= 1e12]
         if none:
             ax.axvspan(min(none), max(none), color="0.9",
-                       label="theory: no instability along z")
+                       label=f"theory: no instability along {geo.direction}")
         for e in ensemble:
             if e["alpha"] != a or e["analysed"] == 0:
                 continue
@@ -393,8 +437,8 @@ def density_line_png(ensemble, boundary, lines, out: Path) -> None:
         ax.set_ylim(min(Ns) / 1.6, max(Ns) * 2.5)
         dens = [e["density"] for e in ensemble if e["alpha"] == a]
         ax.set_xlim(max(0.0, min(dens) - 0.05), max(dens) + 0.05)
-        ax.set_xlabel(r"$n\sigma^3$")
-        ax.set_ylabel("N")
+        ax.set_xlabel(geo.density_tex)
+        ax.set_ylabel("N" + (" (disks, square box)" if geo.dimension == 2 else ""))
         ax.set_title(f"alpha = {a:g}")
         ax.plot([], [], ls="none", **_verdict_marker(0), label="stable (all seeds)")
         ax.plot([], [], ls="none", **_verdict_marker(1), label="unstable (all seeds)")
@@ -432,9 +476,12 @@ def machine() -> str:
            f"{platform.system()} {platform.release()}"
 
 
-def growth_section(growth: list[dict]) -> list[str]:
+def growth_section(growth: list[dict], geo: Geometry | None = None) -> list[str]:
     """The report's growth-rate section: the heat-mode projection fit of every unstable run
     against the theory at the run's own state, and the first departing mode for reference."""
+    geo = geo or Geometry()
+    if geo.dimension == 2:
+        return growth_section_2d(growth)
     L = ["## Growth rates of unstable runs against the theory\n"]
     L.append("Measured: the growth rate of the heat-mode branch, the projection p = l . (A_n, "
              "A_T, A_uz) of the k = 2 pi / L modes on the theory's left eigenvector, fitted to "
@@ -486,10 +533,40 @@ def growth_section(growth: list[dict]) -> list[str]:
     return L
 
 
-def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
+def growth_section_2d(growth: list[dict]) -> list[str]:
+    """The growth-rate section of a sweep of hard disks: the first mode to leave its noise floor
+    and its fitted rate, against the largest real part of the d = 2 spectrum for k along y at the
+    run's own state (n, T, u_x and u_y are one coupled block there; no projection fit)."""
+    L = ["## Growth rates of unstable runs against the theory\n"]
+    L.append("Measured: the growth rate of the first k = 2 pi / L mode (along y) to leave its "
+             "noise floor, fitted by the run analysis (docs/reproduction.md). Theory: the largest "
+             "real part of the d = 2 spectrum for k along y (n, T, u_x, u_y coupled by the "
+             "shear) at the run's own state: the mean measured T over the fit window and the "
+             "imposed shear rate.\n")
+    if not growth:
+        L.append("No unstable run.")
+        L.append("")
+        return L
+    L.append("| run | first departing mode | measured rate | theory (own state) | ratio | "
+             "(measured - theory) / error | T in window |")
+    L.append("| --- | --- | --- | --- | --- | --- | --- |")
+    for r in growth:
+        L.append(f"| {r['id']} | {r.get('growing_mode') or '-'} | "
+                 f"{g(r.get('measured_growth_rate'), '.3g')} +- "
+                 f"{g(r.get('measured_growth_rate_error'), '.2g')} | "
+                 f"{g(r.get('heat_mode_rate_own_state'), '.3g')} | {g(r.get('ratio'), '.3g')} | "
+                 f"{g(r.get('deviation_in_errors'), '.3g')} | {g(r.get('T_growth_window'))} |")
+    L.append("")
+    return L
+
+
+def report_md(data, runs, ensemble, boundary, growth, cost, geo: Geometry | None = None,
+              report_name: str = "stability") -> str:
+    geo = geo or Geometry()
     plan = data.get("plan") or {}
     L = []
-    L.append("# Measured stability map of uniform shear\n")
+    L.append("# Measured stability map of uniform shear" +
+             (" of hard disks (d = 2)" if geo.dimension == 2 else "") + "\n")
     L.append("Written by `granshear sweep --aggregate` (python/granshear/sweep_aggregate.py) from "
              "the sweep directory's analysis.json; the rules are in docs/sweeps.md.\n")
     L.append("## Command and cost\n")
@@ -498,7 +575,7 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
            else sweep_file)
     L.append(f"- sweep file: `{rel}`")
     L.append(f"- command: `nice -n 19 granshear sweep {rel} --cores 1 --out DIR`, then "
-             f"`granshear sweep --aggregate DIR --report docs/stability`")
+             f"`granshear sweep --aggregate DIR --report docs/{report_name}`")
     L.append(f"- granshear: {data.get('version', '?')}")
     L.append(f"- runs: {data['finished']} of {data['runs_total']} finished; "
              f"melts: {cost['melts_finished']} of {cost['melts']}")
@@ -519,7 +596,11 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
     L.append("## The verdict rule\n")
     L.append(data.get("verdict_rule", "") + "\n")
     L.append("## Boundary per line (measured bracket against the theory)\n")
-    L.append("| n sigma^3 | alpha | points | largest stable N | smallest unstable N | bracket "
+    if geo.dimension == 2:
+        L.append("Hard disks (d = 2) in a square box of side L = sqrt(N / n); the theory's "
+                 f"{geo.nc_formula} for k along y (the gradient direction), the only direction "
+                 "uniform shear leaves stationary in 2-D.\n")
+    L.append(f"| {geo.density} | alpha | points | largest stable N | smallest unstable N | bracket "
              "| geometric mean | monotone | theory N_c | theory against bracket |")
     L.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for b in boundary:
@@ -543,7 +624,7 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
         by_alpha[e["alpha"]].add(e["density"])
     for a in sorted(x for x, ds in by_alpha.items() if len(ds) > 1):
         L.append(f"## Density line at alpha = {g(a)}\n")
-        L.append("| n sigma^3 | theory N_c(n) | measured: N (unstable / analysed) | bracket | "
+        L.append(f"| {geo.density} | theory N_c(n) | measured: N (unstable / analysed) | bracket | "
                  "theory against bracket |")
         L.append("| --- | --- | --- | --- | --- |")
         for b in (b for b in boundary if b["alpha"] == a):
@@ -552,13 +633,13 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
                              for e in sorted(pts, key=lambda e: e["N"]))
             nc = b["theory_N_c"]
             nc_text = (g(nc, ".4g") if math.isfinite(nc)
-                       else "none (k_c = 0: no instability along z)")
+                       else f"none (k_c = 0: no instability along {geo.direction})")
             L.append(f"| {g(b['density'])} | {nc_text} | {meas} | "
                      f"[{g(b['lower'], '.5g')}, {g(b['upper'], '.5g')}] | {b['comparison_text']} |")
         L.append("")
     L.append("## Points (seeds unstable)\n")
-    L.append("| n sigma^3 | N | alpha | unstable / analysed | verdict | T/a^2 | max u_x / sqrt(T) "
-             "| theory N_c | CPU s |")
+    L.append(f"| {geo.density} | N | alpha | unstable / analysed | verdict | T/a^2 "
+             "| max u_x / sqrt(T) | theory N_c | CPU s |")
     L.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for e in ensemble:
         L.append(f"| {g(e['density'])} | {g(e['N'], '.6g')} | {g(e['alpha'])} | "
@@ -566,7 +647,7 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
                  f"{g(e['T_over_a2_mean'])} | {g(e['max_ux_thermal_mean'])} | "
                  f"{g(e['theory_N_c'], '.4g')} | {g(e['cpu_seconds'], '.0f')} |")
     L.append("")
-    L.extend(growth_section(growth))
+    L.extend(growth_section(growth, geo))
     L.append("## Runs (verdict and evidence)\n")
     L.append("| run | verdict | T rel. std (bound) | max u_x / sqrt(T) (thr.) | n-mode max / thr. "
              "| T-mode max / thr. | max u_z / sqrt(T) | production time | CPU s | reason |")
@@ -584,7 +665,8 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
                  f"{(r.get('verdict_detail') or '').replace('|', '/')} |")
     L.append("")
     L.append("## Files\n")
-    L.append("stability_map.png, density_line.png, sweep.csv (every run), ensemble.csv (every "
+    L.append(("size_scan.png, " if geo.dimension == 2 else "") +
+             "stability_map.png, density_line.png, sweep.csv (every run), ensemble.csv (every "
              "point), boundary.csv (brackets), growth_rates.csv, theory_curves.csv, "
              "stability.json (all of it).\n")
     return "\n".join(L) + "\n"
@@ -595,10 +677,11 @@ def report_md(data, runs, ensemble, boundary, growth, cost) -> str:
 
 def aggregate(d: Path, report_dir: Path | None = None) -> int:
     data = json.loads((d / "analysis.json").read_text())
+    geo = geometry_of(data)
     runs = sweep_rows(data)
     ensemble = ensemble_rows(runs)
-    boundary = boundary_rows(ensemble, make_theory_nc(data))
-    growth = growth_rows(runs, d)
+    boundary = boundary_rows(ensemble, make_theory_nc(data), geo)
+    growth = growth_rows(runs, d, geo)
     curves = data.get("theory_curves", [])
     lines = data.get("theory_density_lines", [])
 
@@ -627,22 +710,32 @@ def aggregate(d: Path, report_dir: Path | None = None) -> int:
         if isinstance(x, list):
             return [clean(v) for v in x]
         return x
-    stab = {"version": data.get("version"), "plan": data.get("plan"), "cost": cost,
+    stab = {"version": data.get("version"), "dimension": geo.dimension,
+            "plan": data.get("plan"), "cost": cost,
             "machine": machine(), "verdict_rule": data.get("verdict_rule"),
             "boundary": boundary, "points": ensemble, "growth_rates": growth,
             "runs": [{k: v for k, v in r.items()} for r in runs]}
     write_text(d / "stability.json", json.dumps(clean(stab), indent=1) + "\n")
-    write_text(d / "report.md", report_md(data, runs, ensemble, boundary, growth, cost))
-    stability_map_png(ensemble, boundary, curves, d / "stability_map.png")
-    density_line_png(ensemble, boundary, lines, d / "density_line.png")
+    write_text(d / "report.md", report_md(data, runs, ensemble, boundary, growth, cost, geo,
+                                          report_dir.name if report_dir else "stability"))
+    stability_map_png(ensemble, boundary, curves, d / "stability_map.png", geo)
+    density_line_png(ensemble, boundary, lines, d / "density_line.png", geo)
+    files = ["report.md", "stability_map.png", "density_line.png", "sweep.csv", "ensemble.csv",
+             "boundary.csv", "growth_rates.csv", "theory_curves.csv", "stability.json"]
+    if geo.dimension == 2:
+        from granshear import sweep_plots
+        sweep_plots.size_scan(runs, ensemble, boundary, data.get("theory_size_lines", []),
+                              d / "size_scan.png")
+        write_csv(d / "size_scan_theory.csv",
+                  ["density", "alpha", "N", "box_length", "growth_rate_T1", "N_c"],
+                  data.get("theory_size_lines", []))
+        files += ["size_scan.png", "size_scan_theory.csv"]
 
     from granshear import sweep_plots
     rc = sweep_plots.main(["sweep_plots", str(d)])
     if report_dir is not None:
         report_dir.mkdir(parents=True, exist_ok=True)
-        for f in ("report.md", "stability_map.png", "density_line.png", "sweep.csv",
-                  "ensemble.csv", "boundary.csv", "growth_rates.csv", "theory_curves.csv",
-                  "stability.json"):
+        for f in files:
             shutil.copyfile(d / f, report_dir / f)
     print(f"[aggregate] {d}: sweep.csv ({len(runs)} runs), ensemble.csv ({len(ensemble)} points), "
           f"boundary.csv ({len(boundary)} lines), report.md, stability_map.png, "

@@ -108,10 +108,12 @@ def boundary_bracket(points: list[PointVerdict]) -> Bracket:
     return b
 
 
-def compare_with_theory(b: Bracket, N_c: float) -> tuple[str, str]:
-    """(code, sentence): where the theory's N_c lies against the measured bracket."""
+def compare_with_theory(b: Bracket, N_c: float, direction: str = "z") -> tuple[str, str]:
+    """(code, sentence): where the theory's N_c lies against the measured bracket. `direction`
+    names the wavevector the theory's N_c is for: "z" (spheres, d = 3) or "y" (disks, d = 2)."""
     if not math.isfinite(N_c) or N_c <= 0:
-        return "no-theory-boundary", "the theory predicts no instability along z at any N"
+        return ("no-theory-boundary",
+                f"the theory predicts no instability along {direction} at any N")
     lo = b.lower if math.isfinite(b.lower) else 0.0
     hi = b.upper if math.isfinite(b.upper) else math.inf
     if b.kind == "none":

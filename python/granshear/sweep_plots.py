@@ -202,6 +202,140 @@ def rheology(runs, ensemble, theory, out: Path):
     plt.close(fig)
 
 
+def _f(x) -> float:
+    try:
+        return float(x) if x not in (None, "") else math.nan
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def size_scan(runs, ensemble, boundary, theory_lines, out: Path):
+    """The size scan of hard disks (d = 2): one row per (density, alpha) line, against the box
+    side L = sqrt(N / n). Left: the fraction of seeds judged unstable per size, the measured
+    bracket and the theory's L_c for k along y, with the theory's growth rate at k1 = 2 pi / L (at
+    T = 1) on the right axis. Middle: each run's evidence for the verdict, the fractions of samples
+    with |u_x(k1)| > 0.5 sqrt(T), the density mode above 10 floors and the temperature mode above
+    10 floors (the rule needs 10 % of the flow one and of one of the others, or an unsteady T).
+    Right: each run's max |u_x(k1)| / sqrt(T) and T's relative std over its bound.
+    `runs`, `ensemble`, `boundary` are the aggregate's rows (dicts), `theory_lines` its
+    theory_size_lines."""
+    lines = sorted({(_f(e["density"]), _f(e["alpha"])) for e in ensemble})
+    if not lines:
+        lines = [(math.nan, math.nan)]
+    fig, axes = plt.subplots(len(lines), 3, figsize=(17, 4.6 * len(lines)), squeeze=False)
+    for row, (density, alpha) in zip(axes, lines):
+        def box(N):
+            return math.sqrt(N / density)
+        pts = sorted((e for e in ensemble if _f(e["density"]) == density
+                      and _f(e["alpha"]) == alpha), key=lambda e: _f(e["N"]))
+        rs = [r for r in runs if _f(r["density"]) == density and _f(r["alpha"]) == alpha
+              and r.get("analysed")]
+        b = next((b for b in boundary if _f(b["density"]) == density
+                  and _f(b["alpha"]) == alpha), None)
+        th = sorted((t for t in theory_lines if _f(t["density"]) == density
+                     and _f(t["alpha"]) == alpha), key=lambda t: _f(t["N"]))
+        nc = _f(b["theory_N_c"]) if b else math.nan
+        planned = [box(_f(e["N"])) for e in pts]
+        if math.isfinite(nc) and nc > 0:
+            planned.append(box(nc))
+        xlim = (min(planned) * 0.92, max(planned) * 1.05) if planned else None
+        # Left: unstable fraction, bracket, theory.
+        ax = row[0]
+        xs = [box(_f(e["N"])) for e in pts if e["analysed"]]
+        fr = [_f(e["unstable_fraction"]) for e in pts if e["analysed"]]
+        ax.plot(xs, fr, "o-", color="tab:red", ms=7,
+                label="measured: fraction of seeds unstable")
+        for e in pts:
+            if e["analysed"]:
+                ax.annotate(f"{e['unstable']}/{e['analysed']}", (box(_f(e["N"])),
+                            _f(e["unstable_fraction"])), textcoords="offset points",
+                            xytext=(4, 6), fontsize=7, color="0.3")
+        if b and math.isfinite(_f(b["lower"])) and math.isfinite(_f(b["upper"])):
+            ax.axvspan(box(_f(b["lower"])), box(_f(b["upper"])), color="tab:green", alpha=0.15,
+                       label=f"measured bracket: L in [{box(_f(b['lower'])):.3g}, "
+                             f"{box(_f(b['upper'])):.3g}]")
+        elif b and math.isfinite(_f(b["lower"])):
+            ax.axvspan(min(xs), box(_f(b["lower"])), color="tab:blue", alpha=0.06,
+                       label=f"measured: every seed stable up to L = {box(_f(b['lower'])):.3g}")
+        elif b and math.isfinite(_f(b["upper"])):
+            ax.axvspan(box(_f(b["upper"])), max(xs), color="tab:red", alpha=0.06,
+                       label=f"measured: every seed unstable from L = {box(_f(b['upper'])):.3g}")
+        if math.isfinite(nc) and nc > 0:
+            ax.axvline(box(nc), color="k", ls="--", lw=1.5,
+                       label=f"theory $L_c$ = {box(nc):.3g} ($N_c$ = {nc:.0f}), k along y")
+        ax.set_ylim(-0.05, 1.12)
+        if xlim:
+            ax.set_xlim(*xlim)
+        ax.set_xlabel(r"box side $L/\sigma$ (square, $L = \sqrt{N/n}$)")
+        ax.set_ylabel("fraction of seeds unstable")
+        title = (f"n$\\sigma^2$ = {density:g} (area fraction {math.pi * density / 4:.3g}), "
+                 f"$\\alpha$ = {alpha:g}")
+        ax.set_title(title, fontsize=10)
+        if th:
+            tw = ax.twinx()
+            keep = [t for t in th if xlim is None or xlim[0] <= _f(t["box_length"]) <= xlim[1]]
+            tl = [_f(t["box_length"]) for t in keep]
+            tg = [_f(t["growth_rate_T1"]) for t in keep]
+            tw.plot(tl, tg, color="0.4", lw=1.2,
+                    label=r"theory: largest Re $\lambda(k_1)$ at T = 1 (right axis)")
+            tw.axhline(0, color="0.6", lw=0.8, ls=":")
+            tw.set_ylabel(r"theory growth rate at $k_1 = 2\pi/L$  [$(T_0/m)^{1/2}/\sigma$]",
+                          fontsize=8)
+            h1, l1 = ax.get_legend_handles_labels()
+            h2, l2 = tw.get_legend_handles_labels()
+            ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper left")
+        else:
+            ax.legend(fontsize=7, loc="upper left")
+        ax.grid(alpha=0.3, which="both")
+        # Middle: the verdict's evidence per run.
+        ax = row[1]
+        for key, colour, marker, label in (
+                ("ux_fraction_above", "tab:purple", "o", r"$|u_x(k_1)| > 0.5\sqrt{T}$ (flow)"),
+                ("density_fraction_above", "tab:brown", "s", r"$|n(k_1)|/n$ > 10 floors"),
+                ("temperature_fraction_above", "tab:orange", "^",
+                 r"$|T(k_1)|/T$ > 10 floors")):
+            x = [box(_f(r["N"])) for r in rs]
+            y = [_f(r.get(key)) for r in rs]
+            ax.plot(x, y, ls="none", marker=marker, color=colour, mfc="none", ms=7, label=label)
+        ax.axhline(0.10, color="k", ls=":", lw=1, label="10 % of samples (the rule's threshold)")
+        if math.isfinite(nc) and nc > 0:
+            ax.axvline(box(nc), color="k", ls="--", lw=1.2)
+        if xlim:
+            ax.set_xlim(*xlim)
+        ax.set_ylim(-0.03, 1.03)
+        ax.set_xlabel(r"box side $L/\sigma$")
+        ax.set_ylabel("fraction of production samples above the threshold")
+        ax.set_title("verdict evidence per run (modes at $k_1 = 2\\pi/L$ along y)", fontsize=10)
+        ax.legend(fontsize=7, loc="upper left")
+        ax.grid(alpha=0.3, which="both")
+        # Right: amplitudes.
+        ax = row[2]
+        x = [box(_f(r["N"])) for r in rs]
+        ax.plot(x, [_f(r.get("max_ux_thermal")) for r in rs], "o", color="tab:purple", mfc="none",
+                ms=7, label=r"max $|u_x(k_1)|/\sqrt{T}$")
+        ax.plot(x, [_f(r.get("T_relative_std")) / _f(r.get("T_relative_std_bound")) for r in rs],
+                "d", color="tab:olive", mfc="none", ms=7,
+                label="T relative std / its bound (> 1: unsteady T)")
+        ax.plot(x, [_f(r.get("density_max")) / _f(r.get("density_threshold")) for r in rs], "s",
+                color="tab:brown", mfc="none", ms=7,
+                label=r"max $|n(k_1)|/n$ / (10 floors)")
+        ax.axhline(0.5, color="tab:purple", ls=":", lw=1, label=r"$u_x$ threshold 0.5")
+        ax.axhline(1.0, color="k", ls=":", lw=1)
+        if math.isfinite(nc) and nc > 0:
+            ax.axvline(box(nc), color="k", ls="--", lw=1.2)
+        if xlim:
+            ax.set_xlim(*xlim)
+        ax.set_yscale("log")
+        ax.set_xlabel(r"box side $L/\sigma$")
+        ax.set_ylabel("dimensionless")
+        ax.set_title("amplitudes per run (production window)", fontsize=10)
+        ax.legend(fontsize=7, loc="upper left")
+        ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(out, dpi=130)
+    plt.close(fig)
+
+
 def main(argv: list[str]) -> int:
     if len(argv) != 2:
         print(__doc__.strip().splitlines()[-1], file=sys.stderr)

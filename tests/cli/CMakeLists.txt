@@ -79,3 +79,8 @@ add_test(NAME cli_two_dimensions
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_two_dimensions.py)
 set_tests_properties(cli_two_dimensions PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 600)
+# Sweeps of hard disks (issue 19): a 2-D base plans with the d = 2 theory, melt reuse is refused,
+# and a tiny sweep runs and aggregates with the d = 2 floors and labels.
+add_test(NAME cli_sweep_2d COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_2d.py)
+set_tests_properties(cli_sweep_2d PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 300)

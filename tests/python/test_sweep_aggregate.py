@@ -89,3 +89,40 @@ def test_aggregate_writes_brackets_report_and_plots(tmp_path):
     text = (tmp_path / "report.md").read_text()
     assert "differ beyond the bracket" in text and "Density line at alpha = 0.7" in text
     assert "no instability along z" in text
+
+
+def test_aggregate_of_hard_disks_labels_d2_and_draws_the_size_scan(tmp_path):
+    """dimension = 2 (hard disks): n sigma^2 and k along y in the report and the brackets, no
+    heat-mode projection fit (it is the d = 3 longitudinal block), the size-scan figure and its
+    theory table written and copied."""
+    runs = [run(480, 0.6, 0.7, 1, "stable", 827.6), run(1512, 0.6, 0.7, 1, "stable", 827.6),
+            run(2900, 0.6, 0.7, 1, "unstable", 827.6, rate=0.0004),
+            run(2900, 0.4, 0.7, 1, "stable", None)]
+    for r in runs:
+        r["analysis"]["evidence"].update(ux_fraction_above=0.02, density_fraction_above=0.0,
+                                         temperature_fraction_above=0.0, density_max=0.1,
+                                         density_threshold=0.5, T_relative_std=0.03)
+    lines = [{"density": d, "alpha": 0.7, "N": N, "box_length": math.sqrt(N / d),
+              "growth_rate_T1": 1e-4 * (N - 828) / 828 if d == 0.6 else -1e-3, "N_c": None}
+             for d in (0.4, 0.6) for N in (200, 800, 3000, 9000)]
+    data = {"version": "test", "dimension": 2, "runs_total": 4, "finished": 4, "unfinished": [],
+            "verdict_rule": "rule", "plan": {"sweep_file": "/x/examples/size_scan_2d.toml",
+                                             "dimension": 2},
+            "runs": runs, "melts": [], "theory_curves": [], "theory_density_lines": [],
+            "theory_size_lines": lines}
+    (tmp_path / "analysis.json").write_text(json.dumps(data))
+    out = tmp_path / "two-dimensions"
+    assert aggregate(tmp_path, out) == 0
+    for f in ("size_scan.png", "size_scan_theory.csv", "report.md", "boundary.csv"):
+        assert (out / f).stat().st_size > 0, f
+    b = {float(r["density"]): r for r in csv.DictReader(open(tmp_path / "boundary.csv"))}
+    assert (float(b[0.6]["lower"]), float(b[0.6]["upper"])) == (1512, 2900)
+    assert b[0.6]["comparison"] == "theory-below"  # 828 < 1512: stable beyond the theory's N_c
+    assert b[0.4]["comparison_text"] == "the theory predicts no instability along y at any N"
+    g = list(csv.DictReader(open(tmp_path / "growth_rates.csv")))
+    assert len(g) == 1 and "k along z (d = 3)" in g[0]["heat_fit"]
+    text = (tmp_path / "report.md").read_text()
+    assert "of hard disks (d = 2)" in text and "| n sigma^2 |" in text
+    assert "--report docs/two-dimensions" in text
+    assert "no instability along y" in text and "no instability along z" not in text
+    assert json.loads((tmp_path / "stability.json").read_text())["dimension"] == 2

@@ -89,3 +89,9 @@ def test_no_theory_boundary():
     b = boundary_bracket(line((500, 2, 0)))
     assert compare_with_theory(b, math.inf)[0] == "no-theory-boundary"
     assert compare_with_theory(b, math.nan)[0] == "no-theory-boundary"
+
+
+def test_no_theory_boundary_names_the_direction():
+    b = boundary_bracket(line((500, 2, 0)))
+    assert compare_with_theory(b, math.inf)[1].endswith("along z at any N")
+    assert compare_with_theory(b, math.inf, "y")[1].endswith("along y at any N")
