@@ -309,6 +309,81 @@ def growth_rows(runs: list[dict], sweep_dir: Path, geo: Geometry | None = None) 
     return out
 
 
+# The k1 modes along y of a 2-D run whose power the mode trend follows.
+TREND_FIELDS_2D = ("n", "T", "ux", "uy")
+TREND_BLOCKS = 10
+TREND_COLUMNS = ["id", "N", "density", "alpha", "box_length", "verdict", "trend", "T_mean",
+                 "window_time", "mode_power_rate", "mode_power_rate_error", "theory_rate",
+                 "deviation_in_errors", "theory_growth_factor", "measured_growth_factor",
+                 "power_first_block", "power_last_block"]
+
+
+def mode_trend(run_dir: Path, theory_rate_T1: float) -> dict:
+    """The growth of the k1 = 2 pi / L modes along y of a 2-D run over its whole production: the
+    total normalised power P = sum_f |A_f|^2 / floor_f^2 over n, T, u_x, u_y (each field in units
+    of its noise floor, so P ~ 4 for noise), averaged over TREND_BLOCKS contiguous blocks; rate =
+    half the least-squares slope of ln <P> against the blocks' mean times, with the slope's
+    standard error (residual scatter), so that a mode growing as exp(rate t) gives rate. Against
+    the theory's growth rate at k1, taken at the run's mean temperature (rates scale as sqrt(T)):
+    theory_rate = growth_rate_T1 sqrt(T_mean)."""
+    with open(run_dir / "timeseries.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return {"trend": "no samples"}
+    last = max(int(float(r["stage"])) for r in rows)
+    rows = [r for r in rows if int(float(r["stage"])) == last]
+    if len(rows) < 4 * TREND_BLOCKS:
+        return {"trend": f"too few samples ({len(rows)})"}
+    t = [float(r["time"]) for r in rows]
+    P = []
+    for r in rows:
+        x = 0.0
+        for fld in TREND_FIELDS_2D:
+            fl = float(r[f"mode_{fld}_floor"])
+            x += (float(r[f"mode_{fld}_amp"]) / fl) ** 2 if fl > 0 else 0.0
+        P.append(x)
+    T = [float(r["T"]) for r in rows]
+    n = len(rows)
+    edges = [round(i * n / TREND_BLOCKS) for i in range(TREND_BLOCKS + 1)]
+    bt = [statistics.fmean(t[a:b]) for a, b in zip(edges, edges[1:])]
+    by = [math.log(statistics.fmean(P[a:b])) for a, b in zip(edges, edges[1:])]
+    mt, my = statistics.fmean(bt), statistics.fmean(by)
+    sxx = sum((x - mt) ** 2 for x in bt)
+    slope = sum((x - mt) * (y - my) for x, y in zip(bt, by)) / sxx
+    res = [y - my - slope * (x - mt) for x, y in zip(bt, by)]
+    err = math.sqrt(sum(e * e for e in res) / (len(bt) - 2) / sxx)
+    Tm = statistics.fmean(T)
+    rate, rate_err = slope / 2, err / 2
+    theory = theory_rate_T1 * math.sqrt(Tm) if math.isfinite(theory_rate_T1) else math.nan
+    window = t[-1] - t[0]
+    return {"trend": "ok", "T_mean": Tm, "window_time": window, "mode_power_rate": rate,
+            "mode_power_rate_error": rate_err, "theory_rate": theory,
+            "deviation_in_errors": (rate - theory) / rate_err if rate_err > 0 else math.nan,
+            "theory_growth_factor": math.exp(min(700.0, theory * window)),
+            "measured_growth_factor": math.exp(min(700.0, rate * window)),
+            "power_first_block": math.exp(by[0]), "power_last_block": math.exp(by[-1])}
+
+
+def trend_rows(data: dict, runs: list[dict], sweep_dir: Path) -> list[dict]:
+    """mode_trend of every analysed run of a 2-D sweep (size_scan_growth.csv)."""
+    theory = {r["id"]: fnum((r.get("theory") or {}).get("growth_rate_T1")) for r in data["runs"]}
+    out = []
+    for r in runs:
+        if not r["analysed"]:
+            continue
+        run_dir = Path(r.get("dir") or "")
+        if not run_dir.is_absolute():
+            run_dir = sweep_dir / run_dir
+        row = {k: r.get(k) for k in ("id", "N", "density", "alpha", "verdict")}
+        row["box_length"] = math.sqrt(fnum(r["N"]) / fnum(r["density"]))
+        try:
+            row.update(mode_trend(run_dir, theory.get(r["id"], math.nan)))
+        except (OSError, ValueError, KeyError, ZeroDivisionError) as e:
+            row["trend"] = f"not fitted: {e}"
+        out.append(row)
+    return out
+
+
 def make_theory_nc(data: dict):
     """N_c(density, alpha) from the per-run theory values (exact at the sweep's points)."""
     table = {}
@@ -724,12 +799,14 @@ def aggregate(d: Path, report_dir: Path | None = None) -> int:
              "boundary.csv", "growth_rates.csv", "theory_curves.csv", "stability.json"]
     if geo.dimension == 2:
         from granshear import sweep_plots
+        trends = trend_rows(data, runs, d)
+        write_csv(d / "size_scan_growth.csv", TREND_COLUMNS, trends)
         sweep_plots.size_scan(runs, ensemble, boundary, data.get("theory_size_lines", []),
-                              d / "size_scan.png")
+                              d / "size_scan.png", trends)
         write_csv(d / "size_scan_theory.csv",
                   ["density", "alpha", "N", "box_length", "growth_rate_T1", "N_c"],
                   data.get("theory_size_lines", []))
-        files += ["size_scan.png", "size_scan_theory.csv"]
+        files += ["size_scan.png", "size_scan_theory.csv", "size_scan_growth.csv"]
 
     from granshear import sweep_plots
     rc = sweep_plots.main(["sweep_plots", str(d)])

@@ -209,20 +209,24 @@ def _f(x) -> float:
         return math.nan
 
 
-def size_scan(runs, ensemble, boundary, theory_lines, out: Path):
+def size_scan(runs, ensemble, boundary, theory_lines, out: Path, trends=None):
     """The size scan of hard disks (d = 2): one row per (density, alpha) line, against the box
     side L = sqrt(N / n). Left: the fraction of seeds judged unstable per size, the measured
     bracket and the theory's L_c for k along y, with the theory's growth rate at k1 = 2 pi / L (at
     T = 1) on the right axis. Middle: each run's evidence for the verdict, the fractions of samples
     with |u_x(k1)| > 0.5 sqrt(T), the density mode above 10 floors and the temperature mode above
     10 floors (the rule needs 10 % of the flow one and of one of the others, or an unsteady T).
-    Right: each run's max |u_x(k1)| / sqrt(T) and T's relative std over its bound.
+    Third: each run's max |u_x(k1)| / sqrt(T) and T's relative std over its bound. Right (with
+    `trends`, granshear.sweep_aggregate.trend_rows): each run's measured growth rate of the k1
+    modes' power against the theory's growth rate at its mean temperature.
     `runs`, `ensemble`, `boundary` are the aggregate's rows (dicts), `theory_lines` its
     theory_size_lines."""
     lines = sorted({(_f(e["density"]), _f(e["alpha"])) for e in ensemble})
     if not lines:
         lines = [(math.nan, math.nan)]
-    fig, axes = plt.subplots(len(lines), 3, figsize=(17, 4.6 * len(lines)), squeeze=False)
+    ncol = 4 if trends is not None else 3
+    fig, axes = plt.subplots(len(lines), ncol, figsize=(5.8 * ncol, 4.6 * len(lines)),
+                             squeeze=False)
     for row, (density, alpha) in zip(axes, lines):
         def box(N):
             return math.sqrt(N / density)
@@ -279,6 +283,9 @@ def size_scan(runs, ensemble, boundary, theory_lines, out: Path):
             tw.plot(tl, tg, color="0.4", lw=1.2,
                     label=r"theory: largest Re $\lambda(k_1)$ at T = 1 (right axis)")
             tw.axhline(0, color="0.6", lw=0.8, ls=":")
+            gmax = max((g for g in tg if math.isfinite(g)), default=math.nan)
+            if gmax > 0:  # the growing side in view; the fast decay of small boxes clipped
+                tw.set_ylim(-1.5 * gmax, 1.5 * gmax)
             tw.set_ylabel(r"theory growth rate at $k_1 = 2\pi/L$  [$(T_0/m)^{1/2}/\sigma$]",
                           fontsize=8)
             h1, l1 = ax.get_legend_handles_labels()
@@ -331,6 +338,45 @@ def size_scan(runs, ensemble, boundary, theory_lines, out: Path):
         ax.set_title("amplitudes per run (production window)", fontsize=10)
         ax.legend(fontsize=7, loc="upper left")
         ax.grid(alpha=0.3, which="both")
+        if trends is None:
+            continue
+        # Right: measured growth rate of the k1 modes' power against the theory.
+        ax = row[3]
+        tr = [t for t in trends if _f(t["density"]) == density and _f(t["alpha"]) == alpha
+              and t.get("trend") == "ok"]
+        if th and tr:
+            Tm = sum(_f(t["T_mean"]) for t in tr) / len(tr)
+            keep = [t for t in th if xlim is None or xlim[0] <= _f(t["box_length"]) <= xlim[1]]
+            ax.plot([_f(t["box_length"]) for t in keep],
+                    [_f(t["growth_rate_T1"]) * math.sqrt(Tm) for t in keep], "k-", lw=1.5,
+                    label=f"theory: largest Re $\\lambda(k_1)$ at the runs' mean T = {Tm:.3g}")
+        for verdict, colour in (("stable", "tab:blue"), ("unstable", "tab:red")):
+            sel = [t for t in tr if t.get("verdict") == verdict]
+            if sel:
+                ax.errorbar([_f(t["box_length"]) for t in sel],
+                            [_f(t["mode_power_rate"]) for t in sel],
+                            yerr=[_f(t["mode_power_rate_error"]) for t in sel], fmt="o",
+                            color=colour, mfc="none", ms=6, capsize=3,
+                            label=f"measured ({verdict} runs): growth rate of the $k_1$ modes' "
+                                  "power / 2")
+        ax.axhline(0, color="0.6", lw=0.8, ls=":")
+        if math.isfinite(nc) and nc > 0:
+            ax.axvline(box(nc), color="k", ls="--", lw=1.2)
+        gmax = max((_f(t["growth_rate_T1"]) for t in th), default=math.nan)
+        if gmax > 0:  # the theory's growing side in view, and every measured point
+            lo, hi = -1.5 * gmax, 1.6 * gmax
+            for t in tr:
+                m, e = _f(t["mode_power_rate"]), _f(t["mode_power_rate_error"])
+                if math.isfinite(m):
+                    lo, hi = min(lo, m - 1.2 * e), max(hi, m + 1.2 * e)
+            ax.set_ylim(lo, hi)
+        if xlim:
+            ax.set_xlim(*xlim)
+        ax.set_xlabel(r"box side $L/\sigma$")
+        ax.set_ylabel(r"growth rate  [$(T_0/m)^{1/2}/\sigma$]")
+        ax.set_title("growth of the modes along y: measured against the theory", fontsize=10)
+        ax.legend(fontsize=7, loc="lower right")
+        ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out, dpi=130)
     plt.close(fig)

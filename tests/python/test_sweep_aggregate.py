@@ -126,3 +126,34 @@ def test_aggregate_of_hard_disks_labels_d2_and_draws_the_size_scan(tmp_path):
     assert "--report docs/two-dimensions" in text
     assert "no instability along y" in text and "no instability along z" not in text
     assert json.loads((tmp_path / "stability.json").read_text())["dimension"] == 2
+
+
+def test_mode_trend_measures_a_known_growth_rate(tmp_path):
+    """mode_trend (2-D size scans): modes growing as exp(r t) from their floors give rate r (the
+    power grows as exp(2 r t)); a flat series gives 0 within its error; the theory's rate is scaled
+    by sqrt(T_mean)."""
+    from granshear.sweep_aggregate import mode_trend
+    fields = ("n", "T", "ux", "uy")
+
+    def write(path, amp):
+        cols = ["stage", "time", "T"]
+        cols += [f"mode_{f}_{q}" for f in fields for q in ("amp", "floor")]
+        lines = [",".join(cols)]
+        lines.append(",".join(["0", "0", "1"] + ["0.5", "0.1"] * 4))  # the melt: ignored
+        for i in range(400):
+            t = 10.0 * i
+            lines.append(",".join(["1", repr(t), "0.81"] +
+                                  [repr(0.1 * amp(t, k)) + ",0.1" for k in range(4)]))
+        path.mkdir()
+        (path / "timeseries.csv").write_text("\n".join(lines) + "\n")
+
+    write(tmp_path / "grow", lambda t, k: (1 + 0.1 * k) * math.exp(3e-4 * t))
+    g = mode_trend(tmp_path / "grow", 5e-4)
+    assert g["trend"] == "ok"
+    assert math.isclose(g["mode_power_rate"], 3e-4, rel_tol=1e-3)
+    assert math.isclose(g["theory_rate"], 5e-4 * 0.9, rel_tol=1e-12)
+    assert math.isclose(g["window_time"], 3990.0)
+    write(tmp_path / "flat", lambda t, k: 1.0 + 0.3 * math.sin(0.37 * t + k))
+    f = mode_trend(tmp_path / "flat", 5e-4)
+    assert abs(f["mode_power_rate"]) < 3 * f["mode_power_rate_error"] + 1e-6
+    assert f["deviation_in_errors"] < -10
