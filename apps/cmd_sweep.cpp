@@ -143,9 +143,9 @@ int sweep_command(const SweepArgs& a) {
     for (const Run& r : plan.runs) run_c += std::isfinite(r.est_collisions) ? r.est_collisions : 0;
     if (plan.spec.production.set || !plan.melts.empty()) {
       // Engine speeds (BENCHMARKS.md, docs/two-dimensions.md): ~5e5 collisions per CPU second
-      // for spheres at N ~ 1e4, ~2e6 for disks (d = 2).
-      const double speed = plan.dimension == 2 ? 2e6 : 5e5;
-      const char* speed_text = plan.dimension == 2 ? "2e6" : "5e5";
+      // for spheres at N ~ 1e4, ~1e6 for disks (d = 2).
+      const double speed = plan.dimension == 2 ? 1e6 : 5e5;
+      const char* speed_text = plan.dimension == 2 ? "1e6" : "5e5";
       std::fprintf(stderr,
                    "[sweep] estimated collisions: %.3g in %zu melts + %.3g in productions (at the "
                    "melt's T; unstable runs heat up and cost more), about %.2f core-hours at %s "
