@@ -1,10 +1,10 @@
 #!/usr/bin/python3
 """The user guide describes everything a run writes and every key a configuration takes.
 
-- Outputs: short runs of smooth spheres, rough spheres and hard disks; every column of
-  timeseries.csv and profiles.csv, every key of summary.json and status.json, every group,
-  dataset and attribute name of trajectory.h5, and every XYZ property and comment key must be
-  named in docs/output-formats.md (in backticks or in one of its indented layouts; a name there
+- Outputs: short runs of smooth spheres, a binary mixture, rough spheres and hard disks; every
+  column of timeseries.csv and profiles.csv, every key of summary.json and status.json, every
+  group, dataset and attribute name of trajectory.h5, and every XYZ property and comment key must
+  be named in docs/output-formats.md (in backticks or in one of its indented layouts; a name there
   may be a pattern, `mode_<f>_y_*`, with <...> standing for one word and * for anything).
 - Keys: every key that the configuration reader allows (it lists them when it refuses an
   unknown key, so the list is the reader's own) must have its row or its dotted name in
@@ -74,8 +74,22 @@ every_collisions = 5000
 h5md = true
 """
 
+MIXTURE_RUN = SPHERES.replace("density = 0.25", "packing_fraction = 0.15").format(
+    model='model = "mixture"', stage="shear_rate = 0.5") + """
+[[species]]
+diameter = 1.0
+mass = 1.0
+fraction = 0.5
+
+[[species]]
+diameter = 0.7
+mass = 0.35
+fraction = 0.5
+"""
+
 RUNS = {
     "smooth": SPHERES.format(model="", stage='shear_rate = "energy-balance"'),
+    "mixture": MIXTURE_RUN,
     "rough": SPHERES.format(model='model = "rough"', stage="beta = 0.5\nshear_rate = 0.5"),
     "disks": DISKS,
 }
