@@ -137,7 +137,7 @@ std::vector<StageOrder> parse_stage_orders(const std::string& text) {
 
 Steadiness judge_steadiness(std::size_t N, std::span<const double> T,
                             std::span<const double> ux_thermal, std::span<const double> density,
-                            std::span<const double> temperature) {
+                            std::span<const double> temperature, int dimension) {
   Steadiness st;
   if (T.size() < kSteadyMinSamples) {
     st.reasons.push_back("too few samples to judge: " + std::to_string(T.size()) +
@@ -146,10 +146,11 @@ Steadiness judge_steadiness(std::size_t N, std::span<const double> T,
     return st;
   }
   const observables::StabilityVerdict v =
-      observables::stability_verdict({N, T, ux_thermal, density, temperature});
+      observables::stability_verdict({N, T, ux_thermal, density, temperature, dimension});
   if (v.unsteady_T) {
     st.reasons.push_back("T fluctuates: relative std over the window " + g(v.T_relative_std) +
-                         " > " + g(v.T_relative_std_bound) + " (max(0.05, 5 sqrt(2/(3N))))");
+                         " > " + g(v.T_relative_std_bound) + " (max(0.05, 5 sqrt(2/(" +
+                         std::to_string(dimension) + "N))))");
   }
   // The mode analysis's drift test: the window's halves.
   const std::size_t half = T.size() / 2;
@@ -441,7 +442,7 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
         wn.push_back(nm[r]);
         wt.push_back(tm[r] / T[r]);
       }
-      const Steadiness st = judge_steadiness(n_particles, wT, wux, wn, wt);
+      const Steadiness st = judge_steadiness(n_particles, wT, wux, wn, wt, cfg.system.dimension);
       js["steady"] = st.steady;
       js["reasons"] = st.reasons;
       js["rheology_valid"] = st.steady && a != 0;

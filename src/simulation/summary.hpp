@@ -48,7 +48,8 @@ struct Steadiness {
 };
 Steadiness judge_steadiness(std::size_t N, std::span<const double> T,
                             std::span<const double> ux_thermal, std::span<const double> density,
-                            std::span<const double> temperature);
+                            std::span<const double> temperature,
+                            int dimension = 3);  // 2: hard disks (d degrees of freedom)
 
 // The grains of a mixture (docs/mixtures.md), by original id: what summary.json's "mixture"
 // block describes. Empty diameters: identical grains.

@@ -86,6 +86,21 @@ TEST(SimulationSummary, TooFewSamplesAreNotJudgedSteady) {
   EXPECT_NE(st.reasons[0].find("too few samples to judge: 15"), std::string::npos);
 }
 
+// The bound on T's relative fluctuation counts d degrees of freedom per grain: with N = 100 a
+// relative std of 0.45 is above the spheres' bound 5 sqrt(2 / (3 N)) = 0.41 and below the
+// disks' 5 sqrt(2 / (2 N)) = 0.5.
+TEST(SimulationSummary, TemperatureBoundUsesTheDimension) {
+  const std::size_t n = 100;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Series s = steady(4000, 5);
+  for (double& t : s.T) t = 1 + 0.45 * std::sqrt(3.0) * u(rng);  // relative std 0.45
+  const sim::Steadiness spheres = sim::judge_steadiness(n, s.T, s.ux, s.n, s.Tm, 3);
+  const sim::Steadiness disks = sim::judge_steadiness(n, s.T, s.ux, s.n, s.Tm, 2);
+  EXPECT_TRUE(any_contains(spheres.reasons, "(max(0.05, 5 sqrt(2/(3N))))"));
+  EXPECT_FALSE(any_contains(disks.reasons, "T fluctuates")) << disks.reasons.front();
+}
+
 TEST(SimulationSummary, StageOrdersRoundTripThroughTheCheckpointText) {
   std::vector<sim::StageOrder> orders(2);
   orders[0].stage = 0;
