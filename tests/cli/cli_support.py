@@ -10,6 +10,20 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 COMPARE_H5 = HERE.parent / "unit" / "data" / "compare_h5.py"
 
+# The binary mixture the tests run (docs/mixtures.md): diameters 1 and 0.7, masses 1 and 0.35
+# (the same material), half of the grains each.
+BINARY_SPECIES = """
+[[species]]
+diameter = 1.0
+mass = 1.0
+fraction = 0.5
+
+[[species]]
+diameter = 0.7
+mass = 0.35
+fraction = 0.5
+"""
+
 
 def melt_and_shear(melt, prod, seed, n=500, alpha=0.7, melt_name="equilibrate", **output):
     """The text of a two-stage run: an elastic melt of `melt` collisions, then `prod` collisions at

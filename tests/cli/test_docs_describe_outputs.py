@@ -22,7 +22,7 @@ import subprocess
 import unittest
 from pathlib import Path
 
-from cli_support import RunDirTestCase
+from cli_support import BINARY_SPECIES, RunDirTestCase
 
 import h5py
 
@@ -75,17 +75,7 @@ h5md = true
 """
 
 MIXTURE_RUN = SPHERES.replace("density = 0.25", "packing_fraction = 0.15").format(
-    model='model = "mixture"', stage="shear_rate = 0.5") + """
-[[species]]
-diameter = 1.0
-mass = 1.0
-fraction = 0.5
-
-[[species]]
-diameter = 0.7
-mass = 0.35
-fraction = 0.5
-"""
+    model='model = "mixture"', stage="shear_rate = 0.5") + BINARY_SPECIES
 
 RUNS = {
     "smooth": SPHERES.format(model="", stage='shear_rate = "energy-balance"'),

@@ -15,7 +15,7 @@ import os
 import subprocess
 import unittest
 
-from cli_support import RunDirTestCase
+from cli_support import BINARY_SPECIES, RunDirTestCase
 
 import h5py
 import numpy as np
@@ -47,18 +47,6 @@ seed = 9
 name = "melt"
 alpha = 1.0
 collisions = 20000
-"""
-
-SPECIES = """
-[[species]]
-diameter = 1.0
-mass = 1.0
-fraction = 0.5
-
-[[species]]
-diameter = 0.7
-mass = 0.35
-fraction = 0.5
 """
 
 # The first run's stages: its last trajectory frame and last snapshot are at 40000 collisions.
@@ -103,7 +91,7 @@ MODELS = {
     "rough": (SPHERES.format(system='model = "rough"', stage=""), 'model = "rough"',
               "beta = 0.3"),
     "mixture": (SPHERES.replace("density = 0.3", "packing_fraction = 0.15").format(
-        system='model = "mixture"', stage="") + SPECIES, 'model = "mixture"', ""),
+        system='model = "mixture"', stage="") + BINARY_SPECIES, 'model = "mixture"', ""),
     "disks": (DISKS, "dimension = 2", ""),
 }
 

@@ -25,7 +25,7 @@ import unittest
 
 import h5py
 import numpy as np
-from cli_support import RunDirTestCase
+from cli_support import BINARY_SPECIES, RunDirTestCase
 
 EXE = os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear")
 
@@ -36,17 +36,7 @@ model = "mixture"
 packing_fraction = {phi}
 seed = 5
 {extra_system}
-
-[[species]]
-diameter = 1.0
-mass = 1.0
-fraction = 0.5
-
-[[species]]
-diameter = 0.7
-mass = 0.35
-fraction = 0.5
-
+{species}
 [[stage]]
 name = "melt"
 alpha = 1.0
@@ -69,8 +59,8 @@ checkpoint_every_collisions = 10000
 
 def config_text(phi=0.2, melt=20000, second="sheared", alpha=0.9, rate=0.5, collisions=30000,
                 every=1000, extra_system=""):
-    return BASE.format(phi=phi, melt=melt, second=second, alpha=alpha, rate=rate,
-                       collisions=collisions, every=every, extra_system=extra_system)
+    return BASE.format(species=BINARY_SPECIES, phi=phi, melt=melt, second=second, alpha=alpha,
+                       rate=rate, collisions=collisions, every=every, extra_system=extra_system)
 
 
 def run(args):
