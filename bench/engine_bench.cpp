@@ -4,13 +4,19 @@
 // is timed, in CPU seconds of this process (the machines are shared). Prints one JSON object per
 // line. peak_resident_bytes_per_particle is the process's peak resident memory (getrusage) over
 // N: with --only, that of one system; without, the largest so far. Usage:
-//   engine_bench [--quick] [--scale S] [--only NAME] [--n N] [--density D] [--list]
+//   engine_bench [--quick] [--scale S] [--only NAME] [--n N] [--density D] [--shells]
+//                [--skin S] [--span G] [--list]
 //   --quick     a tenth of the collisions (a few minutes for the whole table)
 //   --scale S   S times the default numbers of collisions
 //   --only NAME one system (see --list)
 //   --n N       N = 4 M^3 spheres instead of the system's own (e.g. 500: everything in cache,
 //               the compute floor of the same fluid); the system name gets a suffix _nN
 //   --density D the system at number density D instead (suffix _dD; bench/compare_peer.sh)
+//   --shells    smooth-sphere systems on the neighbour-shell engine (EventEngine<.., .., true>,
+//               docs/engine.md) instead of the cell engine (suffix _shells; the melt before
+//               the measurement stays on the cell engine, so both start from the same state)
+//   --skin S    the shells' skin in sigma (EngineOptions::shell_skin, default 0.3)
+//   --span G    the strain a shell lives at most under shear (shell_strain_span, default 0.1)
 // The whole table with a summary: bench/run_all.sh [--quick].
 #include <sys/resource.h>
 
@@ -84,6 +90,9 @@ struct System {
 template <class Engine>
 void measure(Engine& e, const System& sys, const std::string& name, double scale);
 
+bool g_shells = false;
+EngineOptions g_options;
+
 void run(System sys, double scale, std::int64_t n_override, double density_override) {
   std::string name = sys.name;
   if (n_override > 0) {
@@ -126,6 +135,10 @@ void run(System sys, double scale, std::int64_t n_override, double density_overr
     }
     MixtureEngine<ConstantAlpha> e(s, ConstantAlpha{sys.alpha}, Mixture{});
     measure(e, sys, name, scale);
+  } else if (sys.beta < -1 && g_shells) {
+    EventEngine<ConstantAlpha, SmoothSpheres, true> e(s, ConstantAlpha{sys.alpha}, SmoothSpheres{},
+                                                      g_options);
+    measure(e, sys, name + "_shells", scale);
   } else if (sys.beta < -1) {
     EventEngine<ConstantAlpha> e(s, ConstantAlpha{sys.alpha});
     measure(e, sys, name, scale);
@@ -133,6 +146,16 @@ void run(System sys, double scale, std::int64_t n_override, double density_overr
     maxwell_spins(s, 1.0, 0.1, 2);
     RoughEngine<ConstantAlpha> e(s, ConstantAlpha{sys.alpha}, RoughSpheres{sys.beta, 0.4});
     measure(e, sys, name, scale);
+  }
+}
+
+// Mean neighbour-list length of a shell engine (0 for the others).
+template <class Engine>
+double shell_neighbours(const Engine& e) {
+  if constexpr (requires { e.mean_shell_neighbours(); }) {
+    return e.mean_shell_neighbours();
+  } else {
+    return 0;
   }
 }
 
@@ -160,7 +183,7 @@ void measure(Engine& e, const System& sys, const std::string& name, double scale
       "\"pair_tests_per_collision\": %.2f, \"second_best_used_per_collision\": %.3f, "
       "\"bytes_per_particle\": %.1f, \"peak_resident_bytes_per_particle\": %.1f, "
       "\"temperature\": %.4f, \"target_collisions_per_cpu_second\": %.3g, "
-      "\"state_hash\": \"%016llx\"}\n",
+      "\"shell_neighbours\": %.2f, \"state_hash\": \"%016llx\"}\n",
       name.c_str(), static_cast<long long>(sys.n), sys.density,
       M_PI * sys.density / (sys.dimension == 2 ? 4 : 6), sys.alpha, sys.shear_rate, coll, cpu,
       coll / cpu, 1e9 * cpu / coll, events / coll, (st.collisions - st0.collisions) / coll,
@@ -168,7 +191,7 @@ void measure(Engine& e, const System& sys, const std::string& name, double scale
       (st.rebuilds - st0.rebuilds) / coll, (st.stale - st0.stale) / events,
       (st.pair_tests - st0.pair_tests) / coll, (st.promoted - st0.promoted) / coll,
       e.bytes_per_particle(), peak_resident_bytes() / static_cast<double>(sys.n),
-      profile_temperature(out, sys.dimension), sys.target,
+      profile_temperature(out, sys.dimension), sys.target, shell_neighbours(e),
       static_cast<unsigned long long>(state_hash(out)));
   std::fflush(stdout);
 }
@@ -200,11 +223,18 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "--density: n sigma^3 must be in (0, 1.2) (the fluid and beyond)\n");
         return 2;
       }
+    } else if (!std::strcmp(argv[k], "--shells")) {
+      g_shells = true;
+    } else if (!std::strcmp(argv[k], "--skin") && k + 1 < argc) {
+      g_options.shell_skin = std::atof(argv[++k]);
+    } else if (!std::strcmp(argv[k], "--span") && k + 1 < argc) {
+      g_options.shell_strain_span = std::atof(argv[++k]);
     } else if (!std::strcmp(argv[k], "--list")) {
       list = true;
     } else {
       std::fprintf(stderr,
-                   "usage: %s [--quick] [--scale S] [--only NAME] [--n N] [--density D] [--list]\n",
+                   "usage: %s [--quick] [--scale S] [--only NAME] [--n N] [--density D] [--shells] "
+                   "[--skin S] [--span G] [--list]\n",
                    argv[0]);
       return 2;
     }

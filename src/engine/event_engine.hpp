@@ -60,6 +60,7 @@
 #include "engine/huge_page_allocator.hpp"
 #include "engine/kinetic_integral.hpp"
 #include "engine/mixture_kernel.hpp"
+#include "engine/neighbour_shells.hpp"
 #include "engine/pair_kernel.hpp"
 #include "engine/pair_prediction.hpp"
 #include "engine/rebuild_schedule.hpp"
@@ -83,6 +84,11 @@ struct EngineOptions {
   // 2 the partner of the next collision, 4 the cells the next event will scan (the next event's
   // own record is always fetched). -1: automatic (3, measured best at N = 13500 and 256000).
   int prefetch = -1;
+  // Neighbour shells (EventEngine<Rule, Model, true> only; docs/engine.md): the skin in sigma
+  // (a shell is a ball of radius skin / 2 around a centre moving with the flow; lists hold the
+  // spheres within sigma + skin), and under shear the strain a shell lives at most.
+  double shell_skin = 0.3;
+  double shell_strain_span = 0.1;
   static constexpr std::size_t kRenumberAuto = 50000;
 };
 
@@ -123,7 +129,10 @@ enum EngineImagePart : unsigned {
   kImageSizes = 64,  // mixtures only: diameter, mass and species rows
 };
 
-template <class Rule, class Model = SmoothSpheres>
+// Shells = true: the neighbour-shell engine for dense fluids (neighbour_shells.hpp): predictions
+// test per-sphere neighbour lists instead of the cell neighbourhood, and leaving a shell replaces
+// the cell crossings. The default (false) compiles none of it.
+template <class Rule, class Model = SmoothSpheres, bool Shells = false>
 class EventEngine {
  public:
   using Id = std::int32_t;
@@ -132,6 +141,9 @@ class EventEngine {
   static constexpr int kDim = model_dimension<Model>;
   using Grid = ShearedCellGridD<kDim>;
   static constexpr bool kMix = Model::kMixture;
+  static constexpr bool kShells = Shells;
+  static_assert(!kShells || (kDim == 3 && !kMix),
+                "neighbour shells: 3-D spheres of one size only (no disks, no mixtures)");
 
   EventEngine(const SystemState& s, const Rule& rule, const EngineOptions& opt = {})
       : EventEngine(s, rule, Model{}, opt) {}
@@ -189,6 +201,11 @@ class EventEngine {
               const EngineOptions& opt = {})
       : rule_(rule), model_(model), opt_(opt) {
     check_model();
+    if constexpr (kShells) {
+      throw std::invalid_argument(
+          "engine image: the neighbour-shell engine cannot continue from an image (its shells "
+          "are not in it); continue with the cell engine");
+    }
     opt_.sigma = img.sigma;
     const std::size_t n = img.particles.size();
     if (n < 2) throw std::invalid_argument("engine image: need at least 2 particles");
@@ -253,6 +270,7 @@ class EventEngine {
   }
 
   EngineImage image() const {
+    if constexpr (kShells) refuse_image();
     const std::size_t n = p_.size();
     EngineImage img;
     img.particles.resize(n);
@@ -298,6 +316,7 @@ class EventEngine {
   // time): the scalars, and rows [begin, end) (original ids) of the per-grain arrays whose bit
   // is set in `parts` (EngineImagePart; the others left empty); `order` holds order[begin..end).
   EngineImage image(std::size_t begin, std::size_t end, unsigned parts) const {
+    if constexpr (kShells) refuse_image();
     const std::size_t n = p_.size();
     if (begin > end || end > n) throw std::out_of_range("engine: image rows out of range");
     const std::size_t m = end - begin;
@@ -464,9 +483,35 @@ class EventEngine {
     return p_.capacity() * sizeof(Particle) + ev_.capacity() * sizeof(EventNode) +
            cold_.capacity() * sizeof(Cold) + (order_.capacity() + rank_.capacity()) * sizeof(Id) +
            grid_.bytes() + queue_.bytes() + sizeof(buf_) + res_.capacity() * sizeof(double) +
-           hits_.capacity() * sizeof(Id) + omega_.capacity() * sizeof(Vec3) + mixture_bytes();
+           hits_.capacity() * sizeof(Id) + omega_.capacity() * sizeof(Vec3) + mixture_bytes() +
+           shell_bytes();
   }
   double bytes_per_particle() const { return static_cast<double>(bytes()) / p_.size(); }
+  std::size_t shell_bytes() const {
+    if constexpr (kShells) {
+      return shells_.bytes();
+    } else {
+      return 0;
+    }
+  }
+  // Neighbour shells: the mean list length (0 for the cell engine).
+  double mean_shell_neighbours() const {
+    if constexpr (kShells) {
+      return shells_.mean_count();
+    } else {
+      return 0;
+    }
+  }
+  // Neighbour shells, for the tests: "" if the lists are symmetric, every sphere is inside its
+  // shell now and every pair whose centres are within sigma + skin now (lab frame, Lees-Edwards
+  // minimum image) is listed; otherwise what is wrong. O(N^2).
+  std::string check_shells() const {
+    if constexpr (kShells) {
+      return check_shells_impl();
+    } else {
+      return "";
+    }
+  }
   std::size_t mixture_bytes() const {
     if constexpr (kMix) {
       return (mix_.diam.capacity() + mix_.mass.capacity()) * sizeof(double) +
@@ -511,6 +556,10 @@ class EventEngine {
     sheared_ = shear_rate != 0 || le_.gamma0 != 0;
     if constexpr (kMix) {
       grid_.init(L, sheared_, mix_.grid_sigma, static_cast<Id>(n));
+    } else if constexpr (kShells) {
+      const double skin = opt_.shell_skin * opt_.sigma;
+      shells_.init(n, opt_.sigma, skin, opt_.shell_strain_span, L);
+      grid_.init(L, sheared_, NeighbourShells::grid_distance(opt_.sigma, skin), static_cast<Id>(n));
     } else {
       grid_.init(L, sheared_, opt_.sigma, static_cast<Id>(n));
     }
@@ -646,8 +695,12 @@ class EventEngine {
         __builtin_prefetch(&cold_[nx], 1);
         __builtin_prefetch(&cold_[e.partner], 1);
       }
-      if (prefetch_level_ & 4) grid_.prefetch(grid_.block_around(p_[nx].cell));
-    } else if (prefetch_level_ & 4) {
+      if constexpr (kShells) {
+        if (prefetch_level_ & 4) __builtin_prefetch(shells_.list(nx));
+      } else {
+        if (prefetch_level_ & 4) grid_.prefetch(grid_.block_around(p_[nx].cell));
+      }
+    } else if (!kShells && (prefetch_level_ & 4)) {
       const Id cell = p_[nx].cell;
       grid_.prefetch(grid_.block_entering(grid_.neighbour(cell, e.face), e.face));
     }
@@ -668,6 +721,8 @@ class EventEngine {
       predict_two(k, i, j);
       schedule(i);
       schedule(j);
+    } else if constexpr (kShells) {
+      leave_shell(k, i);
     } else {
       cross(k, i);
     }
@@ -817,6 +872,13 @@ class EventEngine {
   // Full prediction for i: the 27 cells around it, and its cell exit.
   template <bool S>
   void predict_one(const PairKernel<S>& k, Id i) {
+    if constexpr (kShells) {  // the list holds every sphere i can meet before its shell ends
+      BestCandidates b;
+      scan_one(k, i, shells_.list(i), shells_.count(i), b);
+      b.store(ev_[i]);
+      set_exit(i);
+      return;
+    }
     BestCandidates b;
     const auto blk = grid_.block_around(p_[i].cell);
     Id n;
@@ -835,6 +897,21 @@ class EventEngine {
   void predict_two(const PairKernel<S>& k, Id i, Id j) {
     if constexpr (kMix) {
       predict_two_mixture(k, i, j);
+      return;
+    }
+    if constexpr (kShells) {  // each against its own list (j is in i's list and i in j's)
+      const Id* li = shells_.list(i);
+      const Id* lj = shells_.list(j);
+      const Id ni = shells_.count(i), nj = shells_.count(j);
+      prefetch(li, ni);
+      prefetch(lj, nj);
+      BestCandidates bi, bj;
+      scan_one(k, i, li, ni, bi);
+      scan_one(k, j, lj, nj, bj);
+      bi.store(ev_[i]);
+      bj.store(ev_[j]);
+      set_exit(i);
+      set_exit(j);
       return;
     }
     typename Grid::Block blk;
@@ -908,6 +985,12 @@ class EventEngine {
   }
 
   void set_exit(Id i) {
+    if constexpr (kShells) {  // leaving the shell (t_cross holds it; no face)
+      const Particle& p = p_[i];
+      ev_[i].t_cross = shells_.exit_time(i, p, le_.strain(p.t), le_.shear_rate);
+      ev_[i].face = 0;
+      return;
+    }
     const Particle& p = p_[i];
     const auto ex =
         grid_.exit(p.cell, p.position_at(t_now_), p.v, le_.strain(t_now_), le_.shear_rate);
@@ -999,6 +1082,12 @@ class EventEngine {
       e.partner = e.partner2 = -1;
       e.partner_count = e.partner_count2 = 0;
     }
+    if constexpr (kShells) {
+      rebuild_shells(k);
+      for (std::size_t i = 0; i < n; ++i) set_exit(static_cast<Id>(i));
+      reset_queue();
+      return;
+    }
     // Cell by cell: each sphere against the later members of its own cell and every member of
     // the 13 forward neighbours, so every neighbouring pair is tested once.
     const auto& dims = grid_.dims();
@@ -1041,6 +1130,125 @@ class EventEngine {
     }
     for (std::size_t i = 0; i < n; ++i) set_exit(static_cast<Id>(i));
     reset_queue();
+  }
+
+  // Neighbour shells: every sphere (all at t_now, binned by position) gets a new shell centred on
+  // it; the lists from one pass over the neighbouring cell pairs (each pair once), then every
+  // listed pair is tested once.
+  template <bool S>
+  void rebuild_shells(const PairKernel<S>& k) {
+    const std::size_t n = p_.size();
+    const double g = le_.strain(t_now_);
+    for (std::size_t i = 0; i < n; ++i)
+      shells_.set_centre(static_cast<Id>(i), p_[i], g, le_.shear_rate);
+    shells_.clear();
+    const auto& dims = grid_.dims();
+    std::vector<Id>& ids = rb_later_;
+    if (ids.size() < 2 * static_cast<std::size_t>(kBuf)) ids.resize(2 * kBuf);
+    for (int cz = 0; cz < dims[2]; ++cz) {
+      for (int cy = 0; cy < dims[1]; ++cy) {
+        for (int cx = 0; cx < dims[0]; ++cx) {
+          const Id c = Grid::pack(cx, cy, cz);
+          if (grid_.head(c) == Grid::kNone) continue;
+          Id nown = 0;
+          for (Id m = grid_.head(c); m != Grid::kNone; m = grid_.next(m)) {
+            if (static_cast<std::size_t>(nown) == ids.size()) ids.resize(2 * ids.size());
+            ids[nown++] = m;
+          }
+          std::size_t nall = static_cast<std::size_t>(nown);
+          for (const auto& blk : grid_.forward_half(c)) {
+            Id nb;
+            const Id* got = collect(blk, nb);
+            if (ids.size() < nall + static_cast<std::size_t>(nb)) ids.resize(2 * (nall + nb));
+            std::copy(got, got + nb, ids.begin() + static_cast<std::ptrdiff_t>(nall));
+            nall += static_cast<std::size_t>(nb);
+          }
+          for (Id a = 0; a < nown; ++a) {
+            for (std::size_t b = static_cast<std::size_t>(a) + 1; b < nall; ++b) {
+              if (shells_.template pair<S>(ids[a], ids[b])) shells_.link(ids[a], ids[b]);
+            }
+          }
+        }
+      }
+    }
+    // Each listed pair once (the later id from the earlier one's list).
+    std::array<Id, NeighbourShells::kCap> later;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Id ii = static_cast<Id>(i);
+      const Id* li = shells_.list(ii);
+      std::size_t m = 0;
+      for (Id q = 0, nq = shells_.count(ii); q < nq; ++q) {
+        later[m] = li[q];
+        m += li[q] > ii;
+      }
+      BestCandidates b = BestCandidates::of(ev_[i]);
+      pairs_into(k, p_[i], ii, later.data(), m, b);
+      b.store(ev_[i]);
+      stats_.pair_tests += m;
+    }
+  }
+
+  // Neighbour shells: i leaves its shell (or the shell's lifetime ends). i is brought to now, gets
+  // a new shell centred on it (its cell the centre's) and a new list, and is predicted in full.
+  template <bool S>
+  void leave_shell(const PairKernel<S>& k, Id i) {
+    ++stats_.crossings;
+    advance(i, t_now_);
+    Particle& p = p_[i];
+    shells_.unlink_all(i);
+    shells_.set_centre(i, p, le_.strain(t_now_), le_.shear_rate);
+    const Vec3& c = shells_.centre(i);
+    const Id to = grid_.cell_of(c, 0.0);  // c is in sheared coordinates already
+    if (to != p.cell) {
+      grid_.remove(i, p.cell);
+      grid_.insert(i, to);
+      p.cell = to;
+    }
+    Id n;
+    const Id* ids = collect(grid_.block_around(to), n);
+    shells_.template build<S>(i, ids, n);
+    predict_one(k, i);
+    schedule(i);
+  }
+
+  [[noreturn]] static void refuse_image() {
+    throw std::logic_error(
+        "engine: the neighbour-shell engine has no image (checkpoints need the cell engine)");
+  }
+
+  std::string check_shells_impl() const {
+    const std::size_t n = p_.size();
+    const double g = le_.strain(t_now_);
+    const double h = shells_.half_skin();
+    const double R = opt_.sigma + 2 * h;
+    std::vector<std::vector<char>> listed(n, std::vector<char>(n, 0));
+    for (std::size_t i = 0; i < n; ++i) {
+      const Id* li = shells_.list(static_cast<Id>(i));
+      for (Id q = 0; q < shells_.count(static_cast<Id>(i)); ++q) listed[i][li[q]] = 1;
+    }
+    auto lab = [&](std::size_t i) {  // the centre in the lab frame now
+      const Vec3& s = shells_.centre(static_cast<Id>(i));
+      return Vec3{s.x + g * s.y, s.y, s.z};
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3 d = p_[i].position_at(t_now_) - lab(i), dv;
+      minimum_image(d, dv, le_, g, inv_L_);
+      if (norm(d) > h * (1 + 1e-9)) {
+        return "sphere " + std::to_string(i) + " is " + std::to_string(norm(d)) +
+               " from its centre (half skin " + std::to_string(h) + ")";
+      }
+      for (std::size_t j = 0; j < n; ++j) {
+        if (i == j) continue;
+        if (listed[i][j] != listed[j][i]) return "lists not symmetric at " + std::to_string(i);
+        Vec3 dc = lab(i) - lab(j);
+        minimum_image(dc, dv, le_, g, inv_L_);
+        if (!listed[i][j] && norm(dc) <= R) {
+          return "pair " + std::to_string(i) + "," + std::to_string(j) + " has centres " +
+                 std::to_string(norm(dc)) + " apart and is not listed";
+        }
+      }
+    }
+    return "";
   }
 
   // Pairs of the rebuild (a against each of ids), offered to both spheres; most never meet, and
@@ -1184,6 +1392,10 @@ class EventEngine {
   HugeVector<double> res_;
   std::vector<Id> hits_;
   std::vector<Id> rb_later_;  // rebuild scratch
+  struct NoShells {
+    static const Id* list(Id) { return nullptr; }
+  };
+  [[no_unique_address]] std::conditional_t<kShells, NeighbourShells, NoShells> shells_;
 };
 
 }  // namespace granshear

@@ -66,13 +66,14 @@ inline oracle::Roughness roughness_of(const RoughSpheres& m) {
   return {true, m.beta, m.inertia_q};
 }
 
-template <class Rule, class Model = SmoothSpheres>
+// Shells = true: the neighbour-shell engine (src/engine/neighbour_shells.hpp).
+template <class Rule, class Model = SmoothSpheres, bool Shells = false>
 Summary compare_with_oracle(const SystemState& s0, const Rule& rule, int events,
                             const EngineOptions& opt, int per_sphere = kSegment,
                             const Model& model = {}) {
   Summary sum;
   const int segment = per_sphere * static_cast<int>(s0.size()) / 2;
-  EventEngine<Rule, Model> fast(s0, rule, model, opt);
+  EventEngine<Rule, Model, Shells> fast(s0, rule, model, opt);
   const oracle::Restitution restitution = oracle::restitution_of(rule);
   const std::size_t n = s0.size();
   while (sum.events < events) {
@@ -255,6 +256,54 @@ TEST(Oracle, RoughDiluteSheared) {
   const Summary s =
       compare_with_oracle(with_spins(testing::melted_fluid(32, 0.05, 0.5, 34), 1.0, 0.4, 4),
                           ConstantAlpha{0.9}, 3000, rebasing(40), 1, RoughSpheres{0.6, 0.4});
+  EXPECT_GE(s.wraps, 2);
+}
+
+// The neighbour-shell engine (docs/engine.md), the same checks: dense and moderately dense
+// boxes (N = 108 at n = 0.5-0.6, L = 5.7-6; N = 256 at n = 0.85, L = 6.7: 4 or more cells of
+// sigma + skin per axis), sheared and unsheared, elastic and inelastic, across rebuilds, with
+// shells that end by leaving the ball and (under shear) by their strain span.
+template <class Rule, class Model = SmoothSpheres>
+Summary with_shells(const SystemState& s0, const Rule& rule, int events, EngineOptions opt,
+                    double skin = 0.3, double span = 0.1, const Model& model = {}) {
+  opt.shell_skin = skin;
+  opt.shell_strain_span = span;
+  return compare_with_oracle<Rule, Model, true>(s0, rule, events, opt, kSegment, model);
+}
+TEST(Oracle, ShellsElasticUnshearedDense) {
+  const Summary s = with_shells(testing::melted_fluid(256, 0.85, 0.0, 51), ConstantAlpha{1.0}, 3000,
+                                rebasing(1000));
+  EXPECT_EQ(s.wraps, 0);
+  EXPECT_GE(s.rebases(), 2u);
+}
+TEST(Oracle, ShellsInelasticUnshearedSmallSkin) {
+  const Summary s = with_shells(testing::melted_fluid(108, 0.6, 0.0, 52), ConstantAlpha{0.8}, 4000,
+                                rebasing(500), 0.1);
+  EXPECT_GE(s.rebases(), 4u);
+}
+TEST(Oracle, ShellsElasticSheared) {
+  const Summary s = with_shells(testing::melted_fluid(108, 0.5, 1.0, 53), ConstantAlpha{1.0}, 3000,
+                                rebasing(150));
+  EXPECT_GE(s.wraps, 2);
+  EXPECT_GE(s.rebases(), 2u);
+}
+TEST(Oracle, ShellsInelasticShearedDenseLongSpan) {
+  const Summary s = with_shells(testing::melted_fluid(256, 0.85, 1.0, 54), ConstantAlpha{0.7}, 5000,
+                                rebasing(400), 0.2, 1.0);
+  EXPECT_GE(s.wraps, 1);
+  EXPECT_GE(s.rebases(), 2u);
+}
+TEST(Oracle, ShellsTcStrongShearRenumbered) {
+  EngineOptions opt = rebasing(100);
+  opt.renumber = 1;
+  const Summary s = with_shells(testing::melted_fluid(108, 0.5, 3.0, 55), TCModel{0.6, 0.01}, 4000,
+                                opt, 0.3, 0.5);
+  EXPECT_GE(s.wraps, 4);
+}
+TEST(Oracle, ShellsRoughSheared) {
+  const Summary s =
+      with_shells(with_spins(testing::melted_fluid(108, 0.5, 1.0, 56), 1.0, 0.4, 5),
+                  ConstantAlpha{0.8}, 3000, rebasing(150), 0.3, 0.1, RoughSpheres{0.3, 0.4});
   EXPECT_GE(s.wraps, 2);
 }
 
