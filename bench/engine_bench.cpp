@@ -5,7 +5,7 @@
 // line. peak_resident_bytes_per_particle is the process's peak resident memory (getrusage) over
 // N: with --only, that of one system; without, the largest so far. Usage:
 //   engine_bench [--quick] [--scale S] [--only NAME] [--n N] [--density D] [--shells]
-//                [--skin S] [--span G] [--list]
+//                [--skin S] [--span G] [--renumber R] [--list]
 //   --quick     a tenth of the collisions (a few minutes for the whole table)
 //   --scale S   S times the default numbers of collisions
 //   --only NAME one system (see --list)
@@ -17,6 +17,7 @@
 //               the measurement stays on the cell engine, so both start from the same state)
 //   --skin S    the shells' skin in sigma (EngineOptions::shell_skin, default 0.3)
 //   --span G    the strain a shell lives at most under shear (shell_strain_span, default 0.1)
+//   --renumber R EngineOptions::renumber for the smooth-sphere engines (-1 automatic, 0, 1)
 // The whole table with a summary: bench/run_all.sh [--quick].
 #include <sys/resource.h>
 
@@ -140,7 +141,7 @@ void run(System sys, double scale, std::int64_t n_override, double density_overr
                                                       g_options);
     measure(e, sys, name + "_shells", scale);
   } else if (sys.beta < -1) {
-    EventEngine<ConstantAlpha> e(s, ConstantAlpha{sys.alpha});
+    EventEngine<ConstantAlpha> e(s, ConstantAlpha{sys.alpha}, g_options);
     measure(e, sys, name, scale);
   } else {
     maxwell_spins(s, 1.0, 0.1, 2);
@@ -227,6 +228,8 @@ int main(int argc, char** argv) {
       g_shells = true;
     } else if (!std::strcmp(argv[k], "--skin") && k + 1 < argc) {
       g_options.shell_skin = std::atof(argv[++k]);
+    } else if (!std::strcmp(argv[k], "--renumber") && k + 1 < argc) {
+      g_options.renumber = std::atoi(argv[++k]);
     } else if (!std::strcmp(argv[k], "--span") && k + 1 < argc) {
       g_options.shell_strain_span = std::atof(argv[++k]);
     } else if (!std::strcmp(argv[k], "--list")) {
@@ -234,7 +237,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: %s [--quick] [--scale S] [--only NAME] [--n N] [--density D] [--shells] "
-                   "[--skin S] [--span G] [--list]\n",
+                   "[--skin S] [--span G] [--renumber R] [--list]\n",
                    argv[0]);
       return 2;
     }

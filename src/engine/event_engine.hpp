@@ -677,6 +677,11 @@ class EventEngine {
     if (nx == kNoId) return;
     __builtin_prefetch(&ev_[nx]);
     __builtin_prefetch(&p_[nx]);
+    if constexpr (kShells) {  // its list and centre, and its partner's (any event reads them)
+      shells_.prefetch(nx);
+      const Id q = ev_[nx].partner;
+      if (q >= 0) shells_.prefetch(q);
+    }
     if (prefetch_level_ < 1) return;
     if (prefetch_level_ & 1) {
       for (std::size_t c = 1; c <= 2; ++c) {
@@ -695,9 +700,7 @@ class EventEngine {
         __builtin_prefetch(&cold_[nx], 1);
         __builtin_prefetch(&cold_[e.partner], 1);
       }
-      if constexpr (kShells) {
-        if (prefetch_level_ & 4) __builtin_prefetch(shells_.list(nx));
-      } else {
+      if constexpr (!kShells) {
         if (prefetch_level_ & 4) grid_.prefetch(grid_.block_around(p_[nx].cell));
       }
     } else if (!kShells && (prefetch_level_ & 4)) {

@@ -52,6 +52,8 @@ class NeighbourShells {
   using Id = std::int32_t;
   // Room per list. A sphere's listed neighbours have their positions within sigma + 2 skin of it
   // (at most 54 non-overlapping spheres within 2 sigma, the FCC shells at 1, 1.41, 1.73, 2).
+  // A row of kCap ints (256 bytes, aligned): the count, then up to kCap - 1 ids; a list of up to
+  // 15 neighbours, the usual case, is one cache line with its count.
   static constexpr int kCap = 64;
   static constexpr double kMaxSkin = 0.5;  // in sigma
 
@@ -72,32 +74,38 @@ class NeighbourShells {
     L_ = L;
     inv_L_ = 1.0 / L;
     centre_.assign(n, Centre{});
-    count_.assign(n, 0);
-    list_.assign(n * kCap, -1);
+    window_.assign(n, Window{});
+    list_.assign(n * kCap, 0);
   }
 
   // Contact distance of the grid that holds the centres.
   static double grid_distance(double sigma, double skin) { return sigma + skin; }
 
-  const Id* list(Id i) const { return list_.data() + static_cast<std::size_t>(i) * kCap; }
-  Id count(Id i) const { return count_[i]; }
+  const Id* list(Id i) const { return list_.data() + static_cast<std::size_t>(i) * kCap + 1; }
+  Id count(Id i) const { return list_[static_cast<std::size_t>(i) * kCap]; }
 
   // A new shell for sphere i, whose record p is at local time t (strain g, shear rate a): the
   // centre in sheared coordinates and the window of strains its pairs are listed for.
   void set_centre(Id i, const Particle& p, double g, double a) {
-    Centre& c = centre_[i];
-    c.s = {p.r.x - g * p.r.y, p.r.y, p.r.z};
+    Centre& cc = centre_[i];
+    cc.s = {p.r.x - g * p.r.y, p.r.y, p.r.z};
+    Window& c = window_[i];
     if (a != 0) {
       const double H = span_ / std::fabs(a);
-      c.expire = p.t + H;
+      cc.expire = p.t + H;
       c.g_lo = a > 0 ? g : g + a * H;
       c.g_hi = a > 0 ? g + a * H : g;
     } else {
-      c.expire = kNever;
+      cc.expire = kNever;
       c.g_lo = c.g_hi = g;
     }
   }
   const Vec3& centre(Id i) const { return centre_[i].s; }
+  // Hints for the memory system: the row and the centre of sphere i.
+  void prefetch(Id i) const {
+    __builtin_prefetch(list_.data() + static_cast<std::size_t>(i) * kCap);
+    __builtin_prefetch(&centre_[i]);
+  }
 
   // Whether j belongs in the list of i, whose shell is newer (its strain window is used).
   // Sheared: whether the window holds a strain; false: the strain is 0 (the plain periodic cube).
@@ -105,6 +113,7 @@ class NeighbourShells {
   [[gnu::always_inline]] bool pair(Id i, Id j) const {
     const Centre& ci = centre_[i];
     const Centre& cj = centre_[j];
+    const Window& wi = window_[i];
     double dx = ci.s.x - cj.s.x, dy = ci.s.y - cj.s.y, dz = ci.s.z - cj.s.z;
     dx -= L_ * round_nearest(dx * inv_L_);
     dy -= L_ * round_nearest(dy * inv_L_);
@@ -113,7 +122,7 @@ class NeighbourShells {
     if constexpr (Sheared) {
       // min over gamma in [g_lo, g_hi] of (dx + gamma dy)^2: the ends of the window, or 0 if
       // dx + gamma dy changes sign inside it (branch-free).
-      const double e_lo = dx + ci.g_lo * dy, e_hi = dx + ci.g_hi * dy;
+      const double e_lo = dx + wi.g_lo * dy, e_hi = dx + wi.g_hi * dy;
       const double m = std::min(std::fabs(e_lo), std::fabs(e_hi));
       ex = (e_lo < 0) != (e_hi < 0) ? 0.0 : m;
     }
@@ -123,16 +132,17 @@ class NeighbourShells {
   // The list of i from candidates ids[0, n) (i may be among them), and i added to theirs.
   template <bool Sheared>
   void build(Id i, const Id* ids, Id n) {
-    Id* li = row(i);
+    for (Id m = 0; m < n; ++m) __builtin_prefetch(&centre_[ids[m]]);
+    Id* li = row(i) + 1;
     Id k = 0;
     for (Id m = 0; m < n; ++m) {
       const Id j = ids[m];
       li[k] = j;
       k += static_cast<Id>(pair<Sheared>(i, j) & (j != i));
-      if (k == kCap) [[unlikely]]
+      if (k == kCap - 1) [[unlikely]]
         overflow(i);
     }
-    count_[i] = k;
+    row(i)[0] = k;
     for (Id m = 0; m < k; ++m) push(li[m], i);
   }
 
@@ -140,6 +150,7 @@ class NeighbourShells {
   // g is the strain at p.t, a the shear rate.
   double exit_time(Id i, const Particle& p, double g, double a) const {
     const Centre& c = centre_[i];
+    const double expire = c.expire;
     double ux = (p.r.x - g * p.r.y) - c.s.x, uy = p.r.y - c.s.y, uz = p.r.z - c.s.z;
     uy -= L_ * round_nearest(uy * inv_L_);
     ux -= L_ * round_nearest(ux * inv_L_);
@@ -159,7 +170,7 @@ class NeighbourShells {
       const double sq = std::sqrt(b * b - w2 * gap);  // > |b|
       tau = b < 0 ? (sq - b) / w2 : -gap / (b + sq);
     }
-    return std::min(p.t + tau, c.expire);
+    return std::min(p.t + tau, expire);
   }
 
   // Lists: add the pair (i, j) to both; remove i from all of its neighbours' lists.
@@ -169,43 +180,50 @@ class NeighbourShells {
   }
   void unlink_all(Id i) {
     const Id* li = list(i);
-    for (Id m = 0, n = count_[i]; m < n; ++m) {
-      const Id j = li[m];
-      Id* lj = row(j);
-      const Id nj = count_[j];
-      Id k = 0;
-      for (Id q = 0; q < nj; ++q) k = lj[q] == i ? q : k;  // (branch-free search)
-      lj[k] = lj[nj - 1];
-      count_[j] = nj - 1;
+    const Id n = count(i);
+    for (Id m = 0; m < n; ++m) __builtin_prefetch(row(li[m]), 1);  // all misses at once
+    for (Id m = 0; m < n; ++m) {
+      Id* rj = row(li[m]);
+      const Id nj = rj[0];
+      Id k = 1;
+      for (Id q = 1; q <= nj; ++q) k = rj[q] == i ? q : k;  // (branch-free search)
+      rj[k] = rj[nj];
+      rj[0] = nj - 1;
     }
-    count_[i] = 0;
+    row(i)[0] = 0;
   }
-  void clear() { std::fill(count_.begin(), count_.end(), 0); }
+  void clear() {
+    for (std::size_t i = 0; i < centre_.size(); ++i) list_[i * kCap] = 0;
+  }
 
   double mean_count() const {
     double s = 0;
-    for (Id c : count_) s += c;
-    return count_.empty() ? 0 : s / static_cast<double>(count_.size());
+    for (std::size_t i = 0; i < centre_.size(); ++i) s += list_[i * kCap];
+    return centre_.empty() ? 0 : s / static_cast<double>(centre_.size());
   }
   std::size_t bytes() const {
-    return centre_.capacity() * sizeof(Centre) + count_.capacity() * sizeof(Id) +
+    return centre_.capacity() * sizeof(Centre) + window_.capacity() * sizeof(Window) +
            list_.capacity() * sizeof(Id);
   }
   double half_skin() const { return h_; }
 
  private:
-  struct Centre {
+  // What every prediction of the sphere (its exit) and every list build near it (the centre)
+  // reads, in 32 bytes; the strain window only its own list builds read.
+  struct alignas(32) Centre {
     Vec3 s;                  // sheared coordinates (constant between rebuilds)
     double expire = kNever;  // local clock: the end of the shell's lifetime
-    double g_lo = 0, g_hi = 0;
+  };
+  struct Window {
+    double g_lo = 0, g_hi = 0;  // the strains its pairs are listed for
   };
 
   Id* row(Id i) { return list_.data() + static_cast<std::size_t>(i) * kCap; }
   void push(Id i, Id j) {
-    Id& n = count_[i];
-    if (n == kCap - 1) [[unlikely]]
+    Id* r = row(i);
+    if (r[0] == kCap - 1) [[unlikely]]
       overflow(i);
-    row(i)[n++] = j;
+    r[++r[0]] = j;
   }
   [[noreturn]] static void overflow(Id i) {
     throw std::runtime_error("engine: neighbour shells: sphere " + std::to_string(i) +
@@ -215,7 +233,7 @@ class NeighbourShells {
 
   double h_ = 0, h2_ = 0, R2_ = 1, span_ = 0.1, L_ = 1, inv_L_ = 1;
   HugeVector<Centre> centre_;
-  HugeVector<Id> count_;
+  HugeVector<Window> window_;
   HugeVector<Id> list_;
 };
 
