@@ -2,7 +2,7 @@
 # granshear's engine against a peer event-driven hard-sphere code, side by side on this machine.
 #
 #   bench/compare_peer.sh PEER_DIR [--quick] [--rounds R] [--systems "N:n ..."]
-#                         [--collisions C] [--engine-bench PATH] [--out FILE]
+#                         [--collisions C] [--engine-bench PATH] [--out FILE] [--shells]
 #
 # PEER_DIR is a checkout of F. Smallenburg's EDMD (https://github.com/FSmallenburg/EDMD; its
 # subdirectories Cell, Multi and Single each hold one single-file C program whose parameters are
@@ -21,9 +21,11 @@
 # Default systems: N = 13500 at n sigma^3 = 0.25 and 0.85, N = 256000 and 1000188 at 0.25, all
 # elastic (the peer has no shear); --quick: the two N = 13500 systems and a tenth of the
 # collisions. Output: one line per run, then a Markdown table of medians with granshear / (the
-# fastest peer variant) per system, also written to FILE with --out.
+# fastest peer variant) per system, also written to FILE with --out. --shells: each round also
+# times granshear's neighbour-shell engine (engine_bench --shells, docs/engine.md), a column of
+# its own with its ratio to the fastest peer.
 set -euo pipefail
-usage() { sed -n '2,24p' "$0"; }
+usage() { sed -n '2,27p' "$0"; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 peer=$(cd "$1" && pwd) || { echo "compare_peer: no directory '$1'" >&2; exit 2; }
@@ -34,6 +36,7 @@ systems="13500:0.25 13500:0.85 256000:0.25 1000188:0.25"
 collisions=20000000
 bench=$root/build/bench/engine_bench
 out=""
+shells=0
 while (($#)); do
   case "$1" in
     --quick) systems="13500:0.25 13500:0.85"; collisions=2000000 ;;
@@ -42,6 +45,7 @@ while (($#)); do
     --collisions) collisions=$2; shift ;;
     --engine-bench) bench=$2; shift ;;
     --out) out=$2; shift ;;
+    --shells) shells=1 ;;
     *) echo "compare_peer: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
   shift
@@ -107,11 +111,11 @@ time_peer() {
   echo "$cpu ${coll:-0}"
 }
 
-granshear_rate() {  # N n -> collisions per CPU second (engine_bench's measured window)
+granshear_rate() {  # N n [engine_bench options] -> collisions per CPU second (measured window)
   local system=dilute_elastic
   local scale
   scale=$(/usr/bin/python3 -c "print($collisions / (100 * $1))")
-  "$bench" --only "$system" --n "$1" --density "$2" --scale "$scale" | /usr/bin/python3 -c \
+  "$bench" --only "$system" --n "$1" --density "$2" --scale "$scale" "${@:3}" | /usr/bin/python3 -c \
     'import json, sys; r = json.loads(sys.stdin.readline()); print(r["collisions_per_cpu_second"], r["peak_resident_bytes_per_particle"])'
 }
 
@@ -131,6 +135,10 @@ for r in $(seq "$rounds"); do
     read -r t1 t2 < <(run_times "$N" "$n")
     read -r rate rss < <(granshear_rate "$N" "$n")
     echo "$N $n granshear $rate $rss" | tee -a "$log"
+    if ((shells)); then
+      read -r rate rss < <(granshear_rate "$N" "$n" --shells)
+      echo "$N $n granshear-shells $rate" | tee -a "$log"
+    fi
     for v in "${variants[@]}"; do
       read -r c1 k1 < <(time_peer "$(build_peer "$v" "$N" "$n" "$t1")")
       read -r c2 k2 < <(time_peer "$(build_peer "$v" "$N" "$n" "$t2")")
@@ -155,17 +163,23 @@ for line in open(sys.argv[1]):
     rates[key + (f[2],)].append(float(f[3]))
     if len(f) > 4:
         rss[key].append(float(f[4]))
-variants = sorted({k[2] for k in rates} - {"granshear"})
+variants = sorted({k[2] for k in rates} - {"granshear", "granshear-shells"})
+shells = any(k[2] == "granshear-shells" for k in rates)
 head = ("| N | n sigma^3 | granshear | " + " | ".join(variants) +
-        " | fastest peer | granshear / fastest | granshear peak RSS (B/particle) |")
-lines = [head, "|" + " --- |" * (6 + len(variants))]
+        " | fastest peer | granshear / fastest | granshear peak RSS (B/particle) |" +
+        (" granshear shells | shells / fastest |" if shells else ""))
+lines = [head, "|" + " --- |" * (6 + len(variants) + (2 if shells else 0))]
 for N, n in order:
     g = statistics.median(rates[(N, n, "granshear")])
     peers = {v: statistics.median(rates[(N, n, v)]) for v in variants if (N, n, v) in rates}
     best = max(peers, key=peers.get)
     cells = " | ".join(f"{peers[v]:.3g}" for v in variants)
-    lines.append(f"| {N} | {n:g} | {g:.3g} | {cells} | {best} | {g / peers[best]:.2f} | "
-                 f"{statistics.median(rss[(N, n)]):.0f} |")
+    row = (f"| {N} | {n:g} | {g:.3g} | {cells} | {best} | {g / peers[best]:.2f} | "
+           f"{statistics.median(rss[(N, n)]):.0f} |")
+    if shells and (N, n, "granshear-shells") in rates:
+        gs = statistics.median(rates[(N, n, "granshear-shells")])
+        row += f" {gs:.3g} | {gs / peers[best]:.2f} |"
+    lines.append(row)
 text = "\n".join(lines) + "\n"
 print("\nmedians, collisions per CPU second:\n" + text)
 if sys.argv[2]:

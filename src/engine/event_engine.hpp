@@ -87,7 +87,7 @@ struct EngineOptions {
   // Neighbour shells (EventEngine<Rule, Model, true> only; docs/engine.md): the skin in sigma
   // (a shell is a ball of radius skin / 2 around a centre moving with the flow; lists hold the
   // spheres within sigma + skin), and under shear the strain a shell lives at most.
-  double shell_skin = 0.3;
+  double shell_skin = 0.5;
   double shell_strain_span = 0.1;
   static constexpr std::size_t kRenumberAuto = 50000;
 };
