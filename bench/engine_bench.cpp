@@ -16,7 +16,7 @@
 //               docs/engine.md) instead of the cell engine (suffix _shells; the melt before
 //               the measurement stays on the cell engine, so both start from the same state)
 //   --skin S    the shells' skin in sigma (EngineOptions::shell_skin, default 0.5)
-//   --span G    the strain a shell lives at most under shear (shell_strain_span, default 0.1)
+//   --span G    the strain a shell lives at most under shear (shell_strain_span, default 1)
 //   --renumber R EngineOptions::renumber for the smooth-sphere engines (-1 automatic, 0, 1)
 // The whole table with a summary: bench/run_all.sh [--quick].
 #include <sys/resource.h>

@@ -88,7 +88,7 @@ struct EngineOptions {
   // (a shell is a ball of radius skin / 2 around a centre moving with the flow; lists hold the
   // spheres within sigma + skin), and under shear the strain a shell lives at most.
   double shell_skin = 0.5;
-  double shell_strain_span = 0.1;
+  double shell_strain_span = 1.0;
   static constexpr std::size_t kRenumberAuto = 50000;
 };
 

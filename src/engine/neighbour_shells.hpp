@@ -16,7 +16,8 @@
 //
 // Exactness (why no collision is missed). Pair (i, j) is listed iff, for some strain gamma in the
 // window [g, g + a H] (ordered; g = the strain when the later of the two shells was built, H the
-// shell lifetime, span / |a|; the window is the point g without shear), |dc(gamma)| <= R with
+// shell lifetime, span / |a|; cut at |gamma| = 1/2, where the engine's strain wrap rebuilds all
+// shells; the window is the point g without shear), |dc(gamma)| <= R with
 // R = (sigma + skin)(1 + 1e-9). A shell lives until its sphere leaves the ball or its lifetime H
 // ends, whichever is first; then it is rebuilt (new centre, new list, full prediction), and every
 // rebuild of the engine (strain wrap, time rebase) rebuilds all shells. Suppose i and j touch at a
@@ -93,8 +94,11 @@ class NeighbourShells {
     if (a != 0) {
       const double H = span_ / std::fabs(a);
       cc.expire = p.t + H;
-      c.g_lo = a > 0 ? g : g + a * H;
-      c.g_hi = a > 0 ? g + a * H : g;
+      // The engine rebuilds every shell when |gamma| reaches 1/2 (the strain wrap), so the
+      // window ends there (plus a margin far above the round-off of the wrap time).
+      constexpr double kWrap = 0.5 + 1e-9;
+      c.g_lo = a > 0 ? g : std::max(g + a * H, -kWrap);
+      c.g_hi = a > 0 ? std::min(g + a * H, kWrap) : g;
     } else {
       cc.expire = kNever;
       c.g_lo = c.g_hi = g;
