@@ -28,6 +28,10 @@
 // - Hard disks (SmoothDisks, d = 2, docs/two-dimensions.md) are the smooth model with the
 //   dimension 2 as a compile-time constant: positions and velocities keep their z lanes, exactly
 //   0 (a contact normal has n_z = 0), and the cell grid has no z axis (ShearedCellGridD<2>).
+// - Neighbour shells (EventEngine<Rule, Model, true>, neighbour_shells.hpp, docs/engine.md): for
+//   dense fluids, predictions test per-sphere neighbour lists with a skin instead of the cell
+//   blocks, and leaving a shell replaces the cell crossings; the grid then holds shell centres.
+//   The default (false) compiles none of it (its trajectories are unchanged).
 // - Pieces in their own headers: the per-sphere event records (event_record.hpp), the best-pair
 //   tracker (best_pair.hpp) and the SSE2 first passes of the scans (simd_scan.hpp; the scalar
 //   forms, selected by GRANSHEAR_NO_SIMD, give the same results bit for bit).
