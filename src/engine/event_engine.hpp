@@ -921,15 +921,9 @@ class EventEngine {
       set_exit(j);
       return;
     }
-    typename Grid::Block blk;
-    if (!grid_.block_union(p_[i].cell, p_[j].cell, blk)) {
-      predict_one(k, i);
-      predict_one(k, j);
-      return;
-    }
     Id n;
-    const Id* ids = collect(blk, n);
-    prefetch(ids, n);
+    const Id* ids = gather_two(k, i, j, n);
+    if (ids == nullptr) return;
     BestCandidates bi, bj;
     const Particle& pi = p_[i];
     const Particle& pj = p_[j];
@@ -965,18 +959,28 @@ class EventEngine {
     set_exit(j);
   }
 
+  // The set-up shared by predict_two() and predict_two_mixture(): the members of the union of
+  // the neighbourhoods of i and j, prefetched; or, if their cells are not adjacent along some
+  // axis (never after a collision, kept for safety), nullptr after predicting each alone.
+  template <bool S>
+  [[gnu::always_inline]] const Id* gather_two(const PairKernel<S>& k, Id i, Id j, Id& n) {
+    typename Grid::Block blk;
+    if (!grid_.block_union(p_[i].cell, p_[j].cell, blk)) [[unlikely]] {
+      predict_one(k, i);
+      predict_one(k, j);
+      return nullptr;
+    }
+    const Id* ids = collect(blk, n);
+    prefetch(ids, n);
+    return ids;
+  }
+
   // predict_two() for mixtures: the same union of neighbourhoods, scalar per-pair tests.
   template <bool S>
   void predict_two_mixture(const PairKernel<S>& k, Id i, Id j) {
-    typename Grid::Block blk;
-    if (!grid_.block_union(p_[i].cell, p_[j].cell, blk)) {
-      predict_one(k, i);
-      predict_one(k, j);
-      return;
-    }
     Id n;
-    const Id* ids = collect(blk, n);
-    prefetch(ids, n);
+    const Id* ids = gather_two(k, i, j, n);
+    if (ids == nullptr) return;
     BestCandidates bi, bj;
     for (Id m = 0; m < n; ++m) {
       const Id c = ids[m];
