@@ -4,7 +4,7 @@
 # second, their ratio, and the shell engine's pair tests, shell exits and list length per
 # collision beside the cell engine's pair tests and cell crossings.
 #   bench/shells_ab.sh BIN SYSTEM SCALE REPS [engine_bench options for both, e.g. --density 0.95]
-# Shell options (--skin, --span) go after a literal --shells-options: BIN ... -- --skin 0.4
+# Options for the shell engine only (--skin, --span) go after a literal --: BIN ... -- --skin 0.4
 set -euo pipefail
 if [ $# -lt 4 ]; then
   echo "usage: $0 BIN SYSTEM SCALE REPS [options for both] [-- options for the shell engine]" >&2
