@@ -106,13 +106,6 @@ Plan make_plan(const SweepSpec& spec, const fs::path& sweep_dir) {
   plan.base_seed = spec.seed ? *spec.seed : base.system.seed;
 
   plan.dimension = base.system.dimension;
-  if (spec.melt.reuse && plan.dimension == 2) {
-    fail(
-        "[melt] reuse = true is not available with dimension = 2 (hard disks): a shared melt "
-        "hands its final state to the productions through system.init_file, which 2-D runs do "
-        "not read; set melt.reuse = false (every run then melts on its own)" +
-        spec.melt.reuse_at);
-  }
   if (spec.melt.reuse && plan.stage_index == 0) {
     fail("[melt] reuse = true needs a melt: the stages before sweep.stage ('" + plan.stage_name +
          "' is the first stage of " + spec.base.string() + ")");

@@ -1,9 +1,10 @@
 """`granshear sweep` with a base configuration of hard disks (`[system] dimension = 2`,
 docs/sweeps.md, docs/two-dimensions.md): the plan takes the production lengths from the d = 2
 theory for k along y (N_c = n (2 pi / k_c)^2, the growth rate at k1 = 2 pi / L of the square box),
-the sweep's density replaces the base's area_fraction, [melt] reuse is refused (exit 2, naming
-melt.reuse), and a tiny sweep of two disk runs plans, runs (through Snakemake) and aggregates with
-the d = 2 verdict floors, the d = 2 theory and the 2-D labels and size-scan figure.
+the sweep's density replaces the base's area_fraction, [melt] reuse hands each replica's melt to
+its productions through a 2-D init_file, and a tiny sweep of two disk runs plans, runs (through
+Snakemake) and aggregates with the d = 2 verdict floors, the d = 2 theory and the 2-D labels and
+size-scan figure.
 
 Needs snakemake on PATH for the run part. A few CPU seconds."""
 import csv
@@ -141,13 +142,33 @@ class Sweep2D(unittest.TestCase):
         self.assertLess(float(runs["224"]["growth_rate"]), 0)     # below N_c: stable
         self.assertGreater(float(runs["1020"]["growth_rate"]), 0)  # above N_c: grows
 
-    def test_melt_reuse_is_refused_in_2d(self):
-        r = self.sweep(SWEEP + "\n[melt]\nreuse = true\n", "--dry-run")
-        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
-        self.assertIn("[melt] reuse = true is not available with dimension = 2", r.stderr)
-        self.assertIn("melt.reuse = false", r.stderr)
-        self.assertIn("sweep.toml:", r.stderr)  # where the key is
-        self.assertFalse((self.d / "sw" / "runs.csv").exists())
+    @unittest.skipUnless(shutil.which("snakemake"), "snakemake is not on PATH")
+    def test_melt_reuse_in_2d(self):
+        """Two replicas share nothing; each production starts from its replica's melt, read back
+        from the melt's final 2-D snapshot (system.init_file in 2-D)."""
+        text = (SWEEP.replace("N = [224, 1020]", "N = [224]\nseeds = 2")
+                + "\n[melt]\nreuse = true\n")
+        r = self.sweep(text, "--cores", "1")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        sw = self.d / "sw"
+        runs = self.table("runs.csv")
+        self.assertEqual(len(runs), 2)
+        for row in runs:
+            cfg = (sw / row["config"]).read_text()
+            self.assertIn("dimension = 2", cfg)
+            self.assertIn("init_file", cfg)
+            init = cfg.split("init_file = ")[1].split("\n")[0].strip().strip("'\"")
+            self.assertIn(str(sw / "melts"), init)
+            self.assertTrue(Path(init).exists(), init)
+            # The production's first sample is the melt's final state: the same T (d = 2).
+            with open(Path(init).parent.parent / "timeseries.csv", newline="") as f:
+                melt_T = list(csv.DictReader(f))[-1]["T"]
+            out = sw / row["dir"]
+            with open(out / "timeseries.csv", newline="") as f:
+                first = next(csv.DictReader(f))
+            self.assertEqual(first["T"], melt_T)
+        a = json.loads((sw / "analysis.json").read_text())
+        self.assertEqual(a["finished"], 2)
 
     @unittest.skipUnless(shutil.which("snakemake"), "snakemake is not on PATH")
     def test_tiny_sweep_runs_and_aggregates(self):
