@@ -25,30 +25,50 @@ fraction = 0.5
 """
 
 
+def toml_value(v):
+    """A Python value as a TOML literal (strings quoted, booleans lower case)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return '"%s"' % v
+    return str(v)
+
+
+def run_config(system, stages, output=None):
+    """The TOML text of a run: the [system] keys, one [[stage]] table per dict of `stages`, the
+    [output] keys (dicts of key -> value, written in their order)."""
+    def table(header, keys):
+        return header + "\n" + "".join("%s = %s\n" % (k, toml_value(v)) for k, v in keys.items())
+    parts = [table("[system]", system)] + [table("[[stage]]", st) for st in stages]
+    if output:
+        parts.append(table("[output]", output))
+    return "\n".join(parts)
+
+
+def shear_stage(collisions, alpha=0.7, shear_rate="energy-balance", name="production"):
+    """A sheared stage (`shear_rate` a number or "energy-balance")."""
+    return {"name": name, "alpha": alpha, "shear_rate": shear_rate, "collisions": collisions}
+
+
+def melt_stage(collisions, name="melt"):
+    """An elastic stage without shear."""
+    return {"name": name, "alpha": 1.0, "collisions": collisions}
+
+
 def melt_and_shear(melt, prod, seed, n=500, alpha=0.7, melt_name="equilibrate", **output):
     """The text of a two-stage run: an elastic melt of `melt` collisions, then `prod` collisions at
     `alpha` and the energy-balance shear rate, N = n at density 0.25; `output` gives the [output]
     keys (e.g. every_collisions=10000)."""
-    lines = "".join("%s = %s\n" % kv for kv in output.items())
-    return f"""
-[system]
-N = {n}
-density = 0.25
-seed = {seed}
+    return run_config({"N": n, "density": 0.25, "seed": seed},
+                      [melt_stage(melt, melt_name), shear_stage(prod, alpha)], output)
 
-[[stage]]
-name = "{melt_name}"
-alpha = 1.0
-collisions = {melt}
 
-[[stage]]
-name = "production"
-alpha = {alpha}
-shear_rate = "energy-balance"
-collisions = {prod}
-
-[output]
-{lines}"""
+def disks_melt_and_shear(melt, prod, seed, alpha=0.9, shear_rate="energy-balance", n=224,
+                         area_fraction=0.236, **output):
+    """The same for hard disks (docs/two-dimensions.md): N = n (224 is a 14 x 16 hexagonal start)
+    at `area_fraction` (0.236: n sigma^2 = 0.3), a melt named "melt", then a stage "sheared"."""
+    return run_config({"dimension": 2, "N": n, "area_fraction": area_fraction, "seed": seed},
+                      [melt_stage(melt), shear_stage(prod, alpha, shear_rate, "sheared")], output)
 
 
 class RunDirTestCase(unittest.TestCase):

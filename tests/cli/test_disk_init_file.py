@@ -11,47 +11,20 @@ import subprocess
 import unittest
 
 import numpy as np
-from cli_support import RunDirTestCase
+from cli_support import RunDirTestCase, melt_stage, run_config, shear_stage
 
 EXE = os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear")
 
-CONFIG = """
-[system]
-dimension = 2
-N = 224
-area_fraction = 0.236
-seed = 5
+SHEARED = shear_stage(10000, alpha=0.9, shear_rate=0.2, name="sheared")
+OUTPUT = {"every_collisions": 1000}
+CONFIG = run_config({"dimension": 2, "N": 224, "area_fraction": 0.236, "seed": 5},
+                    [melt_stage(10000), SHEARED], OUTPUT)
 
-[[stage]]
-name = "melt"
-alpha = 1.0
-collisions = 10000
 
-[[stage]]
-name = "sheared"
-alpha = 0.9
-shear_rate = 0.2
-collisions = 10000
-
-[output]
-every_collisions = 1000
-"""
-
-FROM_FILE = """
-[system]
-dimension = 2
-init_file = "%s"
-%s
-
-[[stage]]
-name = "sheared"
-alpha = 0.9
-shear_rate = 0.2
-collisions = 10000
-
-[output]
-every_collisions = 1000
-"""
+def from_file(path, **system):
+    """The sheared stage of CONFIG, started from the state in `path` (more [system] keys in
+    `system`)."""
+    return run_config({"dimension": 2, "init_file": str(path), **system}, [SHEARED], OUTPUT)
 
 
 def run(args):
@@ -71,7 +44,7 @@ class DiskInitFile(RunDirTestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         melt_end = a / "snapshots" / "snapshot_000000010000.xyz"
         self.assertIn('pbc="T T F"', melt_end.read_text().splitlines()[1])
-        cfg = self.config(FROM_FILE % (melt_end, ""), "b.toml")
+        cfg = self.config(from_file(melt_end), "b.toml")
         r = run(["run", str(cfg), "--out", str(b), "--quiet"])
         self.assertEqual(r.returncode, 0, r.stderr)
         ta, tb = read_csv(a / "timeseries.csv"), read_csv(b / "timeseries.csv")
@@ -98,10 +71,10 @@ class DiskInitFile(RunDirTestCase):
         off_plane = self.dir / "off.xyz"
         off_plane.write_text("\n".join(lines[:5] + [" ".join(parts)] + lines[6:]) + "\n")
         cases = [
-            (FROM_FILE % (off_plane, ""), ["particle 3 has z = 0.25", "plane z = 0"]),
-            (FROM_FILE % (snap, "density = 0.5"),
+            (from_file(off_plane), ["particle 3 has z = 0.25", "plane z = 0"]),
+            (from_file(snap, density=0.5),
              ["system.density = 0.5", "N / L^2", "remove density or make them agree"]),
-            (FROM_FILE % (snap, "N = 100"), ["system.N = 100", "holds 224"]),
+            (from_file(snap, N=100), ["system.N = 100", "holds 224"]),
         ]
         for k, (text, needles) in enumerate(cases):
             out = self.dir / ("bad%d" % k)

@@ -22,7 +22,7 @@ import subprocess
 import unittest
 from pathlib import Path
 
-from cli_support import BINARY_SPECIES, RunDirTestCase
+from cli_support import BINARY_SPECIES, RunDirTestCase, disks_melt_and_shear
 
 import h5py
 
@@ -51,28 +51,8 @@ collisions = 20000
 every_collisions = 5000
 """
 
-DISKS = """
-[system]
-dimension = 2
-N = 780
-area_fraction = 0.4
-seed = 1
-
-[[stage]]
-name = "melt"
-alpha = 1.0
-collisions = 20000
-
-[[stage]]
-name = "sheared"
-alpha = 0.9
-shear_rate = "energy-balance"
-collisions = 20000
-
-[output]
-every_collisions = 5000
-h5md = true
-"""
+DISKS = disks_melt_and_shear(20000, 20000, seed=1, n=780, area_fraction=0.4,
+                             every_collisions=5000, h5md=True)
 
 MIXTURE_RUN = SPHERES.replace("density = 0.25", "packing_fraction = 0.15").format(
     model='model = "mixture"', stage="shear_rate = 0.5") + BINARY_SPECIES

@@ -36,7 +36,7 @@ import time
 import unittest
 from pathlib import Path
 
-from cli_support import RunDirTestCase, melt_and_shear
+from cli_support import RunDirTestCase, disks_melt_and_shear, melt_and_shear
 
 EXE = os.path.abspath(os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear"))
 HERE = Path(__file__).resolve().parent
@@ -54,31 +54,12 @@ def kill_config(prod):
                           checkpoint_every_collisions=20000)
 
 
-DISKS_KILL_CONFIG = """
-[system]
-dimension = 2
-N = 224                    # 14 x 16 hexagonal
-area_fraction = 0.236
-seed = 13
-
-[[stage]]
-name = "melt"
-alpha = 1.0
-collisions = 20000
-
-[[stage]]
-name = "sheared"
-alpha = 0.8
-shear_rate = "energy-balance"
-collisions = {prod}
-
-[output]
-every_collisions = 10000
-snapshot_every_collisions = 500000
-trajectory_every_collisions = 250000
-checkpoint_every_collisions = 50000
-h5md = true
-"""
+def disks_kill_config(prod):
+    """Hard disks (d = 2), sheared, with their 2-D H5MD trajectory."""
+    return disks_melt_and_shear(20000, prod, seed=13, alpha=0.8, every_collisions=10000,
+                                snapshot_every_collisions=500000,
+                                trajectory_every_collisions=250000,
+                                checkpoint_every_collisions=50000, h5md=True)
 
 
 COLLAPSE_CONFIG = """
@@ -146,7 +127,7 @@ class Kills(Base):
         prod = int(3000000 * SCALE) // 50000 * 50000
         # The delays between kills add up to about the straight run (below), so the run ends
         # after some 8 of the 12 kills: at least 5 must land, as 10 of 30 above.
-        self.kill_resume_and_compare(DISKS_KILL_CONFIG.format(prod=prod), 20000 + prod,
+        self.kill_resume_and_compare(disks_kill_config(prod), 20000 + prod,
                                      min(KILLS, 12), at_least=5)
 
     def kill_resume_and_compare(self, text, total, kills, report=None, at_least=10):

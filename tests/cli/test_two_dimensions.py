@@ -13,35 +13,14 @@ import signal
 import subprocess
 import unittest
 
-from cli_support import RunDirTestCase
+from cli_support import RunDirTestCase, disks_melt_and_shear
 
 import numpy as np
 
 EXE = os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear")
 
-CONFIG = """
-[system]
-dimension = 2
-N = 224                    # 14 x 16 hexagonal
-area_fraction = 0.236      # n = 0.3
-seed = 5
-
-[[stage]]
-name = "melt"
-alpha = 1.0
-collisions = 20000
-
-[[stage]]
-name = "sheared"
-alpha = 0.9
-shear_rate = "energy-balance"
-collisions = 120000
-
-[output]
-every_collisions = 2000
-snapshot_every_collisions = 40000
-checkpoint_every_collisions = 30000
-"""
+CONFIG = disks_melt_and_shear(20000, 120000, seed=5, every_collisions=2000,
+                              snapshot_every_collisions=40000, checkpoint_every_collisions=30000)
 
 
 def run(args):
@@ -120,9 +99,10 @@ class TwoDimensions(RunDirTestCase):
 
     def test_h5md_trajectory_and_resume(self):
         import h5py
-        text = CONFIG.replace("collisions = 120000", "collisions = 60000").replace(
-            "snapshot_every_collisions = 40000",
-            "snapshot_every_collisions = 20000\ntrajectory_every_collisions = 10000\nh5md = true")
+        text = disks_melt_and_shear(20000, 60000, seed=5, every_collisions=2000,
+                                    snapshot_every_collisions=20000,
+                                    checkpoint_every_collisions=30000,
+                                    trajectory_every_collisions=10000, h5md=True)
         cfg = self.config(text)
         a, b = self.dir / "a", self.dir / "b"
         r = run(["run", str(cfg), "--out", str(a), "--quiet"])
