@@ -1355,13 +1355,13 @@ std::vector<Vec3> to_vec3(const std::vector<double>& packed, std::size_t width) 
 }  // namespace
 
 bool is_hdf5_file(const std::filesystem::path& path) {
-  static constexpr char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
-  char head[8] = {};
-  FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return false;
-  const std::size_t got = std::fread(head, 1, sizeof head, f);
-  std::fclose(f);
-  return got == sizeof head && std::memcmp(head, kSignature, sizeof head) == 0;
+  // The library's own test: it also finds the signature after a user block (at 512, 1024, ...).
+  QuietErrors quiet;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return false;
+  const htri_t is = H5Fis_hdf5(path.c_str());
+  if (is < 0) H5Eclear2(H5E_DEFAULT);
+  return is > 0;
 }
 
 XyzFrame read_h5md_frame(const std::filesystem::path& path, int dimension) {

@@ -121,7 +121,8 @@ struct H5mdCounts {
 // layout is refused. Errors are H5mdError "h5md <file>: <problem>".
 XyzFrame read_h5md_frame(const std::filesystem::path& path, int dimension = 3);
 
-// Whether the file begins with the HDF5 signature (then it is read by read_h5md_frame).
+// Whether the file is an HDF5 file (H5Fis_hdf5: the signature at offset 0 or after a user block);
+// then it is read by read_h5md_frame.
 bool is_hdf5_file(const std::filesystem::path& path);
 
 class H5mdWriter {

@@ -7,7 +7,7 @@ and XYZ snapshots at the same collision counts, so that its last frame and its l
 the same state; a run started from the trajectory then follows exactly the trajectory of the same
 run started from the snapshot (time series and snapshots byte for byte). Bad files (the other
 dimension's layout, an HDF5 file that is no trajectory, a mixture's file without radii) exit 2
-naming system.init_file.
+naming system.init_file. A trajectory behind an HDF5 user block is read as any other.
 
 usage: test_h5md_init_file.py   with GRANSHEAR_EXECUTABLE=path/to/granshear
 """
@@ -138,6 +138,20 @@ class H5mdInitFile(RunDirTestCase):
                 for n in names:
                     self.assertEqual((h / "snapshots" / n).read_bytes(),
                                      (x / "snapshots" / n).read_bytes(), n)
+
+    def test_a_trajectory_behind_a_user_block_is_read(self):
+        # HDF5 allows a user block before the signature (h5jam; here h5py's userblock_size):
+        # such a file is still a trajectory, and the run starts from its last frame.
+        a = self.first_run("smooth")
+        blocked = self.dir / "blocked.h5"
+        with h5py.File(a / "trajectory.h5", "r") as src, \
+                h5py.File(blocked, "w", userblock_size=512) as dst:
+            for name in src:
+                src.copy(name, dst)
+        self.assertNotEqual(blocked.read_bytes()[:4], b"\x89HDF")
+        b = self.continue_from("smooth", blocked, "from_blocked")
+        h = self.continue_from("smooth", a / "trajectory.h5", "from_h5md")
+        self.assertEqual((b / "timeseries.csv").read_bytes(), (h / "timeseries.csv").read_bytes())
 
     def refused(self, text, *words):
         r = run(["run", str(self.config(text, "bad.toml")), "--out", str(self.dir / "bad")])
