@@ -17,35 +17,17 @@ import tempfile
 import unittest
 from pathlib import Path
 
+from cli_support import melt_stage, run_config, shear_stage
+
 EXE = os.environ.get("GRANSHEAR_EXECUTABLE", "granshear")
 
-BASE = """
-[system]
-dimension = 2
-N = 224
-area_fraction = 0.4
-lattice = "hexagonal"
-seed = 1
-temperature = 1.0
-
-[[stage]]
-name = "melt"
-alpha = 1.0
-shear_rate = 0.0
-collisions = 20000
-
-[[stage]]
-name = "production"
-alpha = 0.7
-shear_rate = "energy-balance"
-collisions = 40000
-
-[output]
-every_collisions = 1000
-snapshot_every_collisions = 0
-trajectory_every_collisions = 0
-checkpoint_every_collisions = 0
-"""
+# The sweep's base: a melt, then the production the sweep varies; no snapshots, frames or
+# checkpoints.
+BASE = run_config({"dimension": 2, "N": 224, "area_fraction": 0.4, "lattice": "hexagonal",
+                   "seed": 1, "temperature": 1.0},
+                  [melt_stage(20000), shear_stage(40000)],
+                  {"every_collisions": 1000, "snapshot_every_collisions": 0,
+                   "trajectory_every_collisions": 0, "checkpoint_every_collisions": 0})
 
 SWEEP = """
 [sweep]

@@ -20,36 +20,18 @@ import tempfile
 import unittest
 from pathlib import Path
 
+from cli_support import melt_stage, run_config, shear_stage
+
 EXE = os.environ.get("GRANSHEAR_EXECUTABLE", "granshear")
 REPO = Path(__file__).resolve().parents[2]
 
-BASE = """
-[system]
-N = 500
-density = 0.25
-lattice = "fcc"
-seed = 1
-temperature = 1.0
-
-[[stage]]
-name = "melt"
-alpha = 1.0
-shear_rate = 0.0
-collisions = 30000
-
-[[stage]]
-name = "production"
-alpha = 0.7
-shear_rate = "energy-balance"
-collisions = 40000
-
-[output]
-every_collisions = 2000
-snapshot_every_collisions = 0
-trajectory_every_collisions = 0
-checkpoint_every_collisions = 0
-h5md = false
-"""
+# The sweep's base: a melt, then the production the sweep varies; no snapshots, frames or
+# checkpoints.
+BASE = run_config({"N": 500, "density": 0.25, "lattice": "fcc", "seed": 1, "temperature": 1.0},
+                  [melt_stage(30000), shear_stage(40000)],
+                  {"every_collisions": 2000, "snapshot_every_collisions": 0,
+                   "trajectory_every_collisions": 0, "checkpoint_every_collisions": 0,
+                   "h5md": False})
 
 SWEEP = """
 [sweep]
