@@ -1,4 +1,5 @@
 add_library(granshear_engine STATIC initial_state.cpp rough_engine.cpp disk_engine.cpp mixture_state.cpp
+            shell_engine.cpp
             mixture_engine.cpp)
 target_link_libraries(granshear_engine PUBLIC granshear_core)
 # The fast engine and the oracle must round identically (the oracle test compares them bit for

@@ -120,6 +120,16 @@ struct EngineImage {
   std::vector<double> diameter, mass;
   std::vector<std::int32_t> species;
   double growth = 0;
+  // Neighbour shells only (EventEngine<Rule, Model, true>; empty for the cell engine, whose
+  // images and checkpoints are as before): each shell's centre (sheared coordinates) and the
+  // local time it was built, from which the engine rebuilds the windows and the lists with the
+  // same content (the order of a list decides nothing: ties between candidates go to the smaller
+  // id); the options the lists were built with; and a checksum of the lists (original ids, order
+  // free), checked after the rebuild.
+  std::vector<Vec3> shell_centre;
+  std::vector<double> shell_built;
+  double shell_skin = 0, shell_strain_span = 0;
+  std::uint64_t shell_lists = 0;
 };
 
 // The per-grain arrays of an EngineImage, as bits (EventEngine::image(begin, end, parts)).
@@ -129,8 +139,10 @@ enum EngineImagePart : unsigned {
   kImageImage = 4,
   kImageLastCollision = 8,
   kImageOrder = 16,
-  kImageOmega = 32,  // rough spheres only
-  kImageSizes = 64,  // mixtures only: diameter, mass and species rows
+  kImageOmega = 32,      // rough spheres only
+  kImageSizes = 64,      // mixtures only: diameter, mass and species rows
+  kImageShells = 128,    // neighbour shells only: shell_centre and shell_built rows
+  kImageShellSum = 256,  // neighbour shells only: the lists' checksum (a pass over all lists)
 };
 
 // Shells = true: the neighbour-shell engine for dense fluids (neighbour_shells.hpp): predictions
@@ -205,14 +217,10 @@ class EventEngine {
               const EngineOptions& opt = {})
       : rule_(rule), model_(model), opt_(opt) {
     check_model();
-    if constexpr (kShells) {
-      throw std::invalid_argument(
-          "engine image: the neighbour-shell engine cannot continue from an image (its shells "
-          "are not in it); continue with the cell engine");
-    }
     opt_.sigma = img.sigma;
     const std::size_t n = img.particles.size();
     if (n < 2) throw std::invalid_argument("engine image: need at least 2 particles");
+    check_image_engine(img, n);
     if (img.events.size() != n || img.image.size() != n || img.last_collision.size() != n ||
         (!img.order.empty() && img.order.size() != n)) {
       throw std::invalid_argument("engine image: particle arrays differ in length");
@@ -270,11 +278,28 @@ class EventEngine {
     stats_ = img.stats;
     schedule_ = img.schedule;
     for (std::size_t i = n; i-- > 0;) grid_.insert(static_cast<Id>(i), p_[i].cell);
+    if constexpr (kShells) {
+      for (std::size_t k = 0; k < n; ++k) {
+        const double tb = img.shell_built[order_[k]];
+        shells_.place(static_cast<Id>(k), img.shell_centre[order_[k]], tb, le_.strain(tb),
+                      le_.shear_rate);
+      }
+      if (sheared_) {
+        relink_shells<true>();
+      } else {
+        relink_shells<false>();
+      }
+      if (shell_checksum() != img.shell_lists) {
+        throw std::invalid_argument(
+            "engine image: the neighbour-shell lists rebuilt from the image differ from the "
+            "lists of the engine that wrote it (checksum); the image is damaged or was written "
+            "by an incompatible build");
+      }
+    }
     reset_queue();
   }
 
   EngineImage image() const {
-    if constexpr (kShells) refuse_image();
     const std::size_t n = p_.size();
     EngineImage img;
     img.particles.resize(n);
@@ -313,6 +338,17 @@ class EventEngine {
       img.species = mix_.species;
       img.growth = mix_.growth;
     }
+    if constexpr (kShells) {
+      img.shell_centre.resize(n);
+      img.shell_built.resize(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        img.shell_centre[order_[k]] = shells_.centre(static_cast<Id>(k));
+        img.shell_built[order_[k]] = shells_.built(static_cast<Id>(k));
+      }
+      img.shell_skin = opt_.shell_skin;
+      img.shell_strain_span = opt_.shell_strain_span;
+      img.shell_lists = shell_checksum();
+    }
     return img;
   }
 
@@ -320,7 +356,6 @@ class EventEngine {
   // time): the scalars, and rows [begin, end) (original ids) of the per-grain arrays whose bit
   // is set in `parts` (EngineImagePart; the others left empty); `order` holds order[begin..end).
   EngineImage image(std::size_t begin, std::size_t end, unsigned parts) const {
-    if constexpr (kShells) refuse_image();
     const std::size_t n = p_.size();
     if (begin > end || end > n) throw std::out_of_range("engine: image rows out of range");
     const std::size_t m = end - begin;
@@ -368,6 +403,19 @@ class EventEngine {
           img.species.assign(mix_.species.begin() + begin, mix_.species.begin() + end);
         }
       }
+    }
+    if constexpr (kShells) {
+      img.shell_skin = opt_.shell_skin;
+      img.shell_strain_span = opt_.shell_strain_span;
+      if (parts & kImageShells) {
+        img.shell_centre.resize(m);
+        img.shell_built.resize(m);
+        for (std::size_t j = 0; j < m; ++j) {
+          img.shell_centre[j] = shells_.centre(rank_[begin + j]);
+          img.shell_built[j] = shells_.built(rank_[begin + j]);
+        }
+      }
+      if (parts & kImageShellSum) img.shell_lists = shell_checksum();
     }
     return img;
   }
@@ -1222,9 +1270,71 @@ class EventEngine {
     schedule(i);
   }
 
-  [[noreturn]] static void refuse_image() {
-    throw std::logic_error(
-        "engine: the neighbour-shell engine has no image (checkpoints need the cell engine)");
+  // An image is continued by the engine kind that wrote it: the shells' arrays are there iff
+  // the neighbour-shell engine wrote it (the cell engine would not be the run that never
+  // stopped, nor can the shell engine be without the shells).
+  void check_image_engine(const EngineImage& img, std::size_t n) {
+    const bool has = !img.shell_centre.empty() || !img.shell_built.empty();
+    if constexpr (kShells) {
+      if (!has) {
+        throw std::invalid_argument(
+            "engine image: written by the cell engine (it has no neighbour shells); continue it "
+            "with the cell engine, not the neighbour-shell engine");
+      }
+      if (img.shell_centre.size() != n || img.shell_built.size() != n) {
+        throw std::invalid_argument("engine image: " + std::to_string(n) + " particles but " +
+                                    std::to_string(img.shell_centre.size()) +
+                                    " shell centres and " + std::to_string(img.shell_built.size()) +
+                                    " build times");
+      }
+      // The lists must be rebuilt with the options they were built with.
+      opt_.shell_skin = img.shell_skin;
+      opt_.shell_strain_span = img.shell_strain_span;
+    } else if (has) {
+      throw std::invalid_argument(
+          "engine image: written by the neighbour-shell engine; continue it with the "
+          "neighbour-shell engine (EventEngine<Rule, SmoothSpheres, true>), not the cell engine");
+    }
+  }
+
+  // Neighbour shells, from an image: the lists from the restored centres, build times and cells.
+  // A pair is listed iff pair(newer, older) holds and the older shell's centre is in the block
+  // around the newer one's cell: the test made when the newer shell was built (leave_shell(),
+  // rebuild_shells(); the cells of both centres have not changed since, nor has either shell).
+  template <bool S>
+  void relink_shells() {
+    const std::size_t n = p_.size();
+    shells_.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Id ii = static_cast<Id>(i);
+      Id m;
+      const Id* ids = collect(grid_.block_around(p_[i].cell), m);
+      for (Id q = 0; q < m; ++q) {
+        const Id j = ids[q];
+        if (j != ii && shells_.newer(ii, j) && shells_.template pair<S>(ii, j)) shells_.link(ii, j);
+      }
+    }
+  }
+
+  // A checksum of the lists' content: the sum over listed pairs of a hash of the two original
+  // ids (independent of the order of the lists and of the internal numbering).
+  std::uint64_t shell_checksum() const {
+    std::uint64_t sum = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      const Id ii = static_cast<Id>(i);
+      const Id* li = shells_.list(ii);
+      const std::uint64_t a = static_cast<std::uint32_t>(order_[i]);
+      for (Id q = 0, nq = shells_.count(ii); q < nq; ++q) {
+        std::uint64_t x = (a << 32) | static_cast<std::uint32_t>(order_[li[q]]);
+        x ^= x >> 30;  // splitmix64's finaliser
+        x *= 0xbf58476d1ce4e5b9ull;
+        x ^= x >> 27;
+        x *= 0x94d049bb133111ebull;
+        x ^= x >> 31;
+        sum += x;
+      }
+    }
+    return sum;
   }
 
   std::string check_shells_impl() const {

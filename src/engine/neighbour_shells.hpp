@@ -88,12 +88,18 @@ class NeighbourShells {
   // A new shell for sphere i, whose record p is at local time t (strain g, shear rate a): the
   // centre in sheared coordinates and the window of strains its pairs are listed for.
   void set_centre(Id i, const Particle& p, double g, double a) {
+    place(i, {p.r.x - g * p.r.y, p.r.y, p.r.z}, p.t, g, a);
+  }
+  // The shell of sphere i as set_centre() made it at local time t (strain g there), from its
+  // centre s (sheared coordinates): what a checkpoint restores (EventEngine(const EngineImage&)).
+  void place(Id i, const Vec3& s, double t, double g, double a) {
     Centre& cc = centre_[i];
-    cc.s = {p.r.x - g * p.r.y, p.r.y, p.r.z};
+    cc.s = s;
     Window& c = window_[i];
+    c.built = t;
     if (a != 0) {
       const double H = span_ / std::fabs(a);
-      cc.expire = p.t + H;
+      cc.expire = t + H;
       // The engine rebuilds every shell when |gamma| reaches 1/2 (the strain wrap), so the
       // window ends there (plus a margin far above the round-off of the wrap time).
       constexpr double kWrap = 0.5 + 1e-9;
@@ -105,6 +111,15 @@ class NeighbourShells {
     }
   }
   const Vec3& centre(Id i) const { return centre_[i].s; }
+  double built(Id i) const { return window_[i].built; }
+  // Whether the shell of i is the newer of the two (the later built; the smaller id of two
+  // built at one time, whose windows are then equal): the pair's membership in the lists was
+  // decided by pair(i, j) when that shell was built (build(), rebuild of all), and stays so
+  // until one of the two is rebuilt.
+  bool newer(Id i, Id j) const {
+    const double bi = window_[i].built, bj = window_[j].built;
+    return bi > bj || (bi == bj && i < j);
+  }
   // Hints for the memory system: the row and the centre of sphere i.
   void prefetch(Id i) const {
     __builtin_prefetch(list_.data() + static_cast<std::size_t>(i) * kCap);
@@ -220,6 +235,7 @@ class NeighbourShells {
   };
   struct Window {
     double g_lo = 0, g_hi = 0;  // the strains its pairs are listed for
+    double built = 0;           // local clock: when the shell was built
   };
 
   Id* row(Id i) { return list_.data() + static_cast<std::size_t>(i) * kCap; }

@@ -17,10 +17,11 @@
 
 namespace granshear {
 
-template <class Rule, class Model>
+// Shells: the neighbour-shell engine EventEngine<Rule, Model, true> (shell_engine.hpp).
+template <class Rule, class Model, bool Shells = false>
 class WalledEngine {
  public:
-  using Engine = EventEngine<Rule, Model>;
+  using Engine = EventEngine<Rule, Model, Shells>;
   using Id = std::int32_t;
 
   WalledEngine(const SystemState& s, const Rule& rule, const Model& model,

@@ -55,7 +55,8 @@ const std::vector<std::string> kOutputKeys = {"every_collisions",
                                               "modes",
                                               "xyz",
                                               "h5md"};
-const std::vector<std::string> kEngineKeys = {"rebase_every_collisions", "cell_scheme"};
+const std::vector<std::string> kEngineKeys = {"rebase_every_collisions", "cell_scheme",
+                                              "neighbour_shells", "shell_skin"};
 
 constexpr std::int64_t kMaxParticles = std::numeric_limits<std::int32_t>::max();
 constexpr std::uint64_t kMaxCount = std::numeric_limits<std::int64_t>::max();
@@ -1081,7 +1082,7 @@ OutputConfig read_output(const toml::table& root) {
   return c;
 }
 
-EngineConfig read_engine(const toml::table& root) {
+EngineConfig read_engine(const toml::table& root, const SystemConfig& sys) {
   const toml::table* t = sub_table(root, "engine");
   Section s(t, "engine");
   s.check_keys(kEngineKeys, "[engine]");
@@ -1090,6 +1091,26 @@ EngineConfig read_engine(const toml::table& root) {
   if (auto v = s.string("cell_scheme")) {
     if (*v != "cells") s.value_error("cell_scheme", "is not supported: allowed values: 'cells'");
     c.cell_scheme = *v;
+  }
+  if (auto v = s.string("neighbour_shells")) {
+    if (*v != "auto" && *v != "on" && *v != "off") {
+      s.value_error("neighbour_shells", "is not allowed: allowed values: 'auto', 'on', 'off'");
+    }
+    // The neighbour-shell engine is for 3-D spheres of one size (docs/engine.md).
+    if (*v == "on" && (sys.dimension != 3 || sys.model != "smooth")) {
+      s.value_error("neighbour_shells",
+                    "is not available for " +
+                        std::string(sys.dimension != 3 ? "hard disks (dimension = 2)"
+                                    : sys.rough()      ? "rough spheres (model = \"rough\")"
+                                                       : "size mixtures (model = \"mixture\")") +
+                        ": granshear run has the neighbour-shell engine for smooth 3-D "
+                        "spheres of one size only; allowed values here: 'auto', 'off'");
+    }
+    c.neighbour_shells = *v;
+  }
+  if (auto v = s.number("shell_skin")) {
+    if (!(*v > 0 && *v <= 0.5)) s.range_error("shell_skin", "allowed (0, 0.5] (in sigma)");
+    c.shell_skin = *v;
   }
   return c;
 }
@@ -1379,7 +1400,7 @@ RunConfig config_from_table(const toml::table& root, std::string_view source_nam
   c.stages = read_stages(root, c.system);
   c.output = read_output(root);
   if (c.system.dimension == 2) check_disk_output(root, c.output);
-  c.engine = read_engine(root);
+  c.engine = read_engine(root, c.system);
   c.meta = read_meta(root);
   return c;
 }
@@ -1544,6 +1565,8 @@ std::string to_toml(const RunConfig& c, const std::map<std::string, std::string>
     o += toml_line("rebase_every_collisions", cnt(*c.engine.rebase_every_collisions));
   }
   o += toml_line("cell_scheme", c.engine.cell_scheme);
+  o += toml_line("neighbour_shells", c.engine.neighbour_shells);
+  o += toml_line("shell_skin", c.engine.shell_skin);
   return o;
 }
 

@@ -145,6 +145,10 @@ struct OutputConfig {
 struct EngineConfig {
   std::optional<std::uint64_t> rebase_every_collisions;  // default chosen by the engine
   std::string cell_scheme = "cells";
+  // The neighbour-shell engine (docs/engine.md): "auto" (by density), "on" or "off"; its skin
+  // in sigma.
+  std::string neighbour_shells = "auto";
+  double shell_skin = 0.5;
   friend bool operator==(const EngineConfig&, const EngineConfig&) = default;
 };
 

@@ -20,6 +20,15 @@ struct EngineScalars {
 };
 static_assert(std::is_trivially_copyable_v<EngineScalars>);
 
+// The neighbour-shell engine's scalars (section "shells"; its arrays "shell_centre" and
+// "shell_built"). Their presence marks a checkpoint of the shell engine; the cell engine's
+// checkpoints have none of the three (and are byte for byte what they were before).
+struct ShellScalars {
+  double skin = 0, strain_span = 0;
+  std::uint64_t lists = 0;  // checksum of the lists (EngineImage::shell_lists)
+};
+static_assert(std::is_trivially_copyable_v<ShellScalars>);
+
 }  // namespace
 
 void put_engine_image(io::CheckpointBuilder& b, const EngineImage& img) {
@@ -37,6 +46,11 @@ void put_engine_image(io::CheckpointBuilder& b, const EngineImage& img) {
     b.put("species", img.species);
     b.put("growth", img.growth);
   }
+  if (!img.shell_centre.empty()) {  // the neighbour-shell engine (docs/engine.md)
+    b.put("shells", ShellScalars{img.shell_skin, img.shell_strain_span, img.shell_lists});
+    b.put("shell_centre", img.shell_centre);
+    b.put("shell_built", img.shell_built);
+  }
 }
 
 void put_engine_image(io::CheckpointWriter& w, std::size_t n, const EngineImagePiece& piece,
@@ -44,7 +58,10 @@ void put_engine_image(io::CheckpointWriter& w, std::size_t n, const EngineImageP
   if (rows == 0) rows = 1;
   // The scalars, whether the engine has spins (rough spheres) and sizes (mixtures), from a piece
   // of one row.
-  const EngineImage head = piece(0, std::min<std::size_t>(n, 1), kImageOmega | kImageSizes);
+  // The shells' rows of that piece say whether it is the neighbour-shell engine, and the piece
+  // carries the lists' checksum (one pass over the lists).
+  const EngineImage head = piece(0, std::min<std::size_t>(n, 1),
+                                 kImageOmega | kImageSizes | kImageShells | kImageShellSum);
   w.put("engine", EngineScalars{head.le, head.t_now, head.t_base, head.sigma, head.acc, head.stats,
                                 head.schedule});
   const auto stream = [&]<class T>(const char* name, unsigned part,
@@ -71,6 +88,11 @@ void put_engine_image(io::CheckpointWriter& w, std::size_t n, const EngineImageP
     }
     w.put("growth", head.growth);
   }
+  if (!head.shell_centre.empty()) {  // as put_engine_image(CheckpointBuilder&) writes them
+    w.put("shells", ShellScalars{head.shell_skin, head.shell_strain_span, head.shell_lists});
+    stream("shell_centre", kImageShells, &EngineImage::shell_centre);
+    stream("shell_built", kImageShells, &EngineImage::shell_built);
+  }
 }
 
 EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& what) {
@@ -95,12 +117,25 @@ EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& w
     img.species = r.get_vector<std::int32_t>("species");
     img.growth = r.get<double>("growth");
   }
+  if (r.has("shells")) {  // written by the neighbour-shell engine
+    const auto sh = r.get<ShellScalars>("shells");
+    img.shell_skin = sh.skin;
+    img.shell_strain_span = sh.strain_span;
+    img.shell_lists = sh.lists;
+    img.shell_centre = r.get_vector<Vec3>("shell_centre");
+    img.shell_built = r.get_vector<double>("shell_built");
+    if (img.shell_centre.empty()) {
+      throw std::runtime_error(what + ": a neighbour-shell checkpoint without shell centres");
+    }
+  }
   const std::size_t n = img.particles.size();
   if (img.events.size() != n || img.image.size() != n || img.last_collision.size() != n ||
       (!img.order.empty() && img.order.size() != n) ||
       (!img.omega.empty() && img.omega.size() != n) ||
       (!img.diameter.empty() && (img.diameter.size() != n || img.mass.size() != n)) ||
-      (!img.species.empty() && img.species.size() != n)) {
+      (!img.species.empty() && img.species.size() != n) ||
+      (!img.shell_centre.empty() &&
+       (img.shell_centre.size() != n || img.shell_built.size() != n))) {
     throw std::runtime_error(what + ": particle arrays differ in length");
   }
   return img;

@@ -4,7 +4,9 @@
 //
 // Sections: "engine" (the scalar state: Lees-Edwards, clocks, accumulators, statistics, rebuild
 // schedule), "particles", "events", "image", "last_collision", and "order" (the engine's internal
-// numbering; empty if it keeps the input numbering).
+// numbering; empty if it keeps the input numbering). The neighbour-shell engine adds "shells"
+// (its skin, strain span and the lists' checksum), "shell_centre" and "shell_built"; a checkpoint
+// without them was written by the cell engine (image_has_shells()).
 // The collision rule (put_rule, get_rule): "rule" (its name in rules/registry.hpp) and
 // "rule_parameters" (the values of its parameters(), in that order).
 #include <cstddef>
@@ -30,6 +32,11 @@ inline constexpr std::size_t kImagePieceRows = 16384;
 // (136 B a grain, more than half of what the engine itself holds).
 void put_engine_image(io::CheckpointWriter& w, std::size_t n, const EngineImagePiece& piece,
                       std::size_t rows = kImagePieceRows);
+
+// Whether the image (or checkpoint) was written by the neighbour-shell engine.
+inline bool image_has_shells(const EngineImage& img) {
+  return !img.shell_centre.empty();
+}
 
 // Throws std::runtime_error naming `what` (the file) if the particle arrays differ in length.
 EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& what);

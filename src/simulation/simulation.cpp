@@ -20,6 +20,7 @@
 #include "engine/mixture_engine.hpp"
 #include "engine/mixture_state.hpp"
 #include "engine/rough_engine.hpp"
+#include "engine/shell_engine.hpp"
 #include "granshear/version.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint_file.hpp"
@@ -101,16 +102,23 @@ struct DriverState {
 // One engine type per collision rule (rules/registry.hpp) and grain model (rules/grain_model.hpp).
 template <class Rule>
 using Engine = EventEngine<Rule>;
-// The rough, disk and mixture engines are compiled in their own units (engine/rough_engine.hpp
-// and engine/walled_engine.hpp say why).
+// The rough, disk, mixture and neighbour-shell engines are compiled in their own units
+// (engine/rough_engine.hpp and engine/walled_engine.hpp say why).
 template <class V1, class V2>
 struct JoinVariants;
 template <class... A, class... B>
 struct JoinVariants<std::variant<A...>, std::variant<B...>> {
   using type = std::variant<A..., B...>;
 };
-using AnyEngine =
-    JoinVariants<Rules::Apply3<Engine, RoughEngine, DiskEngine>, Rules::Apply<MixtureEngine>>::type;
+using AnyEngine = JoinVariants<
+    JoinVariants<Rules::Apply3<Engine, RoughEngine, DiskEngine>, Rules::Apply<MixtureEngine>>::type,
+    Rules::Apply<ShellEngine>>::type;
+
+// engine.neighbour_shells = "auto" picks the neighbour-shell engine (docs/engine.md) for smooth
+// 3-D spheres of one size at number densities from this one on (BENCHMARKS.md, "Neighbour
+// shells for dense fluids": shells / cells 0.66 at n = 0.5, 1.05-1.5 at n = 0.85-0.95, elastic
+// and sheared; the crossover measured between them).
+constexpr double kShellsAutoDensity = 0.8;
 
 // Dispatch once per call on the rule type; the event loop itself is a template instance.
 template <class F>
@@ -188,6 +196,9 @@ struct Simulation::Impl {
   SystemState initial;  // stage 0's starting state (fresh runs only)
   std::optional<AnyEngine> engine;
   EngineOptions engine_options;
+  // The neighbour-shell engine (true) or the cell engine: chosen from engine.neighbour_shells
+  // at a fresh start (choose_engine), taken from the checkpoint at a resume.
+  bool shells = false;
   DriverState ds;
   std::optional<io::CsvWriter> timeseries, profiles;
   std::optional<io::H5mdWriter> h5;
@@ -238,7 +249,24 @@ struct Simulation::Impl {
     if (cfg.engine.rebase_every_collisions) {
       engine_options.rebase_every_collisions = *cfg.engine.rebase_every_collisions;
     }
+    engine_options.shell_skin = cfg.engine.shell_skin;
   }
+
+  // A fresh run's engine (after build_initial_state: N and the box are known). "on" has been
+  // checked against the grain model by the configuration already.
+  void choose_engine() {
+    const std::string& v = cfg.engine.neighbour_shells;
+    const bool one_size_spheres = cfg.system.dimension == 3 && !cfg.system.rough() &&
+                                  !cfg.system.mixture() && grain_diameter.empty();
+    if (v == "on") {
+      shells = true;
+    } else if (v == "off" || !one_size_spheres) {
+      shells = false;
+    } else {
+      shells = static_cast<double>(particle_count) / (box * box * box) >= kShellsAutoDensity;
+    }
+  }
+  const char* engine_name() const { return shells ? "shells" : "cells"; }
 
   std::unique_ptr<Sampler> new_sampler() const {
     return std::make_unique<Sampler>(
@@ -552,6 +580,9 @@ struct Simulation::Impl {
                            io::stage_rough_model(cfg.system, stage_cfg()), engine_options);
           } else if (cfg.system.mixture()) {
             engine.emplace(std::in_place_type<MixtureEngine<R>>, from, r, Mixture{},
+                           engine_options);
+          } else if (shells) {
+            engine.emplace(std::in_place_type<ShellEngine<R>>, from, r, SmoothSpheres{},
                            engine_options);
           } else {
             engine.emplace(std::in_place_type<EventEngine<R>>, from, r, engine_options);
@@ -993,6 +1024,7 @@ struct Simulation::Impl {
   void write_status(const std::string& state, const std::string& message = "") {
     nlohmann::ordered_json j;
     j["state"] = state;  // running, interrupted, failed, finished
+    j["engine"] = engine_name();
     std::uint64_t c = 0;
     double t = 0;
     if (engine) {
@@ -1050,10 +1082,10 @@ struct Simulation::Impl {
   void write_summary() {
     flush_outputs();
     if (grain_diameter.empty()) {
-      write_summary_json(dir, cfg, particle_count, box, stage_orders);
+      write_summary_json(dir, cfg, particle_count, box, stage_orders, nullptr, engine_name());
     } else {
       const MixtureGrainsInfo g{grain_diameter, grain_mass, grain_species};
-      write_summary_json(dir, cfg, particle_count, box, stage_orders, &g);
+      write_summary_json(dir, cfg, particle_count, box, stage_orders, &g, engine_name());
     }
   }
 
@@ -1143,6 +1175,18 @@ struct Simulation::Impl {
     grain_diameter = img.diameter;  // mixtures (by original id; empty otherwise)
     grain_mass = img.mass;
     grain_species = img.species;
+    // The engine that wrote the checkpoint continues it (the other would not be the run that
+    // never stopped): "auto" follows it, "on" or "off" must agree with it.
+    shells = image_has_shells(img);
+    const std::string& v = cfg.engine.neighbour_shells;
+    if ((v == "on" && !shells) || (v == "off" && shells)) {
+      throw SetupError("checkpoint " + lc.path.string() + " was written by the " +
+                       (shells ? "neighbour-shell" : "cell") +
+                       " engine, but engine.neighbour_shells = '" + v +
+                       "' asks for the other; a run continues with the engine it was "
+                       "started with (set engine.neighbour_shells = 'auto' or '" +
+                       (shells ? "on" : "off") + "')");
+    }
     AnyRule rule;
     if (lc.reader->has("rule")) {
       try {
@@ -1557,9 +1601,11 @@ Simulation Simulation::create(io::RunConfig config, const RunOptions& options) {
   impl->opt = options;
   impl->dir = options.out_dir;
   impl->build_initial_state();
+  impl->choose_engine();
   // The command line (with its output path) goes to status.json, not config.toml, so that two
-  // runs of the same configuration have identical outputs wherever they are written.
-  impl->config_toml = io::to_toml(impl->cfg);
+  // runs of the same configuration have identical outputs wherever they are written. [meta]
+  // engine records the engine engine.neighbour_shells chose (informational, like all of [meta]).
+  impl->config_toml = io::to_toml(impl->cfg, {{"engine", impl->engine_name()}});
   impl->set_engine_options();
   impl->make_sampler();
   impl->prepare_directory();
@@ -1610,6 +1656,7 @@ Simulation Simulation::resume(const RunOptions& options,
     // is a pure function of its configuration, so it starts again in place from config.toml.
     impl->started_with = Impl::original_command(impl->previous_status());
     impl->build_initial_state();
+    impl->choose_engine();
     impl->make_sampler();
     fs::create_directories(dir / "snapshots", ec);
     if (!options.quiet) {

@@ -270,7 +270,7 @@ json mixture_json(const MixtureGrainsInfo& g, double box) {
 
 void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& cfg,
                         std::size_t n_particles, double box, const std::vector<StageOrder>& orders,
-                        const MixtureGrainsInfo* mixture) {
+                        const MixtureGrainsInfo* mixture, const char* engine) {
   const io::CsvTable table = io::read_csv(dir / "timeseries.csv");
   // Disks (system.dimension = 2): number density per area, N / L^2.
   const double density =
@@ -302,6 +302,7 @@ void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& c
   if (cfg.system.dimension != 3) out["dimension"] = cfg.system.dimension;
   out["density"] = density;
   out["box"] = box;
+  if (engine != nullptr) out["engine"] = engine;  // "cells" or "shells" (the event engine)
   const bool mix = mixture != nullptr && !mixture->diameter.empty();
   // Mixtures: the species temperatures T_S<k> of timeseries.csv (none for a continuous
   // distribution).

@@ -61,7 +61,7 @@ struct MixtureGrainsInfo {
 void write_summary_json(const std::filesystem::path& dir, const io::RunConfig& cfg,
                         std::size_t n_particles, double box,
                         const std::vector<StageOrder>& orders = {},
-                        const MixtureGrainsInfo* mixture = nullptr);
+                        const MixtureGrainsInfo* mixture = nullptr, const char* engine = nullptr);
 
 // The warnings for one stage of a summary (as written by write_summary_json): not steady, and
 // still crystalline. Empty if neither; each a full sentence.

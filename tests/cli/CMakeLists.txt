@@ -41,6 +41,13 @@ add_test(NAME cli_rough_run
 set_tests_properties(cli_rough_run PROPERTIES LABELS cli
   ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 300)
 
+# The neighbour-shell engine in `granshear run` (issue 20, docs/engine.md): bit-exact resume,
+# the same physics as the cell engine, the automatic choice, bad values.
+add_test(NAME cli_shells_run
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_shells_run.py)
+set_tests_properties(cli_shells_run PROPERTIES LABELS cli
+  ENVIRONMENT "${GRANSHEAR_CLI_ENV}" TIMEOUT 600)
+
 # Size mixtures (issue 18): a binary mixture end to end (growth, species temperatures, radii and
 # masses in every output, resume, init_file), equipartition and its breaking, bad input.
 add_test(NAME cli_mixture_run

@@ -1,6 +1,6 @@
 // The neighbour-shell engine (EventEngine<Rule, Model, true>, src/engine/neighbour_shells.hpp,
 // docs/engine.md) beyond the oracle comparison (tests/physics/engine_oracle_test.cpp): the lists'
-// invariants checked by brute force along runs, the refused image and options, and the same
+// invariants checked by brute force along runs, the refused cell image and options, and the same
 // physics as the cell engine over a long run (collision rate and pressure of the same fluid).
 #include <gtest/gtest.h>
 
@@ -73,10 +73,10 @@ TEST(Shells, SameStatisticsAsCellEngine) {
             0.5 * cells.stats().pair_tests / static_cast<double>(cells.collisions()));
 }
 
-TEST(Shells, RefusesImagesAndBadOptions) {
+TEST(Shells, RefusesCellImagesAndBadOptions) {
   const SystemState s0 = testing::melted_fluid(500, 0.85, 0.0, 65, 2);
   ShellEngine e(s0, ConstantAlpha{1.0}, shells(0.3, 0.1));
-  EXPECT_THROW((void)e.image(), std::logic_error);
+  EXPECT_EQ(e.image().shell_centre.size(), s0.size());  // (bit-exact restarts: engine_restart_test)
   EventEngine<ConstantAlpha> cells(s0, ConstantAlpha{1.0});
   EXPECT_THROW(ShellEngine(cells.image(), ConstantAlpha{1.0}), std::invalid_argument);
   for (double bad : {0.0, -0.1, 0.6}) {

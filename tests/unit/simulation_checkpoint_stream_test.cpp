@@ -111,6 +111,38 @@ TEST(CheckpointStream, RenumberedEngine) {
   expect_pieces_are_rows(e);
 }
 
+TEST(CheckpointStream, ShellEngineSheared) {
+  // The neighbour-shell engine's centres and build times streamed like the other rows; read
+  // back, the image continues in a shell engine exactly as the engine that wrote it.
+  const SystemState s0 = testing::melted_fluid(500, 0.85, 0.5, 6, 2);
+  EngineOptions opt;
+  opt.renumber = 1;
+  opt.shell_strain_span = 0.2;
+  using Shells = EventEngine<ConstantAlpha, SmoothSpheres, true>;
+  Shells e(s0, ConstantAlpha{0.8}, opt);
+  e.run(s0.collisions + 6000);
+  expect_same_file(e);
+  expect_pieces_are_rows(e);
+  const EngineImage all = e.image();
+  const EngineImage part = e.image(10, 30, kImageShells);
+  ASSERT_EQ(part.shell_centre.size(), 20u);
+  for (std::size_t j = 0; j < 20; ++j) {
+    EXPECT_EQ(part.shell_centre[j].x, all.shell_centre[10 + j].x);
+    EXPECT_EQ(part.shell_built[j], all.shell_built[10 + j]);
+  }
+  EXPECT_EQ(e.image(0, 1, kImageShellSum).shell_lists, all.shell_lists);
+  io::test::TempDir dir;
+  streamed_image_bytes(e, dir / "c.bin", 64);
+  const io::CheckpointReader r(dir / "c.bin");
+  const EngineImage back = get_engine_image(r, "c.bin");
+  EXPECT_TRUE(image_has_shells(back));
+  Shells f(back, ConstantAlpha{0.8}, opt);
+  e.run(s0.collisions + 12000);
+  f.run(s0.collisions + 12000);
+  EXPECT_EQ(e.state().r, f.state().r);
+  EXPECT_EQ(e.stats().pair_tests, f.stats().pair_tests);
+}
+
 TEST(CheckpointStream, RoughEngineWithSpins) {
   SystemState s0 = testing::melted_fluid(500, 0.25, 0.5, 5, 2);
   maxwell_spins(s0, 1.0, 0.1, 5);
