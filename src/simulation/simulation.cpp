@@ -265,6 +265,27 @@ struct Simulation::Impl {
     } else {
       shells = static_cast<double>(particle_count) / (box * box * box) >= kShellsAutoDensity;
     }
+    if (!shells) return;
+    // The shells' grid has cells of sigma + skin (4 or more per side): a box too small for it
+    // keeps the cell engine ("auto") or is refused ("on").
+    bool sheared = initial.shear_rate != 0 || initial.strain != 0;
+    for (const auto& st : cfg.stages) {
+      sheared = sheared || st.shear_rate.energy_balance || st.shear_rate.value != 0;
+    }
+    ShearedCellGrid probe;
+    try {
+      probe.init(box, sheared, 1.0 + cfg.engine.shell_skin, 1);
+    } catch (const std::invalid_argument& e) {
+      if (v != "on") {
+        shells = false;
+        return;
+      }
+      throw io::ConfigError("engine.neighbour_shells",
+                            std::string("config: engine.neighbour_shells = 'on': the box is too "
+                                        "small for the neighbour shells (cells of sigma + "
+                                        "shell_skin): ") +
+                                e.what() + "; use 'off' or 'auto', or a larger system");
+    }
   }
   const char* engine_name() const { return shells ? "shells" : "cells"; }
 

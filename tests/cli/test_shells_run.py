@@ -25,7 +25,8 @@ from cli_support import RunDirTestCase
 EXE = os.environ.get("GRANSHEAR_EXECUTABLE", "build/apps/granshear")
 
 
-def dense(shells, melt=40000, prod=40000, density=0.85, n=864, seed=7, extra="", **output):
+def dense(shells, melt=40000, prod=40000, density=0.85, n=864, seed=7, extra="",
+          shear='"energy-balance"', **output):
     """A dense run: an elastic stage, then alpha = 0.9 at the energy-balance shear rate."""
     out = {"every_collisions": 4000}
     out.update(output)
@@ -45,7 +46,7 @@ collisions = {melt}
 [[stage]]
 name = "sheared"
 alpha = 0.9
-shear_rate = "energy-balance"
+shear_rate = {shear}
 collisions = {prod}
 
 [output]
@@ -138,9 +139,12 @@ class AutomaticChoice(Base):
             ("threshold", dense(None, melt=2000, prod=2000, density=0.8), "shells"),
             ("below", dense(None, melt=2000, prod=2000, density=0.75), "cells"),
             ("dilute", dense(None, melt=2000, prod=2000, density=0.25), "cells"),
-            ("rough", dense(None, melt=2000, prod=2000, extra='model = "rough"\n'), "cells"),
+            ("rough", dense(None, melt=2000, prod=2000, extra='model = "rough"\n', shear=0.5),
+             "cells"),
             ("off", dense("off", melt=2000, prod=2000), "cells"),
             ("on dilute", dense("on", melt=2000, prod=2000, density=0.25), "shells"),
+            # N = 108 at n = 0.85: L = 5.0, too small a box for the shells' cells of 1.5.
+            ("small box", dense(None, melt=2000, prod=2000, n=108), "cells"),
         ]
         for label, text, want in cases:
             with self.subTest(label):
@@ -158,7 +162,7 @@ class BadValues(Base):
                                               "'auto', 'on', 'off'"]),
             ("wrong type", dense(None) + "[engine]\nneighbour_shells = true\n",
              ["engine.neighbour_shells", "string"]),
-            ("rough on", dense("on", extra='model = "rough"\n'),
+            ("rough on", dense("on", extra='model = "rough"\n', shear=0.5),
              ["engine.neighbour_shells", "on", "rough spheres", "'auto', 'off'"]),
             ("disks on", """
 [system]
@@ -172,6 +176,8 @@ collisions = 1000
 [engine]
 neighbour_shells = "on"
 """, ["engine.neighbour_shells", "on", "hard disks", "'auto', 'off'"]),
+            ("box too small for shells", dense("on", n=108),
+             ["engine.neighbour_shells", "on", "too small", "'off' or 'auto'"]),
             ("skin zero", dense(None) + "[engine]\nshell_skin = 0\n",
              ["engine.shell_skin", "0", "(0, 0.5]"]),
             ("skin large", dense(None) + "[engine]\nshell_skin = 0.7\n",

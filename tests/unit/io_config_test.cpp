@@ -242,6 +242,30 @@ TEST(IoConfigErrors, UnsupportedChoices) {
                {"engine.cell_scheme = 'shells' is not supported"});
 }
 
+TEST(IoConfigEngine, NeighbourShellsKeys) {
+  const RunConfig d = parse_config(kMinimal);
+  EXPECT_EQ(d.engine.neighbour_shells, "auto");
+  EXPECT_EQ(d.engine.shell_skin, 0.5);
+  for (const char* v : {"auto", "on", "off"}) {
+    const RunConfig c =
+        parse_config(kMinimal + "[engine]\nneighbour_shells = \"" + v + "\"\nshell_skin = 0.25\n");
+    EXPECT_EQ(c.engine.neighbour_shells, v);
+    EXPECT_EQ(c.engine.shell_skin, 0.25);
+  }
+  expect_error(kMinimal + "[engine]\nneighbour_shells = \"yes\"\n",
+               {"engine.neighbour_shells = 'yes'", "allowed values: 'auto', 'on', 'off'"});
+  expect_error(kMinimal + "[engine]\nneighbour_shells = 1\n",
+               {"engine.neighbour_shells must be a string"});
+  expect_error(
+      replace(kMinimal, "N = 500", "N = 500\nmodel = \"rough\"") +
+          "[engine]\nneighbour_shells = \"on\"\n",
+      {"engine.neighbour_shells = 'on'", "rough spheres", "allowed values here: 'auto', 'off'"});
+  for (const char* bad : {"0", "-0.1", "0.51"}) {
+    expect_error(kMinimal + "[engine]\nshell_skin = " + bad + "\n",
+                 {std::string("engine.shell_skin = ") + bad, "(0, 0.5]"});
+  }
+}
+
 TEST(IoConfigErrors, SyntaxErrorWithFileLineColumn) {
   expect_error("[system]\nN = 500\ndensity = = 0.25\n", {"config: run.toml:3:", "syntax error"});
 }
@@ -302,7 +326,8 @@ TEST(IoConfigToToml, RoundTripGivesAnEqualConfig) {
                 "collisions = 2e8", "time = 0.1"),
         std::string(kMinimal) + "[output]\nevery_time = 0.1\nmodes = [4, 1]\nh5md = false\n"
                                 "trajectory_every_collisions = 7\n[engine]\n"
-                                "rebase_every_collisions = 123\n"}) {
+                                "rebase_every_collisions = 123\n",
+        std::string(kMinimal) + "[engine]\nneighbour_shells = \"off\"\nshell_skin = 0.3\n"}) {
     RunConfig c = parse_config(text);
     c.system.temperature = 0.1 + 0.2;  // a double that needs 17 digits
     c.system.seed = 9223372036854775807ull;
