@@ -115,9 +115,10 @@ using AnyEngine = JoinVariants<
     Rules::Apply<ShellEngine>>::type;
 
 // engine.neighbour_shells = "auto" picks the neighbour-shell engine (docs/engine.md) for smooth
-// 3-D spheres of one size at number densities from this one on (BENCHMARKS.md, "Neighbour
-// shells for dense fluids": shells / cells 0.66 at n = 0.5, 1.05-1.5 at n = 0.85-0.95, elastic
-// and sheared; the crossover measured between them).
+// 3-D spheres of one size at number densities from this one on: the crossover of the shell and
+// cell engines' collisions per CPU second (BENCHMARKS.md, "Neighbour shells for dense fluids":
+// shells / cells 0.66 at n = 0.5, 1.05-1.5 at n = 0.85-0.95; docs/engine.md, "Choosing the
+// engine by density": 0.85 at n = 0.7, 0.90-1.18 at 0.8 elastic and 1.02 sheared).
 constexpr double kShellsAutoDensity = 0.8;
 
 // Dispatch once per call on the rule type; the event loop itself is a template instance.
