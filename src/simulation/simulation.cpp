@@ -1224,7 +1224,11 @@ struct Simulation::Impl {
                        std::to_string(ds.rule_kind) +
                        " (only 0, constant alpha, and 1, TC model, were written without one)");
     }
-    make_engine(img, rule);
+    try {
+      make_engine(img, rule);
+    } catch (const std::invalid_argument& err) {  // an image the engine cannot continue
+      throw SetupError("checkpoint " + lc.path.string() + ": " + err.what());
+    }
   }
 
   // Cut every output back to what it held at the checkpoint, then append.
