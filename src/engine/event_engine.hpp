@@ -1303,7 +1303,7 @@ class EventEngine {
   // Permute the internal arrays so that internal ids run in cell order.
   void renumber_by_cell() {
     const std::size_t n = p_.size();
-    const std::size_t cells = static_cast<std::size_t>(grid_.cell_count());
+    const std::size_t cells = static_cast<std::size_t>(grid_.slot_count());
     std::vector<Id> start(cells + 1, 0);
     for (std::size_t i = 0; i < n; ++i) ++start[grid_.slot(p_[i].cell) + 1];
     for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];

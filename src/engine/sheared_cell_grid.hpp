@@ -40,6 +40,11 @@ class ShearedCellGridD {
   static constexpr double kMaxStrain = 0.5;  // |gamma| between re-binnings
   static constexpr int kBits = 10;           // per axis in a cell name
   static constexpr int kMaxCells = 1 << kBits;
+  // Cells per tile along each axis (powers of two, 16 in all: one 64-byte line of heads).
+  static constexpr int kTileLog[3] = {2, Dim == 2 ? 2 : 1, Dim == 2 ? 0 : 1};
+  static constexpr int kTile[3] = {1 << kTileLog[0], 1 << kTileLog[1], 1 << kTileLog[2]};
+  static constexpr int kTileLog3 = kTileLog[0] + kTileLog[1] + kTileLog[2];
+  static constexpr std::size_t kTileCells = std::size_t{1} << kTileLog3;
 
   void init(double L, bool sheared, double sigma, Id n_particles) {
     L_ = L;
@@ -68,20 +73,42 @@ class ShearedCellGridD {
       w_[a] = L / n_[a];
       lo_[a] = -0.5 * L;
     }
-    head_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], kNone);
+    // Tiles of kTile[0] x kTile[1] x kTile[2] cells, one cache line of heads each, in row-major
+    // order; the grid is padded to whole tiles (the padding cells stay empty).
+    const std::size_t tx = (n_[0] + kTile[0] - 1) / kTile[0];
+    const std::size_t ty = (n_[1] + kTile[1] - 1) / kTile[1];
+    const std::size_t tz = (n_[2] + kTile[2] - 1) / kTile[2];
+    const std::size_t stride[3] = {kTileCells, kTileCells * tx, kTileCells * tx * ty};
+    int low_shift = 0;  // log2 of the cells of a tile's lower axes
+    for (int a = 0; a < 3; ++a) {
+      // off_[a][k + kPad]: the slot offset of coordinate k (any k in [-kPad, n + kPad), wrapped).
+      off_[a].assign(static_cast<std::size_t>(n_[a] + 2 * kPad), 0);
+      for (int k = -kPad; k < n_[a] + kPad; ++k) {
+        const int w = ((k % n_[a]) + n_[a]) % n_[a];
+        off_[a][static_cast<std::size_t>(k + kPad)] =
+            static_cast<std::int32_t>(static_cast<std::size_t>(w >> kTileLog[a]) * stride[a] +
+                                      (static_cast<std::size_t>(w & (kTile[a] - 1)) << low_shift));
+      }
+      low_shift += kTileLog[a];
+    }
+    head_.assign(kTileCells * tx * ty * tz, kNone);
     link_.assign(static_cast<std::size_t>(n_particles) + 1, kNone);
     // Mean occupancy of a cell: above ~0.5 cells of three are common enough for a third slot.
-    dense_ = static_cast<double>(n_particles) / head_.size() > 0.5;
+    dense_ = static_cast<double>(n_particles) / (static_cast<double>(n_[0]) * n_[1] * n_[2]) > 0.5;
   }
 
-  Id cell_count() const { return static_cast<Id>(head_.size()); }
+  // The number of slots (cells and the padding of the last tiles): slot(c) < slot_count().
+  Id slot_count() const { return static_cast<Id>(head_.size()); }
   const std::array<int, 3>& dims() const { return n_; }
   const std::array<double, 3>& widths() const { return w_; }
   std::size_t bytes() const {
     return head_.capacity() * sizeof(Id) + link_.capacity() * sizeof(Id);
   }
 
-  // Cell names (packed coordinates) and their slots in [0, cell_count()).
+  // Cell names (packed coordinates) and their slots in [0, slot_count()). The heads are stored
+  // by tiles of cells (kTile: 4 x 2 x 2 for spheres, 4 x 4 for disks), one 64-byte line each,
+  // so that a 3 x 3 x 3 block's heads lie in ~6 lines instead of the ~10 of a row-major layout
+  // (9 rows); a slot is a sum of one offset per axis (x_offset + y_offset + z_offset).
   static Id pack(int ix, int iy, int iz) { return ix | (iy << kBits) | (iz << (2 * kBits)); }
   static std::array<int, 3> coords(Id c) {
     constexpr Id m = kMaxCells - 1;
@@ -89,8 +116,13 @@ class ShearedCellGridD {
   }
   Id slot(Id c) const {
     const auto ic = coords(c);
-    return (ic[2] * n_[1] + ic[1]) * n_[0] + ic[0];
+    return static_cast<Id>(x_offset(ic[0]) + y_offset(ic[1]) + z_offset(ic[2]));
   }
+  // The per-axis parts of a slot, from small tables (a few kB, in cache): coordinates in
+  // [-kPad, n + kPad), wrapped by the table.
+  std::ptrdiff_t x_offset(int x) const { return off_[0][static_cast<std::size_t>(x + kPad)]; }
+  std::ptrdiff_t y_offset(int y) const { return off_[1][static_cast<std::size_t>(y + kPad)]; }
+  std::ptrdiff_t z_offset(int z) const { return off_[2][static_cast<std::size_t>(z + kPad)]; }
 
   // Cell of a point (unwrapped positions are fine: s_x is invariant mod L under a LE wrap).
   Id cell_of(const Vec3& r, double gamma) const {
@@ -386,13 +418,12 @@ class ShearedCellGridD {
     std::ptrdiff_t k = 0;
     std::ptrdiff_t xs[NX];
 #pragma GCC unroll 4
-    for (int m = 0; m < NX; ++m) xs[m] = wrap(b.x0 + m, n_[0]);
+    for (int m = 0; m < NX; ++m) xs[m] = x_offset(b.x0 + m);
 #pragma GCC unroll 4
     for (int iz = 0; iz < NZ; ++iz) {
 #pragma GCC unroll 4
       for (int iy = 0; iy < NY; ++iy) {
-        const Id* heads =
-            head_.data() + (static_cast<std::ptrdiff_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
+        const Id* heads = head_.data() + z_offset(b.z[iz]) + y_offset(b.y[iy]);
 #pragma GCC unroll 4
         for (int ix = 0; ix < NX; ++ix) {
           Id j = heads[xs[ix]];
@@ -421,12 +452,10 @@ class ShearedCellGridD {
   Id gather_forward_of(Id c, Id* out, Id cap) const {
     const auto ic = coords(c);
     const Id* nxt = link_.data() + 1;  // nxt[kNone] == kNone
-    const std::ptrdiff_t xs[3] = {wrap(ic[0] - 1, n_[0]), ic[0], wrap(ic[0] + 1, n_[0])};
-    const std::ptrdiff_t y[3] = {wrap(ic[1] - 1, n_[1]), ic[1], wrap(ic[1] + 1, n_[1])};
-    const std::ptrdiff_t zu = wrap(ic[2] + 1, n_[2]), z0 = ic[2];
-    const std::ptrdiff_t row[5] = {(zu * n_[1] + y[0]) * n_[0], (zu * n_[1] + y[1]) * n_[0],
-                                   (zu * n_[1] + y[2]) * n_[0], (z0 * n_[1] + y[2]) * n_[0],
-                                   (z0 * n_[1] + y[1]) * n_[0]};
+    const std::ptrdiff_t xs[3] = {x_offset(ic[0] - 1), x_offset(ic[0]), x_offset(ic[0] + 1)};
+    const std::ptrdiff_t y[3] = {y_offset(ic[1] - 1), y_offset(ic[1]), y_offset(ic[1] + 1)};
+    const std::ptrdiff_t zu = z_offset(ic[2] + 1), z0 = z_offset(ic[2]);
+    const std::ptrdiff_t row[5] = {zu + y[0], zu + y[1], zu + y[2], z0 + y[2], z0 + y[1]};
     std::ptrdiff_t k = 0;
     // The slots (at most 13 M writes) never test the bound; the rest stops short enough of cap.
     const std::ptrdiff_t lim = static_cast<std::ptrdiff_t>(cap) - 13 * M;
@@ -465,12 +494,12 @@ class ShearedCellGridD {
     const auto ic = coords(c);
     const Id* nxt = link_.data() + 1;  // nxt[kNone] == kNone
     // off[a][k]: the slot offset of coordinate ic[a] + k - 1 (wrapped) along axis a.
-    const std::ptrdiff_t stride[3] = {1, n_[0], static_cast<std::ptrdiff_t>(n_[0]) * n_[1]};
     std::ptrdiff_t off[3][3];
 #pragma GCC unroll 3
-    for (int a = 0; a < 3; ++a) {
-#pragma GCC unroll 3
-      for (int k = 0; k < 3; ++k) off[a][k] = wrap(ic[a] + k - 1, n_[a]) * stride[a];
+    for (int k = 0; k < 3; ++k) {
+      off[0][k] = x_offset(ic[0] + k - 1);
+      off[1][k] = y_offset(ic[1] + k - 1);
+      off[2][k] = z_offset(ic[2] + k - 1);
     }
     // The entered layer along axis a; the other two axes run as in gather_of() (higher outer).
     // In d = 2 the face is an x or y face, the higher other axis z, of which only the middle
@@ -507,11 +536,10 @@ class ShearedCellGridD {
 
   // Ask for the head lines of a block's rows (a hint for the memory system; no effect otherwise).
   void prefetch(const Block& b) const {
-    const int x = wrap(b.x0 + 1, n_[0]);
+    const std::ptrdiff_t x = x_offset(b.x0 + 1);
     for (int iz = 0; iz < b.nz; ++iz) {
       for (int iy = 0; iy < b.ny; ++iy) {
-        __builtin_prefetch(head_.data() +
-                           (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0] + x);
+        __builtin_prefetch(head_.data() + z_offset(b.z[iz]) + y_offset(b.y[iy]) + x);
       }
     }
   }
@@ -530,10 +558,9 @@ class ShearedCellGridD {
   void for_each_in(const Block& b, F&& f) const {
     for (int iz = 0; iz < b.nz; ++iz) {
       for (int iy = 0; iy < b.ny; ++iy) {
-        const Id* heads =
-            head_.data() + (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
+        const Id* heads = head_.data() + z_offset(b.z[iz]) + y_offset(b.y[iy]);
         for (int ix = 0; ix < b.nx; ++ix) {
-          for (Id j = heads[wrap(b.x0 + ix, n_[0])]; j != kNone; j = next_of(j)) f(j);
+          for (Id j = heads[x_offset(b.x0 + ix)]; j != kNone; j = next_of(j)) f(j);
         }
       }
     }
@@ -620,10 +647,9 @@ class ShearedCellGridD {
     Id k = 0;
     for (int iz = 0; iz < b.nz; ++iz) {
       for (int iy = 0; iy < b.ny; ++iy) {
-        const Id* heads =
-            head_.data() + (static_cast<std::size_t>(b.z[iz]) * n_[1] + b.y[iy]) * n_[0];
+        const Id* heads = head_.data() + z_offset(b.z[iz]) + y_offset(b.y[iy]);
         for (int ix = 0; ix < b.nx; ++ix) {
-          for (Id j = heads[wrap(b.x0 + ix, n_[0])]; j >= 0; j = next_of(j)) {
+          for (Id j = heads[x_offset(b.x0 + ix)]; j >= 0; j = next_of(j)) {
             if (k == cap) return -1;
             out[k++] = j;
           }
@@ -638,6 +664,8 @@ class ShearedCellGridD {
   std::array<int, 3> n_{};
   std::array<double, 3> w_{}, lo_{};
   HugeVector<Id> head_, link_;
+  std::vector<std::int32_t> off_[3];  // per-axis slot offsets (x_offset(), ...)
+  static constexpr int kPad = 3;
   bool dense_ = false;
 };
 

@@ -263,5 +263,74 @@ TEST(ShearedCellGrid2D, NeighbourhoodsHaveNoZAxis) {
   }
 }
 
+// The heads are stored by tiles of cells (sheared_cell_grid.hpp): every cell has a slot of its
+// own below slot_count(), for grids whose sides are not multiples of the tile (padding), in 3-D
+// and 2-D; and gathers of every block shape list, cell by cell in block order (z, y, x), the
+// members whose position bins into that cell (latest insert first), whatever the layout.
+template <int Dim>
+void check_layout(double L, bool sheared, int n, std::uint64_t seed) {
+  ShearedCellGridD<Dim> g;
+  g.init(L, sheared, 1.0, n);
+  const auto& d = g.dims();
+  std::vector<char> used(static_cast<std::size_t>(g.slot_count()), 0);
+  for (int z = 0; z < d[2]; ++z) {
+    for (int y = 0; y < d[1]; ++y) {
+      for (int x = 0; x < d[0]; ++x) {
+        const auto s = g.slot(ShearedCellGridD<Dim>::pack(x, y, z));
+        ASSERT_GE(s, 0);
+        ASSERT_LT(s, g.slot_count());
+        ASSERT_EQ(used[static_cast<std::size_t>(s)], 0) << x << " " << y << " " << z;
+        used[static_cast<std::size_t>(s)] = 1;
+      }
+    }
+  }
+  Rng rng(seed);
+  std::vector<typename ShearedCellGridD<Dim>::Id> cell(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const Vec3 r{(rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L,
+                 Dim == 2 ? 0.0 : (rng.uniform() - 0.5) * L};
+    cell[static_cast<std::size_t>(i)] = g.cell_of(r, 0.1);
+    g.insert(i, cell[static_cast<std::size_t>(i)]);
+  }
+  auto wrapped = [&](int k, int a) { return ((k % d[a]) + d[a]) % d[a]; };
+  std::vector<typename ShearedCellGridD<Dim>::Id> got(8192), want;
+  for (int z = 0; z < d[2]; ++z) {
+    for (int y = 0; y < d[1]; ++y) {
+      for (int x = 0; x < d[0]; ++x) {
+        const auto c = ShearedCellGridD<Dim>::pack(x, y, z);
+        const auto other = ShearedCellGridD<Dim>::pack(wrapped(x + 1, 0), wrapped(y - 1, 1),
+                                                       Dim == 2 ? 0 : wrapped(z + 1, 2));
+        typename ShearedCellGridD<Dim>::Block u;
+        ASSERT_TRUE(g.block_union(c, other, u));
+        for (const auto& b :
+             {g.block_around(c), g.block_entering(c, 1), g.block_entering(c, 2), u}) {
+          want.clear();
+          for (int iz = 0; iz < b.nz; ++iz) {
+            for (int iy = 0; iy < b.ny; ++iy) {
+              for (int ix = 0; ix < b.nx; ++ix) {
+                const auto cc =
+                    ShearedCellGridD<Dim>::pack(wrapped(b.x0 + ix, 0), b.y[iy], b.z[iz]);
+                for (int i = n - 1; i >= 0; --i) {
+                  if (cell[static_cast<std::size_t>(i)] == cc) want.push_back(i);
+                }
+              }
+            }
+          }
+          const auto k = g.gather(b, got.data(), static_cast<int>(got.size()));
+          ASSERT_EQ(k, static_cast<int>(want.size())) << x << " " << y << " " << z;
+          for (int m = 0; m < k; ++m)
+            ASSERT_EQ(got[static_cast<std::size_t>(m)], want[static_cast<std::size_t>(m)]);
+        }
+      }
+    }
+  }
+}
+
+TEST(ShearedCellGrid, TiledSlotsAreDistinctAndGathersFollowPositions) {
+  check_layout<3>(7.3, true, 40, 5);    // 6 x 7 x 7 cells: padded tiles along every axis
+  check_layout<3>(9.0, false, 700, 6);  // 9 x 9 x 9, dense: crowded cells
+  check_layout<2>(7.3, true, 30, 7);    // 6 x 7 disks' cells
+}
+
 }  // namespace
 }  // namespace granshear
