@@ -47,6 +47,7 @@
 // simultaneous events could be resolved differently under another numbering.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <stdexcept>
@@ -555,6 +556,7 @@ class EventEngine {
       throw std::invalid_argument("engine: too many particles");
     le_ = LeesEdwards{L, shear_rate, reduced_strain(strain)};
     inv_L_ = 1.0 / L;
+    half_L_ = 0.5 * L;
     sigma2_ = opt_.sigma * opt_.sigma;
     // A static offset (a = 0, strain != 0) needs the sheared cell widths too.
     sheared_ = shear_rate != 0 || le_.gamma0 != 0;
@@ -762,6 +764,16 @@ class EventEngine {
       p.r += p.v * dt;
     }
     p.t = t;
+    // Inside the primary cell (almost always): wrap_into_cell() would change no bit (ny = 0,
+    // kx = kz = +0, r.x - 0 = r.x), so skip it; the test is its own arithmetic (the same
+    // products r * inv_L), without its call and its division.
+    {
+      const double h = half_L_;
+      const bool inside = (p.r.y < h) & (p.r.y >= -h) & (p.r.x < h) & (p.r.z < h) &
+                          (std::fabs(p.r.x * inv_L_) < 0.5) & (std::fabs(p.r.z * inv_L_) < 0.5);
+      if (inside) [[likely]]
+        return;
+    }
     // The image counters change only when the sphere wraps (rarely): count into a local and
     // touch the cold record only then (it is usually not in cache).
     std::array<std::int32_t, 3> d{0, 0, 0};
@@ -857,15 +869,19 @@ class EventEngine {
     // Two passes: the kernel over all pairs of candidates (results kept, the pairs with a
     // finite lane listed without a branch), then the offers for those only. Offering kNever
     // changes nothing, so the offers are those of a single pass, in the same order.
-    const Id n_even = n & ~Id{1};
-    const auto [res, hits] = kernel_pairs(k, pi, ids, n_even);
-    const Id* hit = hits_.data();
-    m = n_even;
-    for (Id h = 0; h < hits; ++h) {
-      const Id q = hit[h];
-      const Id first = ids[q], second = ids[q + 1];
-      b.offer(res[q], first, p_[first].count);
-      b.offer(res[q + 1], second, p_[second].count);
+    // (Fewer than two candidates, as for most crossings of a dilute fluid: the scalar loop
+    // alone, the same offers.)
+    if (n >= 2) {
+      const Id n_even = n & ~Id{1};
+      const auto [res, hits] = kernel_pairs(k, pi, ids, n_even);
+      const Id* hit = hits_.data();
+      m = n_even;
+      for (Id h = 0; h < hits; ++h) {
+        const Id q = hit[h];
+        const Id first = ids[q], second = ids[q + 1];
+        b.offer(res[q], first, p_[first].count);
+        b.offer(res[q + 1], second, p_[second].count);
+      }
     }
 #endif
     for (; m < n; ++m) {
@@ -955,8 +971,8 @@ class EventEngine {
     stats_.pair_tests += 2 * static_cast<std::uint64_t>(n) - 2;
     bi.store(ev_[i]);
     bj.store(ev_[j]);
-    set_exit(i);
-    set_exit(j);
+    set_exit_now(i);  // both at t_now (collide_pair() advanced them)
+    set_exit_now(j);
   }
 
   // The set-up shared by predict_two() and predict_two_mixture(): the members of the union of
@@ -1009,6 +1025,20 @@ class EventEngine {
     ev_[i].face = ex.face;
   }
 
+  // set_exit() for a sphere whose record is at t_now (p.t == t_now_: after advance()), from its
+  // record's position directly (position_at() would add v * 0).
+  void set_exit_now(Id i) {
+    if constexpr (kShells) {
+      set_exit(i);
+    } else {
+      const Particle& p = p_[i];
+      const double g = le_.strain(t_now_);
+      const auto ex = grid_.exit(p.cell, p.r, p.v, g, le_.shear_rate);
+      ev_[i].t_cross = t_now_ + ex.dt;
+      ev_[i].face = ex.face;
+    }
+  }
+
   void schedule(Id i) {
     const EventNode& e = ev_[i];
     const double t = std::min(e.t_coll, e.t_cross);
@@ -1035,14 +1065,16 @@ class EventEngine {
     if (e.partner >= 0 && p_[e.partner].count != e.partner_count && !promote_second(e)) {
       predict_one(k, i);  // the candidates are stale: nothing to build on
     } else {
-      BestCandidates b = BestCandidates::of(e);
       Id n = grid_.gather_entering(to, e.face, buf_.data(), kBuf);
       const Id* ids = buf_.data();
       if (n < 0) [[unlikely]]
         ids = collect(grid_.block_entering(to, e.face), n);
-      scan_one(k, i, ids, n, b);
-      b.store(e);
-      set_exit(i);
+      if (n > 0) {  // (the entered cells are often empty in a dilute fluid: nothing to offer)
+        BestCandidates b = BestCandidates::of(e);
+        scan_one(k, i, ids, n, b);
+        b.store(e);
+      }
+      set_exit_now(i);
     }
     schedule(i);
   }
@@ -1369,7 +1401,7 @@ class EventEngine {
   LeesEdwards le_;
   bool sheared_ = false, renumber_ = false;
   int prefetch_level_ = 0;
-  double inv_L_ = 1, sigma2_ = 1;
+  double inv_L_ = 1, half_L_ = 0.5, sigma2_ = 1;
   double t_now_ = 0, t_base_ = 0;
   HugeVector<Particle> p_;
   HugeVector<EventNode> ev_;
