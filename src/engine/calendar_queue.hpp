@@ -14,6 +14,7 @@
 // engine can put them in the same cache line as the rest of a sphere's event record: one event
 // then touches one line for its own bookkeeping. The heap holds (key, id) pairs, so ordering the
 // current bucket reads no node. CalendarQueue is the self-contained form (nodes of its own).
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <cstdint>
@@ -101,12 +102,12 @@ class CalendarCore {
       if (size_ == 0) return kNone;
       if (!advance_bucket(nd)) return kNone;
     }
-    return heap_[0].id;
+    return id_of(heap_[0]);
   }
   // The current bucket's smallest id (k = 0) and its heap children (k = 1, 2, one of which holds
   // the second smallest), without advancing the calendar (kNone if absent): cheap guesses at the
   // next events, for prefetching.
-  Id peek(std::size_t k = 0) const { return k < heap_.size() ? heap_[k].id : kNone; }
+  Id peek(std::size_t k = 0) const { return k < heap_.size() ? id_of(heap_[k]) : kNone; }
   // Walk the next bucket's list one node per call, fetching ahead, so that its nodes are in
   // cache when the bucket is loaded into the heap (otherwise a chain of dependent misses). Call
   // once per event. Only a hint: the lists may change under the walk (a node that moved sends
@@ -128,17 +129,29 @@ class CalendarCore {
     assert(id != kNone);
     erase(nd, id);
   }
+  // pop() right after top() returned id (!= kNone): the top is in the heap, at position 0.
+  void pop_top(Node* nd, Id id) {
+    assert(!heap_.empty() && id_of(heap_[0]) == id && nd[id].where == kHeap);
+    nd[id].where = kAbsent;
+    --size_;
+    heap_erase(nd, 0);
+  }
 
  private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
-  struct Entry {
-    double key;
-    Id id;
-  };
-  // Without short-circuit branches (key comparisons are coin tosses for the predictor).
-  static bool less(const Entry& a, const Entry& b) {
-    return (a.key < b.key) | ((a.key == b.key) & (a.id < b.id));
+  // A heap entry is (key, id) as one 128-bit unsigned integer: the key's bits made monotone
+  // (negative keys flipped whole, the others their sign bit set; -0 taken as +0) in the high
+  // half, the id (>= 0) in the low half. Comparing two entries is then one integer comparison
+  // (no branch, no floating-point flags), the order exactly that of (key, id).
+  __extension__ typedef unsigned __int128 Entry;
+  static Entry entry(double key, Id id) {
+    const auto b = std::bit_cast<std::uint64_t>(key + 0.0);  // -0 + 0 = +0
+    const std::uint64_t flip =
+        static_cast<std::uint64_t>(static_cast<std::int64_t>(b) >> 63) | (std::uint64_t{1} << 63);
+    return (static_cast<Entry>(b ^ flip) << 64) | static_cast<std::uint32_t>(id);
   }
+  static Id id_of(Entry e) { return static_cast<Id>(static_cast<std::uint32_t>(e)); }
+  static bool less(Entry a, Entry b) { return a < b; }
 
   Id& head_of(Id bucket) { return bucket == kOverflow ? overflow_ : head_[bucket]; }
 
@@ -203,7 +216,7 @@ class CalendarCore {
 
   void heap_push(Node* nd, Id id, double key) {
     nd[id].where = kHeap;
-    heap_.push_back({key, id});
+    heap_.push_back(entry(key, id));
     sift_up(nd, static_cast<Id>(heap_.size()) - 1);
   }
   void heap_erase(Node* nd, Id pos) {
@@ -211,7 +224,7 @@ class CalendarCore {
     heap_.pop_back();
     if (pos == static_cast<Id>(heap_.size())) return;  // it was the last
     heap_[pos] = last;
-    nd[last.id].qnext = pos;
+    nd[id_of(last)].qnext = pos;
     sift_down(nd, pos);
   }
   void sift_up(Node* nd, Id pos) {
@@ -220,11 +233,11 @@ class CalendarCore {
       const Id parent = (pos - 1) / 2;
       if (!less(e, heap_[parent])) break;
       heap_[pos] = heap_[parent];
-      nd[heap_[pos].id].qnext = pos;
+      nd[id_of(heap_[pos])].qnext = pos;
       pos = parent;
     }
     heap_[pos] = e;
-    nd[e.id].qnext = pos;
+    nd[id_of(e)].qnext = pos;
   }
   // Floyd's bottom-up form: move the smaller child up all the way to a leaf (the loop runs to
   // the depth of the heap, no data-dependent exit), then sift the element up from there. Also
@@ -237,7 +250,7 @@ class CalendarCore {
       if (child >= n) break;
       child += (child + 1 < n) & less(heap_[child + 1], heap_[child]);
       heap_[pos] = heap_[child];
-      nd[heap_[pos].id].qnext = pos;
+      nd[id_of(heap_[pos])].qnext = pos;
       pos = child;
     }
     heap_[pos] = e;

@@ -660,7 +660,7 @@ class EventEngine {
         k = kernel<S>();
         continue;
       }
-      queue_.pop(ev_.data());
+      queue_.pop_top(ev_.data(), i);
       anticipate();
       if (te > t_now_) t_now_ = te;
       ++stats_.events;
