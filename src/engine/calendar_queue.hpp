@@ -27,7 +27,7 @@ namespace granshear {
 struct QueueNode {
   double key;
   std::int32_t qnext, qprev;  // bucket-list links; in the heap, qnext is the heap position
-  std::int32_t where;         // kAbsent, kHeap, kOverflow or the bucket
+  std::int32_t where;         // kAbsent, kHeap or the bucket (the overflow list: n_buckets)
 };
 
 template <class Node>
@@ -35,7 +35,7 @@ class CalendarCore {
  public:
   using Id = std::int32_t;
   static constexpr Id kNone = -1;
-  static constexpr Id kAbsent = -3, kHeap = -2, kOverflow = -1;  // where codes; >= 0: bucket
+  static constexpr Id kAbsent = -3, kHeap = -2;  // where codes; >= 0: bucket or the overflow
 
   // Empty queue for ids [0, n) with buckets [t0 + k w, t0 + (k + 1) w), k in [0, n_buckets).
   void reset(Node* nd, Id n, double t0, double width, Id n_buckets) {
@@ -47,8 +47,9 @@ class CalendarCore {
     heap_.clear();
     heap_.reserve(64);
     n_buckets_ = n_buckets < 1 ? 1 : n_buckets;
-    head_.assign(n_buckets_, kNone);
-    overflow_ = kNone;
+    head_.assign(static_cast<std::size_t>(n_buckets_) + 1, kNone);  // the last: overflow
+    n_buckets_d_ = static_cast<double>(n_buckets_);
+    cur_end_ = 1.0;
     base_ = t0;
     width_ = width > 0 && std::isfinite(width) ? width : 1.0;
     inv_width_ = 1.0 / width_;
@@ -73,13 +74,12 @@ class CalendarCore {
     x.key = t;
     ++size_;
     const double rel = (t - base_) * inv_width_;
-    // Compare in floating point first: rel may be huge or infinite.
-    if (rel < static_cast<double>(cur_ + 1)) {
+    // Compare in floating point first: rel may be huge or infinite (the overflow list, at index
+    // n_buckets, takes everything beyond the year).
+    if (rel < cur_end_) {
       heap_push(nd, id, t);
-    } else if (rel < static_cast<double>(n_buckets_)) {
-      list_push(nd, static_cast<Id>(rel), id);
     } else {
-      list_push(nd, kOverflow, id);
+      list_push(nd, static_cast<Id>(rel < n_buckets_d_ ? rel : n_buckets_d_), id);
     }
   }
 
@@ -153,7 +153,7 @@ class CalendarCore {
   static Id id_of(Entry e) { return static_cast<Id>(static_cast<std::uint32_t>(e)); }
   static bool less(Entry a, Entry b) { return a < b; }
 
-  Id& head_of(Id bucket) { return bucket == kOverflow ? overflow_ : head_[bucket]; }
+  Id& head_of(Id bucket) { return head_[bucket]; }
 
   void list_push(Node* nd, Id bucket, Id id) {
     Id& head = head_of(bucket);
@@ -179,6 +179,7 @@ class CalendarCore {
   bool advance_bucket(Node* nd) {
     if (cur_ + 1 < n_buckets_) {
       ++cur_;
+      cur_end_ = static_cast<double>(cur_ + 1);
       Id id = head_[cur_];
       head_[cur_] = kNone;
       while (id != kNone) {
@@ -191,23 +192,25 @@ class CalendarCore {
     }
     // New year: everything left is in the overflow list.
     double tmin = kInf;
-    for (Id id = overflow_; id != kNone; id = nd[id].qnext)
+    Id& overflow = head_[n_buckets_];
+    for (Id id = overflow; id != kNone; id = nd[id].qnext)
       tmin = nd[id].key < tmin ? nd[id].key : tmin;
     if (!(tmin < kInf)) return false;
     const double year = width_ * n_buckets_;
     const double next_base = base_ + year;
     base_ = tmin < next_base + year ? next_base : tmin;  // skip empty years
     cur_ = -1;
+    cur_end_ = 0.0;
     pre_bucket_ = -1;
-    Id id = overflow_;
-    overflow_ = kNone;
+    Id id = overflow;
+    overflow = kNone;
     while (id != kNone) {
       const Id nx = nd[id].qnext;
       const double rel = (nd[id].key - base_) * inv_width_;
       if (rel < static_cast<double>(n_buckets_)) {
         list_push(nd, rel < 0 ? 0 : static_cast<Id>(rel), id);
       } else {
-        list_push(nd, kOverflow, id);
+        list_push(nd, n_buckets_, id);
       }
       id = nx;
     }
@@ -259,7 +262,7 @@ class CalendarCore {
 
   std::vector<Entry> heap_;
   std::vector<Id> head_;
-  Id overflow_ = kNone;
+  double cur_end_ = 1, n_buckets_d_ = 1;  // cur_ + 1 and n_buckets_, as doubles
   double base_ = 0, width_ = 1, inv_width_ = 1;
   Id n_buckets_ = 1, cur_ = 0, size_ = 0;
   Id n_ids_ = 0, pre_ = kNone, pre_bucket_ = -1;  // prewalk() state
