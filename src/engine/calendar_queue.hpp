@@ -2,18 +2,20 @@
 // Calendar event queue in the spirit of G. Paul, J. Comput. Phys. 221, 615 (2007): O(1) per event.
 //
 // Each of the n ids (one per particle: one event per particle) has a key (its event time).
-// Time is cut into buckets of fixed width; only the current bucket is ordered (a binary heap on
+// Time is cut into buckets of fixed width; only the current bucket is ordered (an array sorted on
 // (key, id), so ties are broken by id and the pop order is a pure function of the keys), later
 // buckets of the current "year" are unsorted intrusive doubly-linked lists, and events beyond the
 // year go to an overflow list that is redistributed when the year ends. Bucket assignment is
 // monotone in the key, so the pop order is exactly the order of (key, id) whatever the width.
 // (An unsorted array with a cached, SIMD-scanned minimum for the current bucket was measured
-// too: no faster.)
+// too: no faster. A binary heap, the form before the sorted array, cost ~100 instructions more
+// per event: a pop sifts through every level, where the sorted array moves nothing.)
 //
 // CalendarCore keeps its per-id state (key, links, where) in nodes owned by the caller, so the
 // engine can put them in the same cache line as the rest of a sphere's event record: one event
-// then touches one line for its own bookkeeping. The heap holds (key, id) pairs, so ordering the
-// current bucket reads no node. CalendarQueue is the self-contained form (nodes of its own).
+// then touches one line for its own bookkeeping. The current bucket's array holds (key, id)
+// pairs, so ordering it reads no node. CalendarQueue is the self-contained form (nodes of its own).
+#include <algorithm>
 #include <bit>
 #include <cassert>
 #include <cmath>
@@ -26,7 +28,7 @@ namespace granshear {
 // What CalendarCore needs in a node (any struct with these members will do).
 struct QueueNode {
   double key;
-  std::int32_t qnext, qprev;  // bucket-list links; in the heap, qnext is the heap position
+  std::int32_t qnext, qprev;  // bucket-list links; in the current bucket, qnext is the position
   std::int32_t where;         // kAbsent, kHeap or the bucket (the overflow list: n_buckets)
 };
 
@@ -35,7 +37,9 @@ class CalendarCore {
  public:
   using Id = std::int32_t;
   static constexpr Id kNone = -1;
-  static constexpr Id kAbsent = -3, kHeap = -2;  // where codes; >= 0: bucket or the overflow
+  // where codes: absent, in the current bucket (kHeap, the name from its heap days); >= 0: a
+  // later bucket or the overflow list.
+  static constexpr Id kAbsent = -3, kHeap = -2;
 
   // Empty queue for ids [0, n) with buckets [t0 + k w, t0 + (k + 1) w), k in [0, n_buckets).
   void reset(Node* nd, Id n, double t0, double width, Id n_buckets) {
@@ -44,8 +48,8 @@ class CalendarCore {
       nd[i].qnext = nd[i].qprev = kNone;
       nd[i].where = kAbsent;
     }
-    heap_.clear();
-    heap_.reserve(64);
+    now_.clear();
+    now_.reserve(64);
     n_buckets_ = n_buckets < 1 ? 1 : n_buckets;
     head_.assign(static_cast<std::size_t>(n_buckets_) + 1, kNone);  // the last: overflow
     n_buckets_d_ = static_cast<double>(n_buckets_);
@@ -64,7 +68,7 @@ class CalendarCore {
   double bucket_width() const { return width_; }
   Id bucket_count() const { return n_buckets_; }
   std::size_t bytes() const {
-    return head_.capacity() * sizeof(Id) + heap_.capacity() * sizeof(Entry);
+    return head_.capacity() * sizeof(Id) + now_.capacity() * sizeof(Entry);
   }
 
   // Insert id, or move it if present, with the given key.
@@ -77,7 +81,7 @@ class CalendarCore {
     // Compare in floating point first: rel may be huge or infinite (the overflow list, at index
     // n_buckets, takes everything beyond the year).
     if (rel < cur_end_) {
-      heap_push(nd, id, t);
+      now_insert(nd, id, t);
     } else {
       list_push(nd, static_cast<Id>(rel < n_buckets_d_ ? rel : n_buckets_d_), id);
     }
@@ -88,7 +92,7 @@ class CalendarCore {
     const Id w = x.where;
     assert(w != kAbsent);
     if (w == kHeap) {
-      heap_erase(nd, x.qnext);
+      now_erase(nd, x.qnext);
     } else {
       list_erase(nd, w, id);
     }
@@ -98,18 +102,19 @@ class CalendarCore {
 
   // The id with the smallest (key, id); kNone if empty. May advance the calendar.
   Id top(Node* nd) {
-    while (heap_.empty()) {
+    while (now_.empty()) {
       if (size_ == 0) return kNone;
       if (!advance_bucket(nd)) return kNone;
     }
-    return id_of(heap_[0]);
+    return id_of(now_.back());
   }
-  // The current bucket's smallest id (k = 0) and its heap children (k = 1, 2, one of which holds
-  // the second smallest), without advancing the calendar (kNone if absent): cheap guesses at the
-  // next events, for prefetching.
-  Id peek(std::size_t k = 0) const { return k < heap_.size() ? id_of(heap_[k]) : kNone; }
+  // The current bucket's k-th smallest id (k = 0: the top), without advancing the calendar
+  // (kNone if absent): the next events but for insertions, for prefetching.
+  Id peek(std::size_t k = 0) const {
+    return k < now_.size() ? id_of(now_[now_.size() - 1 - k]) : kNone;
+  }
   // Walk the next bucket's list one node per call, fetching ahead, so that its nodes are in
-  // cache when the bucket is loaded into the heap (otherwise a chain of dependent misses). Call
+  // cache when the bucket is loaded (otherwise a chain of dependent misses). Call
   // once per event. Only a hint: the lists may change under the walk (a node that moved sends
   // the walk elsewhere, always to a valid id), which can cost a useless fetch, never a result.
   void prewalk(const Node* nd) {
@@ -129,20 +134,20 @@ class CalendarCore {
     assert(id != kNone);
     erase(nd, id);
   }
-  // pop() right after top() returned id (!= kNone): the top is in the heap, at position 0.
+  // pop() right after top() returned id (!= kNone): the top is the current bucket's last entry.
   void pop_top(Node* nd, Id id) {
-    assert(!heap_.empty() && id_of(heap_[0]) == id && nd[id].where == kHeap);
+    assert(!now_.empty() && id_of(now_.back()) == id && nd[id].where == kHeap);
     nd[id].where = kAbsent;
     --size_;
-    heap_erase(nd, 0);
+    now_.pop_back();
   }
 
  private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
-  // A heap entry is (key, id) as one 128-bit unsigned integer: the key's bits made monotone
-  // (negative keys flipped whole, the others their sign bit set; -0 taken as +0) in the high
-  // half, the id (>= 0) in the low half. Comparing two entries is then one integer comparison
-  // (no branch, no floating-point flags), the order exactly that of (key, id).
+  // An entry of the current bucket is (key, id) as one 128-bit unsigned integer: the key's bits
+  // made monotone (negative keys flipped whole, the others their sign bit set; -0 taken as +0) in
+  // the high half, the id (>= 0) in the low half. Comparing two entries is then one integer
+  // comparison (no branch, no floating-point flags), the order exactly that of (key, id).
   __extension__ typedef unsigned __int128 Entry;
   static Entry entry(double key, Id id) {
     const auto b = std::bit_cast<std::uint64_t>(key + 0.0);  // -0 + 0 = +0
@@ -151,7 +156,6 @@ class CalendarCore {
     return (static_cast<Entry>(b ^ flip) << 64) | static_cast<std::uint32_t>(id);
   }
   static Id id_of(Entry e) { return static_cast<Id>(static_cast<std::uint32_t>(e)); }
-  static bool less(Entry a, Entry b) { return a < b; }
 
   Id& head_of(Id bucket) { return head_[bucket]; }
 
@@ -174,7 +178,7 @@ class CalendarCore {
     if (x.qnext != kNone) nd[x.qnext].qprev = x.qprev;
   }
 
-  // Move to the next bucket (loading it into the heap); at the end of the year, start a new one
+  // Move to the next bucket (loading it into now_); at the end of the year, start a new one
   // at the earliest overflow event. Returns false only when every remaining key is infinite.
   bool advance_bucket(Node* nd) {
     if (cur_ + 1 < n_buckets_) {
@@ -185,9 +189,11 @@ class CalendarCore {
       while (id != kNone) {
         const Id nx = nd[id].qnext;
         if (nx != kNone) __builtin_prefetch(&nd[nx]);
-        heap_push(nd, id, nd[id].key);
+        nd[id].where = kHeap;
+        now_.push_back(entry(nd[id].key, id));
         id = nx;
       }
+      now_sort(nd);
       return true;
     }
     // New year: everything left is in the overflow list.
@@ -217,50 +223,48 @@ class CalendarCore {
     return true;
   }
 
-  void heap_push(Node* nd, Id id, double key) {
+  // The current bucket is now_, sorted in decreasing order: the next event is at the back, so a
+  // pop moves nothing; a node's qnext is its position. Inserting or erasing inside the bucket
+  // (rare: most new events land in later buckets) moves the nearer entries by one.
+  void now_insert(Node* nd, Id id, double key) {
     nd[id].where = kHeap;
-    heap_.push_back(entry(key, id));
-    sift_up(nd, static_cast<Id>(heap_.size()) - 1);
-  }
-  void heap_erase(Node* nd, Id pos) {
-    const Entry last = heap_.back();
-    heap_.pop_back();
-    if (pos == static_cast<Id>(heap_.size())) return;  // it was the last
-    heap_[pos] = last;
-    nd[id_of(last)].qnext = pos;
-    sift_down(nd, pos);
-  }
-  void sift_up(Node* nd, Id pos) {
-    const Entry e = heap_[pos];
-    while (pos > 0) {
-      const Id parent = (pos - 1) / 2;
-      if (!less(e, heap_[parent])) break;
-      heap_[pos] = heap_[parent];
-      nd[id_of(heap_[pos])].qnext = pos;
-      pos = parent;
+    const Entry e = entry(key, id);
+    now_.push_back(e);
+    Id pos = static_cast<Id>(now_.size()) - 1;
+    while (pos > 0 && now_[pos - 1] < e) {
+      now_[pos] = now_[pos - 1];
+      nd[id_of(now_[pos])].qnext = pos;
+      --pos;
     }
-    heap_[pos] = e;
-    nd[id_of(e)].qnext = pos;
+    now_[pos] = e;
+    nd[id].qnext = pos;
   }
-  // Floyd's bottom-up form: move the smaller child up all the way to a leaf (the loop runs to
-  // the depth of the heap, no data-dependent exit), then sift the element up from there. Also
-  // correct when the element belongs above pos (after an erase from the middle).
-  void sift_down(Node* nd, Id pos) {
-    const Id n = static_cast<Id>(heap_.size());
-    const Entry e = heap_[pos];
-    for (;;) {
-      Id child = 2 * pos + 1;
-      if (child >= n) break;
-      child += (child + 1 < n) & less(heap_[child + 1], heap_[child]);
-      heap_[pos] = heap_[child];
-      nd[id_of(heap_[pos])].qnext = pos;
-      pos = child;
+  void now_erase(Node* nd, Id pos) {
+    const Id n = static_cast<Id>(now_.size()) - 1;
+    for (Id k = pos; k < n; ++k) {
+      now_[k] = now_[k + 1];
+      nd[id_of(now_[k])].qnext = k;
     }
-    heap_[pos] = e;
-    sift_up(nd, pos);
+    now_.pop_back();
+  }
+  // The entries of a newly loaded bucket (in list order) into decreasing order, then every
+  // node told its position. Insertion sort for the usual ~events_per_bucket entries.
+  void now_sort(Node* nd) {
+    const Id n = static_cast<Id>(now_.size());
+    if (n <= 48) {
+      for (Id k = 1; k < n; ++k) {
+        const Entry e = now_[k];
+        Id m = k;
+        for (; m > 0 && now_[m - 1] < e; --m) now_[m] = now_[m - 1];
+        now_[m] = e;
+      }
+    } else {
+      std::sort(now_.begin(), now_.end(), [](Entry x, Entry y) { return y < x; });
+    }
+    for (Id k = 0; k < n; ++k) nd[id_of(now_[k])].qnext = k;
   }
 
-  std::vector<Entry> heap_;
+  std::vector<Entry> now_;  // the current bucket, in decreasing order
   std::vector<Id> head_;
   double cur_end_ = 1, n_buckets_d_ = 1;  // cur_ + 1 and n_buckets_, as doubles
   double base_ = 0, width_ = 1, inv_width_ = 1;
