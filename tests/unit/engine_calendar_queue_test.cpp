@@ -63,7 +63,7 @@ TEST(CalendarQueue, PopsInKeyOrderForAnyBucketWidth) {
   random_workout(0.01, 64, 1);    // many buckets per unit time, short year: lots of overflow
   random_workout(0.5, 16, 2);     // few wide buckets
   random_workout(1e-5, 1000, 3);  // events spread over many empty years
-  random_workout(100.0, 4, 4);    // everything in one bucket: a plain heap
+  random_workout(100.0, 4, 4);    // everything in one bucket: one large sorted array
 }
 
 TEST(CalendarQueue, TiesBreakBySmallerId) {
