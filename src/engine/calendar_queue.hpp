@@ -53,11 +53,14 @@ class CalendarCore {
     n_buckets_ = n_buckets < 1 ? 1 : n_buckets;
     head_.assign(static_cast<std::size_t>(n_buckets_) + 1, kNone);  // the last: overflow
     n_buckets_d_ = static_cast<double>(n_buckets_);
-    cur_end_ = 1.0;
     base_ = t0;
     width_ = width > 0 && std::isfinite(width) ? width : 1.0;
     inv_width_ = 1.0 / width_;
-    cur_ = 0;
+    // Start before bucket 0, so that the first events (all of them, in a reset) go to its list
+    // and are sorted once when it is loaded, not inserted one by one into the sorted array
+    // (quadratic when many share a bucket, e.g. simultaneous events of an overlapping start).
+    cur_ = -1;
+    cur_end_ = 0.0;
     size_ = 0;
     n_ids_ = n;
     pre_ = kNone;
