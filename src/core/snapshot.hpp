@@ -3,6 +3,7 @@
 // writers consume. Positions are in the primary cell [-L/2, L/2)^3 with Lees-Edwards wraps applied.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "core/vec.hpp"
@@ -31,5 +32,16 @@ struct Snapshot {
   // Peculiar velocity V = v - a y x_hat.
   Vec3 peculiar(std::size_t i) const { return {v[i].x - shear_rate * r[i].y, v[i].y, v[i].z}; }
 };
+
+// A snapshot given in pieces: each(f) calls f(piece) for consecutive pieces of its rows, in order
+// (each piece a Snapshot of some rows, with the snapshot's scalars), and gives the same pieces
+// every time it is called. Observables summed over the rows in order get exactly the values of
+// the whole snapshot, without the whole snapshot held (60 B a grain beside the engine).
+using SnapshotPieces = std::function<void(const std::function<void(const Snapshot&)>&)>;
+
+// The whole snapshot as one piece.
+inline SnapshotPieces one_piece(const Snapshot& s) {
+  return [&s](const std::function<void(const Snapshot&)>& f) { f(s); };
+}
 
 }  // namespace granshear

@@ -49,6 +49,7 @@
 #include <array>
 #include <csignal>
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -133,6 +134,36 @@ enum EngineImagePart : unsigned {
   kImageSizes = 64,  // mixtures only: diameter, mass and species rows
 };
 
+// An engine image given in pieces (a checkpoint read from its file a piece at a time): `head`
+// holds the scalars (and, for mixtures, the sizes), `piece(begin, end, parts)` the rows
+// [begin, end) of the arrays named by `parts` as EventEngine::image(begin, end, parts) gives
+// them (`order`: all n rows at once). Engines of other models than smooth spheres (behind
+// walled_engine.hpp) take the whole image: whole() reads it, and the conversion lets the run
+// driver hand either kind of engine the same thing.
+struct EngineImagePieces {
+  std::size_t n = 0;
+  EngineImage head;
+  bool has_order = false, has_omega = false;
+  std::size_t rows = 16384;
+  std::function<EngineImage(std::size_t begin, std::size_t end, unsigned parts)> piece;
+
+  EngineImage whole() const {
+    EngineImage img = head;
+    unsigned parts = kImageParticles | kImageEvents | kImageImage | kImageLastCollision;
+    if (has_order) parts |= kImageOrder;
+    if (has_omega) parts |= kImageOmega;
+    EngineImage all = piece(0, n, parts);
+    img.particles = std::move(all.particles);
+    img.events = std::move(all.events);
+    img.image = std::move(all.image);
+    img.last_collision = std::move(all.last_collision);
+    img.order = std::move(all.order);
+    img.omega = std::move(all.omega);
+    return img;
+  }
+  operator EngineImage() const { return whole(); }  // NOLINT: see above
+};
+
 // Shells = true: the neighbour-shell engine for dense fluids (neighbour_shells.hpp): predictions
 // test per-sphere neighbour lists instead of the cell neighbourhood, and leaving a shell replaces
 // the cell crossings. The default (false) compiles none of it.
@@ -158,48 +189,17 @@ class EventEngine {
   EventEngine(const SystemState& s, const Rule& rule, const Model& model,
               const EngineOptions& opt = {})
       : rule_(rule), model_(model), opt_(opt) {
-    check_model();
-    const std::size_t n = s.size();
-    if (n < 2) throw std::invalid_argument("engine: need at least 2 particles");
-    if (s.v.size() != n)
-      throw std::invalid_argument("engine: positions and velocities differ in count");
-    if constexpr (kDim == 2) {
-      for (std::size_t i = 0; i < n; ++i) check_planar(i, s.r[i], s.v[i]);
-    }
-    if constexpr (kMix) load_sizes(s.diameter, s.mass, s.species, n, model_.growth);
-    setup_geometry(s.L, s.shear_rate, s.strain, n);
-    t_base_ = s.time;
-    t_now_ = 0;
-    acc_.collisions = s.collisions;
-    p_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      p_[i].r = s.r[i];
-      p_[i].v = s.v[i];
-      p_[i].t = 0;
-    }
-    cold_.assign(n, Cold{});
-    for (std::size_t i = 0; i < n; ++i) {
-      if (s.image.size() == n) cold_[i].image = s.image[i];
-      if (s.last_collision.size() == n) cold_[i].last = s.last_collision[i] - t_base_;
-    }
-    ev_.assign(n, EventNode{});
-    if constexpr (kRough) {
-      if (!s.omega.empty() && s.omega.size() != n)
-        throw std::invalid_argument("engine: positions and angular velocities differ in count");
-      omega_.assign(n, Vec3{});
-      for (std::size_t i = 0; i < s.omega.size(); ++i) omega_[i] = s.omega[i];
-    }
-    identity_order(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      wrap_into_cell(p_[i].r, p_[i].v, le_, le_.gamma0, &cold_[i].image);
-    }
-    schedule_ = RebuildSchedule::make(le_, acc_.collisions, n, opt_.rebase_every_collisions);
-    if (sheared_) {
-      rebuild_all<true>();
-    } else {
-      rebuild_all<false>();
-    }
+    load_state(s);
   }
+  // The same engine, bit for bit, from a state that is given up: its arrays are released as
+  // soon as the engine has copied them (a stage change of 10^6 grains would otherwise hold the
+  // 68 MB state beside the whole new engine).
+  EventEngine(SystemState&& s, const Rule& rule, const Model& model, const EngineOptions& opt = {})
+      : rule_(rule), model_(model), opt_(opt) {
+    load_state(s);
+  }
+  EventEngine(SystemState&& s, const Rule& rule, const EngineOptions& opt = {})
+      : EventEngine(std::move(s), rule, Model{}, opt) {}
 
   EventEngine(const EngineImage& img, const Rule& rule, const Model& model,
               const EngineOptions& opt = {})
@@ -272,6 +272,85 @@ class EventEngine {
     for (std::size_t i = n; i-- > 0;) grid_.insert(static_cast<Id>(i), p_[i].cell);
     reset_queue();
   }
+
+  // The same engine as from the whole image, read a piece at a time (a resume then holds the
+  // engine and one piece, not the engine beside its 136 B-a-grain image). Mixtures are not
+  // read this way (their image is whole: its sizes come with the head).
+  EventEngine(const EngineImagePieces& src, const Rule& rule, const Model& model,
+              const EngineOptions& opt = {})
+      : rule_(rule), model_(model), opt_(opt) {
+    static_assert(!kMix, "a mixture's engine is made from its whole image");
+    check_model();
+    if constexpr (kShells) {
+      throw std::invalid_argument(
+          "engine image: the neighbour-shell engine cannot continue from an image (its shells "
+          "are not in it); continue with the cell engine");
+    }
+    const EngineImage& head = src.head;
+    opt_.sigma = head.sigma;
+    const std::size_t n = src.n;
+    if (n < 2) throw std::invalid_argument("engine image: need at least 2 particles");
+    if (kRough && !src.has_omega) {
+      throw std::invalid_argument("engine image: a rough-sphere engine needs " + std::to_string(n) +
+                                  " angular velocities, the image has 0");
+    }
+    setup_geometry(head.le.L, head.le.shear_rate, head.le.gamma0, n);
+    le_ = head.le;
+    identity_order(n);
+    if (src.has_order) {
+      const std::vector<Id> order = src.piece(0, n, kImageOrder).order;
+      std::vector<char> seen(n, 0);
+      for (std::size_t k = 0; k < n; ++k) {
+        const Id o = order[k];
+        if (o < 0 || static_cast<std::size_t>(o) >= n || seen[o]) {
+          throw std::invalid_argument("engine image: order is not a permutation");
+        }
+        seen[o] = 1;
+        order_[k] = o;
+        rank_[o] = static_cast<Id>(k);
+      }
+    }
+    p_.resize(n);
+    ev_.resize(n);
+    cold_.resize(n);
+    if constexpr (kRough) omega_.resize(n);
+    const std::size_t rows = std::max<std::size_t>(src.rows, 1);
+    unsigned parts = kImageParticles | kImageEvents | kImageImage | kImageLastCollision;
+    if constexpr (kRough) parts |= kImageOmega;
+    for (std::size_t b = 0; b < n; b += rows) {
+      const std::size_t e = std::min(n, b + rows);
+      const EngineImage img = src.piece(b, e, parts);
+      if (img.particles.size() != e - b || img.events.size() != e - b ||
+          img.image.size() != e - b || img.last_collision.size() != e - b ||
+          (kRough && img.omega.size() != e - b)) {
+        throw std::invalid_argument("engine image: a piece has the wrong number of rows");
+      }
+      for (std::size_t j = 0; j < e - b; ++j) {
+        const std::size_t o = b + j;
+        if constexpr (kDim == 2) check_planar(o, img.particles[j].r, img.particles[j].v);
+        const Id k = rank_[o];
+        p_[k] = img.particles[j];
+        ev_[k] = to_node(img.events[j]);
+        cold_[k].image = img.image[j];
+        cold_[k].last = img.last_collision[j];
+        if constexpr (kRough) omega_[k] = img.omega[j];
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      EventNode& e = ev_[k];
+      if (e.partner >= 0) e.partner = rank_[e.partner];
+      if (e.partner2 >= 0) e.partner2 = rank_[e.partner2];
+    }
+    t_now_ = head.t_now;
+    t_base_ = head.t_base;
+    acc_ = head.acc;
+    stats_ = head.stats;
+    schedule_ = head.schedule;
+    for (std::size_t i = n; i-- > 0;) grid_.insert(static_cast<Id>(i), p_[i].cell);
+    reset_queue();
+  }
+  EventEngine(const EngineImagePieces& src, const Rule& rule, const EngineOptions& opt = {})
+      : EventEngine(src, rule, Model{}, opt) {}
 
   EngineImage image() const {
     if constexpr (kShells) refuse_image();
@@ -447,6 +526,54 @@ class EventEngine {
     snapshot(s);
     return s;
   }
+  // Rows [begin, end) (original ids) of snapshot(), the same values bit for bit, and its scalars:
+  // a snapshot in pieces (SnapshotPieces) without the whole copy.
+  void snapshot_rows(std::size_t begin, std::size_t end, Snapshot& out) const {
+    if (begin > end || end > p_.size())
+      throw std::out_of_range("engine: snapshot rows out of range");
+    const std::size_t m = end - begin;
+    out.L = le_.L;
+    out.shear_rate = le_.shear_rate;
+    out.offset = le_.offset_mod_L(t_now_);
+    out.time = time();
+    out.collisions = acc_.collisions;
+    out.r.resize(m);
+    out.v.resize(m);
+    out.image.resize(m);
+    const double gamma = le_.strain(t_now_);
+    for (std::size_t j = 0; j < m; ++j) {
+      const Id k = rank_[begin + j];
+      out.r[j] = p_[k].position_at(t_now_);
+      out.v[j] = p_[k].v;
+      out.image[j] = cold_[k].image;
+      wrap_into_cell(out.r[j], out.v[j], le_, gamma, &out.image[j]);
+    }
+    out.inertia = inertia();
+    if constexpr (kRough) {
+      out.omega.resize(m);
+      for (std::size_t j = 0; j < m; ++j) out.omega[j] = omega_[rank_[begin + j]];
+    } else {
+      out.omega.clear();
+    }
+    if constexpr (kMix) {
+      out.diameter.resize(m);
+      out.mass.resize(m);
+      const double scale = 1.0 + mix_.growth * t_now_;
+      for (std::size_t j = 0; j < m; ++j) {
+        out.diameter[j] = mix_.diam[rank_[begin + j]] * scale;
+        out.mass[j] = mix_.mass[rank_[begin + j]];
+      }
+      if (mix_.species.empty()) {
+        out.species.clear();
+      } else {
+        out.species.assign(mix_.species.begin() + begin, mix_.species.begin() + end);
+      }
+    } else {
+      out.diameter.clear();
+      out.mass.clear();
+      out.species.clear();
+    }
+  }
 
   SystemState state() const {
     Snapshot s = snapshot();
@@ -466,6 +593,29 @@ class EventEngine {
     st.last_collision.resize(p_.size());
     for (std::size_t k = 0; k < p_.size(); ++k)
       st.last_collision[order_[k]] = cold_[k].last + t_base_;
+    return st;
+  }
+
+  // state(), with the engine's memory given back while the state is built: the events, queue,
+  // grid and scratch first, the rest once copied (a stage change then holds the state beside
+  // at most the part of the engine it is read from, not beside the whole engine). Afterwards
+  // the engine is empty (size 0): only destroy it or assign to it.
+  SystemState release_state() {
+    release(ev_);
+    queue_ = CalendarCore<EventNode>{};
+    grid_ = Grid{};
+    release(res_);
+    release(hits_);
+    release(big_);
+    release(rb_later_);
+    if constexpr (kShells) shells_ = NeighbourShells{};
+    SystemState st = state();
+    release(p_);
+    release(cold_);
+    release(omega_);
+    release(order_);
+    release(rank_);
+    if constexpr (kMix) mix_ = MixtureData{};
     return st;
   }
 
@@ -548,6 +698,76 @@ class EventEngine {
   static constexpr int kBuf = 2048;
 
   static constexpr Id kNoId = -1;
+
+  // The constructor from a state; S = SystemState (not const): the state is given up, each of
+  // its arrays released once copied (the engine is the same either way).
+  template <class S>
+  void load_state(S& s) {
+    constexpr bool kGiveUp = !std::is_const_v<S>;
+    check_model();
+    const std::size_t n = s.size();
+    if (n < 2) throw std::invalid_argument("engine: need at least 2 particles");
+    if (s.v.size() != n)
+      throw std::invalid_argument("engine: positions and velocities differ in count");
+    if constexpr (kDim == 2) {
+      for (std::size_t i = 0; i < n; ++i) check_planar(i, s.r[i], s.v[i]);
+    }
+    if constexpr (kRough) {
+      if (!s.omega.empty() && s.omega.size() != n)
+        throw std::invalid_argument("engine: positions and angular velocities differ in count");
+    }
+    if constexpr (kMix) load_sizes(s.diameter, s.mass, s.species, n, model_.growth);
+    setup_geometry(s.L, s.shear_rate, s.strain, n);
+    // Nothing below refuses the state: from here on, a state given up is released as it goes.
+    if constexpr (kGiveUp) {
+      release(s.diameter);
+      release(s.mass);
+      release(s.species);
+    }
+    t_base_ = s.time;
+    t_now_ = 0;
+    acc_.collisions = s.collisions;
+    p_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      p_[i].r = s.r[i];
+      p_[i].v = s.v[i];
+      p_[i].t = 0;
+    }
+    if constexpr (kGiveUp) {
+      release(s.r);
+      release(s.v);
+    }
+    cold_.assign(n, Cold{});
+    for (std::size_t i = 0; i < n; ++i) {
+      if (s.image.size() == n) cold_[i].image = s.image[i];
+      if (s.last_collision.size() == n) cold_[i].last = s.last_collision[i] - t_base_;
+    }
+    if constexpr (kGiveUp) {
+      release(s.image);
+      release(s.last_collision);
+    }
+    ev_.assign(n, EventNode{});
+    if constexpr (kRough) {
+      omega_.assign(n, Vec3{});
+      for (std::size_t i = 0; i < s.omega.size(); ++i) omega_[i] = s.omega[i];
+    }
+    if constexpr (kGiveUp) release(s.omega);
+    identity_order(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      wrap_into_cell(p_[i].r, p_[i].v, le_, le_.gamma0, &cold_[i].image);
+    }
+    schedule_ = RebuildSchedule::make(le_, acc_.collisions, n, opt_.rebase_every_collisions);
+    if (sheared_) {
+      rebuild_all<true>();
+    } else {
+      rebuild_all<false>();
+    }
+  }
+
+  template <class V>
+  static void release(V& v) {
+    V().swap(v);
+  }
 
   void setup_geometry(double L, double shear_rate, double strain, std::size_t n) {
     if (!(L > 0)) throw std::invalid_argument("engine: box side must be positive");

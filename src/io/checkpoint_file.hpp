@@ -190,6 +190,25 @@ class CheckpointReader {
     return out;
   }
   std::string get_string(std::string_view name) const;
+  // The length of an array section (its element size checked as by get_vector).
+  template <CheckpointPod T>
+  std::uint64_t array_size(std::string_view name) const {
+    return find(name, CheckpointBuilder::kArray, sizeof(T)).count;
+  }
+  // Elements [begin, begin + count) of an array section, read from the file alone (a large
+  // array in pieces, without holding all of it).
+  template <CheckpointPod T>
+  std::vector<T> get_range(std::string_view name, std::uint64_t begin, std::uint64_t count) const {
+    const Section& s = find(name, CheckpointBuilder::kArray, sizeof(T));
+    if (begin > s.count || count > s.count - begin) {
+      refuse("section '" + std::string(name) + "' has " + std::to_string(s.count) +
+             " elements, rows " + std::to_string(begin) + " to " + std::to_string(begin + count) +
+             " were asked for");
+    }
+    std::vector<T> out(count);
+    if (count > 0) read_at(s.offset + begin * sizeof(T), count * sizeof(T), out.data());
+    return out;
+  }
 
  private:
   struct Section {

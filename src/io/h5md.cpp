@@ -253,6 +253,37 @@ void append_row(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, const 
   append_rows(cx, ds, mem_type, row, 1, data, what);
 }
 
+// A frame written in pieces: the row `row` added to a per-grain dataset [frames][n][d] (it must
+// hold `row` rows), then its grains [begin, begin + count) written one piece at a time.
+void extend_one_row(const Context& cx, hid_t ds, hsize_t row, const std::string& what) {
+  std::vector<hsize_t> dims = dataset_dims(cx, ds);
+  if (dims.size() < 2) cx.fail("dataset for " + what + " is not extensible per grain");
+  if (dims[0] != row) {
+    cx.fail("dataset for " + what + " holds " + std::to_string(dims[0]) + " entries, expected " +
+            std::to_string(row) + " (file modified or interrupted; truncate() it first)");
+  }
+  dims[0] = row + 1;
+  cx.check_status(H5Dset_extent(ds, dims.data()), "extend the dataset of " + what);
+}
+
+void write_grains(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, hsize_t begin,
+                  hsize_t count, const void* data, const std::string& what) {
+  if (count == 0) return;
+  const std::vector<hsize_t> dims = dataset_dims(cx, ds);
+  Handle fspace{cx.check(H5Dget_space(ds), "get a dataspace"), H5Sclose};
+  std::vector<hsize_t> start(dims.size(), 0), n = dims;
+  start[0] = row;
+  n[0] = 1;
+  start[1] = begin;
+  n[1] = count;
+  cx.check_status(
+      H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, n.data(), nullptr),
+      "select a hyperslab");
+  Handle mspace = simple_space(cx, n);
+  cx.check_status(H5Dwrite(ds, mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, data),
+                  "write " + what);
+}
+
 // Read rows [row, row + rows) into `out` (which must have room for them).
 void read_rows(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, hsize_t rows, void* out,
                const std::string& what) {
@@ -906,6 +937,113 @@ void H5mdWriter::append_frame(const Snapshot& s, const H5mdFrameInfo& info) {
   if (m.angular_velocity.valid()) {
     append_row(cx, m.angular_velocity.get(), H5T_NATIVE_DOUBLE, row, s.omega.data(),
                "angular_velocity");
+  }
+  ++m.nframes;
+}
+
+void H5mdWriter::append_frame(const SnapshotPieces& each, const H5mdFrameInfo& info) {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  const Context& cx = m.cx;
+  if (!m.file.valid()) cx.fail("file is closed");
+  for (const auto& e : m.elements) {
+    if (!e.value.valid()) {
+      cx.fail("has no " + e.name +
+              " element (written by an older granshear); it can be resumed, which adds it, but "
+              "not appended to in place");
+    }
+  }
+  const hsize_t row = m.nframes;
+  // The per-grain elements (position, velocity, image; spins) a piece at a time, then the rest.
+  constexpr std::size_t kGrainElements = 3;
+  Snapshot head;  // the scalars
+  std::size_t done = 0;
+  bool first = true;
+  std::vector<std::int32_t> zeros;
+  each([&](const Snapshot& s) {
+    const std::size_t k = s.size();
+    if (s.v.size() != k || (!s.image.empty() && s.image.size() != k) || done + k > m.n) {
+      cx.fail("snapshot piece has " + std::to_string(k) + " positions, " +
+              std::to_string(s.v.size()) + " velocities and " + std::to_string(s.image.size()) +
+              " images after " + std::to_string(done) + " grains; the file holds " +
+              std::to_string(m.n) + " particles");
+    }
+    if (m.angular_velocity.valid() && s.omega.size() != k) {
+      cx.fail("has angular velocities (rough spheres), but a snapshot piece has " +
+              std::to_string(s.omega.size()) + " for " + std::to_string(k) + " particles");
+    }
+    if (first) {
+      head.L = s.L;
+      head.offset = s.offset;
+      head.shear_rate = s.shear_rate;
+      head.time = s.time;
+      head.collisions = s.collisions;
+      for (std::size_t i = 0; i < kGrainElements; ++i) {
+        extend_one_row(cx, m.elements[i].value.get(), row, m.elements[i].name);
+      }
+      if (m.angular_velocity.valid()) {
+        extend_one_row(cx, m.angular_velocity.get(), row, "angular_velocity");
+      }
+      first = false;
+    }
+    const void* image = s.image.data();
+    if (s.image.empty()) {
+      zeros.assign(3 * k, 0);
+      image = zeros.data();
+    }
+    const void* positions = s.r.data();
+    const void* velocities = s.v.data();
+    if (m.dimension == 2) {  // x and y only, as append_frame(Snapshot) writes them
+      m.packed_r.resize(2 * k);
+      m.packed_v.resize(2 * k);
+      m.packed_image.resize(2 * k);
+      const auto* img = static_cast<const std::int32_t*>(image);
+      for (std::size_t i = 0; i < k; ++i) {
+        m.packed_r[2 * i] = s.r[i].x;
+        m.packed_r[2 * i + 1] = s.r[i].y;
+        m.packed_v[2 * i] = s.v[i].x;
+        m.packed_v[2 * i + 1] = s.v[i].y;
+        m.packed_image[2 * i] = img[3 * i];
+        m.packed_image[2 * i + 1] = img[3 * i + 1];
+      }
+      positions = m.packed_r.data();
+      velocities = m.packed_v.data();
+      image = m.packed_image.data();
+    }
+    const void* data[kGrainElements] = {positions, velocities, image};
+    for (std::size_t i = 0; i < kGrainElements; ++i) {
+      write_grains(cx, m.elements[i].value.get(), m.elements[i].mem_type, row, done, k, data[i],
+                   m.elements[i].name);
+    }
+    if (m.angular_velocity.valid()) {
+      write_grains(cx, m.angular_velocity.get(), H5T_NATIVE_DOUBLE, row, done, k, s.omega.data(),
+                   "angular_velocity");
+    }
+    done += k;
+  });
+  if (done != m.n) {
+    cx.fail("snapshot has " + std::to_string(done) + " grains; the file holds " +
+            std::to_string(m.n) + " particles");
+  }
+  if (m.dimension == 2) {  // the pieces' scratch is not kept between frames
+    std::vector<double>().swap(m.packed_r);
+    std::vector<double>().swap(m.packed_v);
+    std::vector<std::int32_t>().swap(m.packed_image);
+  }
+  const std::int64_t step = static_cast<std::int64_t>(head.collisions);
+  append_row(cx, m.frame_step.get(), H5T_NATIVE_INT64, row, &step, "frame step");
+  append_row(cx, m.frame_time.get(), H5T_NATIVE_DOUBLE, row, &head.time, "frame time");
+  const double L = head.L;
+  const double edges3[9] = {L, 0, 0, head.offset, L, 0, 0, 0, L};
+  const double edges2[4] = {L, 0, head.offset, L};
+  const void* edges = m.dimension == 2 ? static_cast<const void*>(edges2) : edges3;
+  const std::int32_t direction = 0, normal = 1;
+  const void* data[] = {nullptr,    nullptr, nullptr,          edges,       &head.offset,
+                        &direction, &normal, &head.shear_rate, &info.stage, &info.alpha};
+  static_assert(std::size(data) == std::size(Impl::kElementNames));
+  for (std::size_t i = kGrainElements; i < m.elements.size(); ++i) {
+    append_row(cx, m.elements[i].value.get(), m.elements[i].mem_type, row, data[i],
+               m.elements[i].name);
   }
   ++m.nframes;
 }

@@ -157,6 +157,9 @@ class H5mdWriter {
   // Positions, velocities, images (zeros if the snapshot has none), box, Lees-Edwards offset.
   // Also the shear rate, stage index and alpha of the frame.
   void append_frame(const Snapshot& s, const H5mdFrameInfo& info = {});
+  // The same frame from a snapshot of the file's particles given in pieces, in order (the grains'
+  // rows written a piece at a time: no whole snapshot held).
+  void append_frame(const SnapshotPieces& each, const H5mdFrameInfo& info = {});
   // One sample of a scalar or fixed-size vector observable; the group is created on first use,
   // later samples must have the same size. Names: letters, digits, '_', '-', '.'.
   void append_observable(std::string_view name, std::uint64_t step, double time, double value);

@@ -63,14 +63,15 @@ void check_snapshot(const Snapshot& s) {
   }
 }
 
-std::string header(const Snapshot& s, const XyzInfo& extra, int dimension = 3) {
+// count: the number of grains (that of s unless s is the first piece of a snapshot in pieces).
+std::string header(const Snapshot& s, const XyzInfo& extra, int dimension, std::size_t count) {
   const double L = s.L, d = s.offset;
   const Vec3 a1{L, 0, 0}, a2{d, L, 0}, a3{0, 0, L};
   // Cell centred on 0; the reader recomputes the centre with the same expression.
   const Vec3 origin{-0.5 * (a1.x + a2.x + a3.x), -0.5 * (a1.y + a2.y + a3.y),
                     -0.5 * (a1.z + a2.z + a3.z)};
   std::string h;
-  append_int(h, s.size());
+  append_int(h, count);
   h += "\nLattice=\"";
   const std::array<double, 9> lattice{a1.x, a1.y, a1.z, a2.x, a2.y, a2.z, a3.x, a3.y, a3.z};
   for (std::size_t i = 0; i < 9; ++i) {
@@ -331,7 +332,7 @@ double parse_number(const std::string& value, const std::string& key, const Read
 std::string format_xyz(const Snapshot& s, const XyzInfo& extra, const XyzOptions& opt) {
   check_snapshot(s);
   check_options(opt);
-  std::string out = header(s, extra, opt.dimension);
+  std::string out = header(s, extra, opt.dimension, s.size());
   out.reserve(out.size() + s.size() * 150);
   for (std::size_t i = 0; i < s.size(); ++i) append_particle(out, s, i, opt.species, opt.radius);
   return out;
@@ -342,7 +343,7 @@ void write_xyz(const std::filesystem::path& path, const Snapshot& s, const XyzIn
   check_snapshot(s);
   check_options(opt);
   AtomicFileWriter w(path);
-  w.write(header(s, extra, opt.dimension));
+  w.write(header(s, extra, opt.dimension, s.size()));
   std::string chunk;
   chunk.reserve(1 << 20);
   for (std::size_t i = 0; i < s.size(); ++i) {
@@ -351,6 +352,35 @@ void write_xyz(const std::filesystem::path& path, const Snapshot& s, const XyzIn
       w.write(chunk);
       chunk.clear();
     }
+  }
+  w.write(chunk);
+  w.commit();
+}
+
+void write_xyz(const std::filesystem::path& path, std::size_t count, const SnapshotPieces& each,
+               const XyzInfo& extra, const XyzOptions& opt) {
+  check_options(opt);
+  AtomicFileWriter w(path);
+  std::string chunk;
+  chunk.reserve(1 << 20);
+  std::size_t rows = 0;
+  bool first = true;
+  each([&](const Snapshot& s) {
+    check_snapshot(s);
+    if (first) w.write(header(s, extra, opt.dimension, count));
+    first = false;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      append_particle(chunk, s, i, opt.species, opt.radius);
+      if (chunk.size() > (1 << 20) - 512) {
+        w.write(chunk);
+        chunk.clear();
+      }
+    }
+    rows += s.size();
+  });
+  if (rows != count) {
+    throw XyzError("xyz: " + std::to_string(rows) + " grains given for a snapshot of " +
+                   std::to_string(count));
   }
   w.write(chunk);
   w.commit();

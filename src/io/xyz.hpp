@@ -50,6 +50,9 @@ std::string format_xyz(const Snapshot& s, const XyzInfo& extra = {}, const XyzOp
 // Write atomically (temporary, fsync, rename).
 void write_xyz(const std::filesystem::path& path, const Snapshot& s, const XyzInfo& extra = {},
                const XyzOptions& opt = {});
+// The same file from a snapshot of `count` grains given in pieces (no whole snapshot held).
+void write_xyz(const std::filesystem::path& path, std::size_t count, const SnapshotPieces& each,
+               const XyzInfo& extra = {}, const XyzOptions& opt = {});
 
 struct XyzFrame {
   Snapshot snapshot;

@@ -48,39 +48,48 @@ FourierModes::FourierModes(std::vector<int> m_list, ModeAxis axis, int dimension
 }
 
 const std::vector<ModeSet>& FourierModes::measure(const Snapshot& s) {
-  const std::size_t n = s.size();
+  return measure(one_piece(s));
+}
+
+const std::vector<ModeSet>& FourierModes::measure(const SnapshotPieces& each) {
+  std::size_t n = 0;
   const std::size_t nm = m_.size();
   for (auto& a : acc_) a.fill({0.0, 0.0});
   double sq = 0;
-  const double k1 = 2.0 * std::numbers::pi / s.L;
+  double k1 = 0;
   const bool along_y = axis_ == ModeAxis::y;
   const double dof = dimension_ == 2 ? 2.0 : 3.0;
   // Mixtures (Snapshot::mass given): the momentum and kinetic-energy fields m_j V_j, m_j |V_j|^2
   // / d, normalised by the total mass M instead of N (header).
-  const bool weighted = !s.mass.empty();
+  bool weighted = false;
   double total_mass = 0;
-  for (std::size_t j = 0; j < n; ++j) {
-    Vec3 V = s.peculiar(j);
-    double e = norm2(V) / dof;
-    if (weighted) {
-      const double m = s.mass[j];
-      V *= m;
-      e *= m;
-      total_mass += m;
+  each([&](const Snapshot& s) {
+    n += s.size();
+    k1 = 2.0 * std::numbers::pi / s.L;
+    weighted = !s.mass.empty();
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      Vec3 V = s.peculiar(j);
+      double e = norm2(V) / dof;
+      if (weighted) {
+        const double m = s.mass[j];
+        V *= m;
+        e *= m;
+        total_mass += m;
+      }
+      sq += e;
+      const double x = along_y ? s.r[j].y : s.r[j].z;
+      for (std::size_t q = 0; q < nm; ++q) {
+        const double ph = k1 * m_[q] * x;
+        const std::complex<double> w{std::cos(ph), std::sin(ph)};
+        auto& a = acc_[q];
+        a[0] += w;
+        a[1] += e * w;
+        a[2] += V.x * w;
+        a[3] += V.y * w;
+        a[4] += V.z * w;
+      }
     }
-    sq += e;
-    const double x = along_y ? s.r[j].y : s.r[j].z;
-    for (std::size_t q = 0; q < nm; ++q) {
-      const double ph = k1 * m_[q] * x;
-      const std::complex<double> w{std::cos(ph), std::sin(ph)};
-      auto& a = acc_[q];
-      a[0] += w;
-      a[1] += e * w;
-      a[2] += V.x * w;
-      a[3] += V.y * w;
-      a[4] += V.z * w;
-    }
-  }
+  });
   const double nd = static_cast<double>(n);
   const double Tbar = n > 0 ? sq / nd : 0.0;
   const double scale = n > 0 ? 2.0 / nd : 0.0;

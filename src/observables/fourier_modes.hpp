@@ -72,6 +72,8 @@ class FourierModes {
   explicit FourierModes(std::vector<int> m_list, ModeAxis axis = ModeAxis::z, int dimension = 3);
   // One pass over the particles; no allocation. Results in the order of m_list.
   const std::vector<ModeSet>& measure(const Snapshot& s);
+  // The same from a snapshot in pieces (the same values bit for bit).
+  const std::vector<ModeSet>& measure(const SnapshotPieces& each);
   const std::vector<ModeSet>& modes() const { return modes_; }
   const std::vector<int>& m_list() const { return m_; }
   ModeAxis axis() const { return axis_; }

@@ -21,26 +21,36 @@ LocalFlowTemperature::LocalFlowTemperature(int bins_per_axis, int dimension)
 }
 
 LocalTemperatureResult LocalFlowTemperature::measure(const Snapshot& s) {
+  return measure(one_piece(s));
+}
+
+LocalTemperatureResult LocalFlowTemperature::measure(const SnapshotPieces& each) {
   std::fill(count_.begin(), count_.end(), 0);
   std::fill(sum_.begin(), sum_.end(), Vec3{});
-  const std::size_t n = s.size();
-  auto bin_of = [&](std::size_t i) {
+  std::size_t n = 0;
+  const auto bin_of = [&](const Snapshot& s, std::size_t i) {
     return static_cast<std::size_t>(detail::bin_index(s.r[i].y, s.L, bins_)) *
                static_cast<std::size_t>(bins_) +
            static_cast<std::size_t>(detail::bin_index(s.r[i].z, s.L, bins_));
   };
-  const bool weighted = !s.mass.empty();  // a mixture: centre-of-mass velocities
-  if (weighted) std::fill(mass_.begin(), mass_.end(), 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t b = bin_of(i);
-    ++count_[b];
-    if (weighted) {
-      sum_[b] += s.mass[i] * s.peculiar(i);
-      mass_[b] += s.mass[i];
-    } else {
-      sum_[b] += s.peculiar(i);
+  bool weighted = false;  // a mixture: centre-of-mass velocities
+  bool first = true;
+  each([&](const Snapshot& s) {
+    weighted = !s.mass.empty();
+    if (weighted && first) std::fill(mass_.begin(), mass_.end(), 0.0);
+    first = false;
+    n += s.size();
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const std::size_t b = bin_of(s, i);
+      ++count_[b];
+      if (weighted) {
+        sum_[b] += s.mass[i] * s.peculiar(i);
+        mass_[b] += s.mass[i];
+      } else {
+        sum_[b] += s.peculiar(i);
+      }
     }
-  }
+  });
   LocalTemperatureResult out;
   for (std::size_t b = 0; b < count_.size(); ++b) {
     if (count_[b] > 0) {
@@ -50,10 +60,12 @@ LocalTemperatureResult LocalFlowTemperature::measure(const Snapshot& s) {
     }
   }
   double sq = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double d2 = norm2(s.peculiar(i) - sum_[bin_of(i)]);
-    sq += weighted ? s.mass[i] * d2 : d2;
-  }
+  each([&](const Snapshot& s) {
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const double d2 = norm2(s.peculiar(i) - sum_[bin_of(s, i)]);
+      sq += weighted ? s.mass[i] * d2 : d2;
+    }
+  });
   if (n <= out.nonempty_bins) {
     out.T = std::numeric_limits<double>::quiet_NaN();
     return out;

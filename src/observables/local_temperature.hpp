@@ -35,6 +35,8 @@ class LocalFlowTemperature {
   int bins_per_axis() const { return bins_; }
   // Two passes over the particles; no allocation.
   LocalTemperatureResult measure(const Snapshot& s);
+  // The same from a snapshot in pieces (the same values bit for bit).
+  LocalTemperatureResult measure(const SnapshotPieces& each);
 
  private:
   int bins_;

@@ -38,5 +38,7 @@ struct BraggOrder {
 // M = round((N / 4)^(1/3)) (at least 1): exact for the runs' FCC starts, the nearest FCC cell
 // count for a state read from a file. Throws std::invalid_argument for an empty snapshot or L <= 0.
 BraggOrder fcc_bragg_order(const Snapshot& s);
+// The same for `grains` grains given in pieces (the same values bit for bit).
+BraggOrder fcc_bragg_order(std::size_t grains, const SnapshotPieces& each);
 
 }  // namespace granshear::observables

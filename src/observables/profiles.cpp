@@ -39,39 +39,48 @@ Profiles::Profiles(int bins, int dimension) : dimension_(dimension) {
 }
 
 void Profiles::measure(const Snapshot& s) {
+  measure(one_piece(s));
+}
+
+void Profiles::measure(const SnapshotPieces& each) {
   const int nb = static_cast<int>(y_.bins());
-  const double L = s.L;
-  const std::size_t n = s.size();
+  double L = 0;
   reset(y_);
   reset(z_);
   std::fill(sq_y_.begin(), sq_y_.end(), 0.0);
   std::fill(sq_z_.begin(), sq_z_.end(), 0.0);
   // Mixtures (Snapshot::mass given): mass-weighted velocities (momentum / mass per bin) and T.
-  const bool weighted = !s.mass.empty();
-  if (weighted) {
-    std::fill(mass_y_.begin(), mass_y_.end(), 0.0);
-    std::fill(mass_z_.begin(), mass_z_.end(), 0.0);
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 V = s.peculiar(i);
-    for (Profile* p : {&y_, &z_}) {
-      const auto b = static_cast<std::size_t>(detail::bin_index(s.r[i][p->axis], L, nb));
-      p->count[b] += 1;
-      if (weighted) {
-        const double m = s.mass[i];
-        p->ux_lab[b] += m * s.v[i].x;
-        p->ux[b] += m * V.x;
-        p->uy[b] += m * V.y;
-        p->uz[b] += m * V.z;
-        (p == &y_ ? mass_y_ : mass_z_)[b] += m;
-      } else {
-        p->ux_lab[b] += s.v[i].x;
-        p->ux[b] += V.x;
-        p->uy[b] += V.y;
-        p->uz[b] += V.z;
+  bool weighted = false;
+  bool first = true;
+  each([&](const Snapshot& s) {
+    L = s.L;
+    weighted = !s.mass.empty();
+    if (weighted && first) {
+      std::fill(mass_y_.begin(), mass_y_.end(), 0.0);
+      std::fill(mass_z_.begin(), mass_z_.end(), 0.0);
+    }
+    first = false;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const Vec3 V = s.peculiar(i);
+      for (Profile* p : {&y_, &z_}) {
+        const auto b = static_cast<std::size_t>(detail::bin_index(s.r[i][p->axis], L, nb));
+        p->count[b] += 1;
+        if (weighted) {
+          const double m = s.mass[i];
+          p->ux_lab[b] += m * s.v[i].x;
+          p->ux[b] += m * V.x;
+          p->uy[b] += m * V.y;
+          p->uz[b] += m * V.z;
+          (p == &y_ ? mass_y_ : mass_z_)[b] += m;
+        } else {
+          p->ux_lab[b] += s.v[i].x;
+          p->ux[b] += V.x;
+          p->uy[b] += V.y;
+          p->uz[b] += V.z;
+        }
       }
     }
-  }
+  });
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double slab = (dimension_ == 2 ? L * L : L * L * L) / nb;
   const double dof = dimension_ == 2 ? 2.0 : 3.0;
@@ -98,19 +107,21 @@ void Profiles::measure(const Snapshot& s) {
       }
     }
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 V = s.peculiar(i);
-    const auto by = static_cast<std::size_t>(detail::bin_index(s.r[i].y, L, nb));
-    const auto bz = static_cast<std::size_t>(detail::bin_index(s.r[i].z, L, nb));
-    const double m = weighted ? s.mass[i] : 1.0;
-    if (weighted) {
-      sq_y_[by] += m * norm2(V - Vec3{y_.ux[by], y_.uy[by], y_.uz[by]});
-      sq_z_[bz] += m * norm2(V - Vec3{z_.ux[bz], z_.uy[bz], z_.uz[bz]});
-    } else {
-      sq_y_[by] += norm2(V - Vec3{y_.ux[by], y_.uy[by], y_.uz[by]});
-      sq_z_[bz] += norm2(V - Vec3{z_.ux[bz], z_.uy[bz], z_.uz[bz]});
+  each([&](const Snapshot& s) {
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const Vec3 V = s.peculiar(i);
+      const auto by = static_cast<std::size_t>(detail::bin_index(s.r[i].y, L, nb));
+      const auto bz = static_cast<std::size_t>(detail::bin_index(s.r[i].z, L, nb));
+      const double m = weighted ? s.mass[i] : 1.0;
+      if (weighted) {
+        sq_y_[by] += m * norm2(V - Vec3{y_.ux[by], y_.uy[by], y_.uz[by]});
+        sq_z_[bz] += m * norm2(V - Vec3{z_.ux[bz], z_.uy[bz], z_.uz[bz]});
+      } else {
+        sq_y_[by] += norm2(V - Vec3{y_.ux[by], y_.uy[by], y_.uz[by]});
+        sq_z_[bz] += norm2(V - Vec3{z_.ux[bz], z_.uy[bz], z_.uz[bz]});
+      }
     }
-  }
+  });
   for (int b = 0; b < nb; ++b) {
     const auto ub = static_cast<std::size_t>(b);
     y_.T[ub] = y_.count[ub] >= 2 ? sq_y_[ub] / (dof * (y_.count[ub] - 1)) : nan;

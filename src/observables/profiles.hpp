@@ -35,6 +35,8 @@ class Profiles {
   explicit Profiles(int bins, int dimension = 3);
   // Two passes over the particles; no allocation.
   void measure(const Snapshot& s);
+  // The same from a snapshot in pieces (the same values bit for bit).
+  void measure(const SnapshotPieces& each);
   const Profile& along_y() const { return y_; }
   const Profile& along_z() const { return z_; }
 

@@ -5,28 +5,36 @@
 namespace granshear::observables {
 
 KineticTemperature kinetic_temperature(const Snapshot& s, int dimension) {
+  return kinetic_temperature(one_piece(s), dimension);
+}
+
+KineticTemperature kinetic_temperature(const SnapshotPieces& each, int dimension) {
   KineticTemperature out;
-  const std::size_t n = s.size();
-  out.N = n;
+  std::size_t n = 0;
   Sym3 second;  // sum m V V^T
   // Mixtures (Snapshot::mass given): every sum weighted by the grain's mass; identical grains
   // have m = 1 (the sums are then exactly the unweighted ones).
-  const bool weighted = !s.mass.empty();
+  bool weighted = false;
   double total_mass = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 V = s.peculiar(i);
-    if (weighted) {
-      const double m = s.mass[i];
-      out.momentum_lab += m * s.v[i];
-      out.momentum_peculiar += m * V;
-      second += m * Sym3::outer(V, V);
-      total_mass += m;
-    } else {
-      out.momentum_lab += s.v[i];
-      out.momentum_peculiar += V;
-      second += Sym3::outer(V, V);
+  each([&](const Snapshot& s) {
+    n += s.size();
+    weighted = !s.mass.empty();
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const Vec3 V = s.peculiar(i);
+      if (weighted) {
+        const double m = s.mass[i];
+        out.momentum_lab += m * s.v[i];
+        out.momentum_peculiar += m * V;
+        second += m * Sym3::outer(V, V);
+        total_mass += m;
+      } else {
+        out.momentum_lab += s.v[i];
+        out.momentum_peculiar += V;
+        second += Sym3::outer(V, V);
+      }
     }
-  }
+  });
+  out.N = n;
   out.kinetic_energy_peculiar = 0.5 * second.trace();
   if (n < 2) {
     const double nan = std::numeric_limits<double>::quiet_NaN();

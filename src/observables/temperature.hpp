@@ -30,5 +30,7 @@ struct KineticTemperature {
 
 // One pass over the particles; no allocation. dimension 2 (hard disks): T = trace(tensor) / 2.
 KineticTemperature kinetic_temperature(const Snapshot& s, int dimension = 3);
+// The same from a snapshot in pieces (the same values bit for bit).
+KineticTemperature kinetic_temperature(const SnapshotPieces& each, int dimension = 3);
 
 }  // namespace granshear::observables

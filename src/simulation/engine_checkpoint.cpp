@@ -106,6 +106,60 @@ EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& w
   return img;
 }
 
+EngineImagePieces get_engine_image_pieces(const io::CheckpointReader& r, const std::string& what,
+                                          std::size_t rows) {
+  const auto sc = r.get<EngineScalars>("engine");
+  EngineImagePieces src;
+  EngineImage& head = src.head;
+  head.le = sc.le;
+  head.t_now = sc.t_now;
+  head.t_base = sc.t_base;
+  head.sigma = sc.sigma;
+  head.acc = sc.acc;
+  head.stats = sc.stats;
+  head.schedule = sc.schedule;
+  const std::size_t n = r.array_size<Particle>("particles");
+  src.n = n;
+  src.rows = rows;
+  src.has_order = r.has("order") && r.array_size<std::int32_t>("order") > 0;
+  src.has_omega = r.has("omega") && r.array_size<Vec3>("omega") > 0;
+  if (r.has("diameter")) {  // mixtures: the sizes whole (their engines take the whole image)
+    head.diameter = r.get_vector<double>("diameter");
+    head.mass = r.get_vector<double>("mass");
+    head.species = r.get_vector<std::int32_t>("species");
+    head.growth = r.get<double>("growth");
+  }
+  const std::size_t order = r.has("order") ? r.array_size<std::int32_t>("order") : 0;
+  const std::size_t omega = r.has("omega") ? r.array_size<Vec3>("omega") : 0;
+  if (r.array_size<EventSlot>("events") != n ||
+      r.array_size<std::array<std::int32_t, 3>>("image") != n ||
+      r.array_size<double>("last_collision") != n || (order != 0 && order != n) ||
+      (omega != 0 && omega != n) ||
+      (!head.diameter.empty() && (head.diameter.size() != n || head.mass.size() != n)) ||
+      (!head.species.empty() && head.species.size() != n)) {
+    throw std::runtime_error(what + ": particle arrays differ in length");
+  }
+  src.piece = [r](std::size_t begin, std::size_t end, unsigned parts) {
+    EngineImage img;
+    const std::size_t m = end - begin;
+    if (parts & kImageParticles) img.particles = r.get_range<Particle>("particles", begin, m);
+    if (parts & kImageEvents) img.events = r.get_range<EventSlot>("events", begin, m);
+    if (parts & kImageImage)
+      img.image = r.get_range<std::array<std::int32_t, 3>>("image", begin, m);
+    if (parts & kImageLastCollision) {
+      img.last_collision = r.get_range<double>("last_collision", begin, m);
+    }
+    if ((parts & kImageOrder) && r.has("order") && r.array_size<std::int32_t>("order") > 0) {
+      img.order = r.get_range<std::int32_t>("order", begin, m);
+    }
+    if ((parts & kImageOmega) && r.has("omega") && r.array_size<Vec3>("omega") > 0) {
+      img.omega = r.get_range<Vec3>("omega", begin, m);
+    }
+    return img;
+  };
+  return src;
+}
+
 void put_rule(io::CheckpointBuilder& b, const AnyRule& rule) {
   b.put("rule", rule_name(rule));
   b.put("rule_parameters", rule_values(rule));

@@ -34,6 +34,12 @@ void put_engine_image(io::CheckpointWriter& w, std::size_t n, const EngineImageP
 // Throws std::runtime_error naming `what` (the file) if the particle arrays differ in length.
 EngineImage get_engine_image(const io::CheckpointReader& r, const std::string& what);
 
+// The same image as get_engine_image, checked the same way, but read from the file a piece of
+// `rows` grains at a time when an engine is built from it (EventEngine(EngineImagePieces)). The
+// result holds a copy of `r` (cheap for a reader of a file: its open file is shared).
+EngineImagePieces get_engine_image_pieces(const io::CheckpointReader& r, const std::string& what,
+                                          std::size_t rows = kImagePieceRows);
+
 void put_rule(io::CheckpointBuilder& b, const AnyRule& rule);
 void put_rule(io::CheckpointWriter& w, const AnyRule& rule);
 

@@ -99,13 +99,52 @@ double Sampler::value(const std::string& name) const {
 }
 
 void Sampler::measure(const Snapshot& s, const Accumulators& window, const SampleContext& ctx) {
-  const observables::KineticTemperature kt = observables::kinetic_temperature(s, dimension_);
-  const observables::LocalTemperatureResult lt = local_.measure(s);
-  const auto& modes = modes_.measure(s);
-  const observables::ModeSet& along_y = modes_y_.measure(s).front();
-  profiles_.measure(s);
-  const double volume = dimension_ == 2 ? s.L * s.L : s.L * s.L * s.L;  // area for disks
-  const double n = static_cast<double>(s.size()) / volume;
+  measure(one_piece(s), window, ctx);
+}
+
+void Sampler::measure(const SnapshotPieces& each, const Accumulators& window,
+                      const SampleContext& ctx) {
+  // The snapshot's scalars, the spins' sum (rough spheres) and the species' sums (mixtures)
+  // along the kinetic temperature's pass.
+  double L = 0, shear_rate = 0, offset = 0, inertia = 0, w2 = 0;
+  std::size_t size = 0, spins = 0;
+  std::fill(species_sum_.begin(), species_sum_.end(), 0.0);
+  std::fill(species_count_.begin(), species_count_.end(), 0.0);
+  const SnapshotPieces first_pass = [&](const std::function<void(const Snapshot&)>& f) {
+    each([&](const Snapshot& s) {
+      f(s);
+      L = s.L;
+      shear_rate = s.shear_rate;
+      offset = s.offset;
+      inertia = s.inertia;
+      size += s.size();
+      if (rough_) {
+        for (const Vec3& w : s.omega) w2 += norm2(w);
+        spins += s.omega.size();
+      }
+      if (!species_.empty()) {
+        // T_S<k> = sum_{i in k} m_i |V_i|^2 / (3 N_k): peculiar velocities about the imposed
+        // profile; the centre-of-mass velocity is zero in an engine's state, so none is
+        // removed (the same definition as species_temperature() in engine/mixture_state.hpp).
+        for (std::size_t i = 0; i < s.size() && s.species.size() == s.size(); ++i) {
+          const auto it = std::lower_bound(species_.begin(), species_.end(), s.species[i]);
+          if (it == species_.end() || *it != s.species[i]) continue;
+          const auto q = static_cast<std::size_t>(it - species_.begin());
+          const double m = s.mass.empty() ? 1.0 : s.mass[i];
+          species_sum_[q] += m * norm2(s.peculiar(i));
+          species_count_[q] += 1;
+        }
+      }
+    });
+  };
+  const observables::KineticTemperature kt =
+      observables::kinetic_temperature(first_pass, dimension_);
+  const observables::LocalTemperatureResult lt = local_.measure(each);
+  const auto& modes = modes_.measure(each);
+  const observables::ModeSet& along_y = modes_y_.measure(each).front();
+  profiles_.measure(each);
+  const double volume = dimension_ == 2 ? L * L : L * L * L;  // area for disks
+  const double n = static_cast<double>(size) / volume;
   const double dt = window.time;
 
   std::size_t k = 0;
@@ -125,9 +164,9 @@ void Sampler::measure(const Snapshot& s, const Accumulators& window, const Sampl
   values_[k++] = kt.momentum_lab.y;
   values_[k++] = kt.momentum_lab.z;
   values_[k++] = kt.momentum_peculiar.x;
-  values_[k++] = s.shear_rate;
+  values_[k++] = shear_rate;
   values_[k++] = ctx.alpha;
-  values_[k++] = s.offset;
+  values_[k++] = offset;
   for (int f = 0; f < observables::kNumModeFields; ++f) {
     for (const auto& set : modes) {
       const observables::ModeAmplitude& a = set.field[f];
@@ -148,25 +187,10 @@ void Sampler::measure(const Snapshot& s, const Accumulators& window, const Sampl
   if (rough_) {
     // T_rot = I sum |w|^2 / (3 N): three rotational degrees of freedom per grain, about zero
     // spin (the mean spin is not conserved, so none is subtracted).
-    double w2 = 0;
-    for (const Vec3& w : s.omega) w2 += norm2(w);
-    values_[k++] = s.omega.empty() ? kNaN : s.inertia * w2 / (3.0 * static_cast<double>(n_));
+    values_[k++] = spins == 0 ? kNaN : inertia * w2 / (3.0 * static_cast<double>(n_));
     values_[k++] = ctx.beta;
   }
   if (!species_.empty()) {
-    // T_S<k> = sum_{i in k} m_i |V_i|^2 / (3 N_k): peculiar velocities about the imposed
-    // profile; the centre-of-mass velocity is zero in an engine's state, so none is removed
-    // (the same definition as species_temperature() in engine/mixture_state.hpp).
-    std::fill(species_sum_.begin(), species_sum_.end(), 0.0);
-    std::fill(species_count_.begin(), species_count_.end(), 0.0);
-    for (std::size_t i = 0; i < s.size() && s.species.size() == s.size(); ++i) {
-      const auto it = std::lower_bound(species_.begin(), species_.end(), s.species[i]);
-      if (it == species_.end() || *it != s.species[i]) continue;
-      const auto q = static_cast<std::size_t>(it - species_.begin());
-      const double m = s.mass.empty() ? 1.0 : s.mass[i];
-      species_sum_[q] += m * norm2(s.peculiar(i));
-      species_count_[q] += 1;
-    }
     for (std::size_t q = 0; q < species_.size(); ++q) {
       values_[k++] =
           species_count_[q] > 0 ? species_sum_[q] / (dimension_ * species_count_[q]) : kNaN;

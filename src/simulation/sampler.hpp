@@ -42,6 +42,8 @@ class Sampler {
   // Measure. `window` = accumulators now minus at the previous sample; a window of zero length
   // gives NaN for the windowed quantities (pressure tensor, collision and dissipation rates).
   void measure(const Snapshot& s, const Accumulators& window, const SampleContext& ctx);
+  // The same from a snapshot in pieces (the same values bit for bit, without the whole snapshot).
+  void measure(const SnapshotPieces& each, const Accumulators& window, const SampleContext& ctx);
 
   const std::vector<double>& values() const { return values_; }
   double value(const std::string& name) const;

@@ -119,6 +119,23 @@ decltype(auto) with_engine(std::optional<AnyEngine>& e, F&& f) {
   return std::visit([&](auto& eng) -> decltype(auto) { return f(eng); }, *e);
 }
 
+// Engines that give their snapshot a piece of rows at a time (EventEngine::snapshot_rows).
+template <class E>
+concept SnapshotInRows = requires(const E& e, Snapshot& s) {
+  e.snapshot_rows(std::size_t{}, std::size_t{}, s);
+};
+
+// An engine's state, the engine giving its memory back as it goes where it can
+// (EventEngine::release_state; the engines behind walled_engine.hpp copy it).
+template <class E>
+SystemState give_up_state(E& e) {
+  if constexpr (requires { e.release_state(); }) {
+    return e.release_state();
+  } else {
+    return e.state();
+  }
+}
+
 // The rule in the stage's start line: as before for constant alpha and the TC model, the name and
 // parameters for other rules.
 // The file name of the snapshot taken after c collisions (sorts by collisions).
@@ -539,8 +556,9 @@ struct Simulation::Impl {
 
   // The engine for `rule` (and the grain model of the configuration, with the current stage's
   // beta) from a state or an engine image.
+  // A state given as an rvalue is given up (the engine releases it as it copies it).
   template <class From>
-  void make_engine(const From& from, const AnyRule& rule) {
+  void make_engine(From&& from, const AnyRule& rule) {
     std::visit(
         [&](const auto& r) {
           using R = std::decay_t<decltype(r)>;
@@ -554,7 +572,8 @@ struct Simulation::Impl {
             engine.emplace(std::in_place_type<MixtureEngine<R>>, from, r, Mixture{},
                            engine_options);
           } else {
-            engine.emplace(std::in_place_type<EventEngine<R>>, from, r, engine_options);
+            engine.emplace(std::in_place_type<EventEngine<R>>, std::forward<From>(from), r,
+                           engine_options);
           }
         },
         rule);
@@ -569,9 +588,20 @@ struct Simulation::Impl {
     // Stage 0 starts from `initial`, which nothing needs afterwards: moved, not copied (10^6
     // grains: 60 MB less for the whole run). Put back if the engine cannot be built, so that a
     // second attempt (the Python interface) starts from the same state.
+    // Later stages start from the previous stage's engine, which gives its memory back while
+    // its state is built (release_state: the state never sits beside the whole engine), and
+    // the state is given up to the new engine (released as it is copied): a stage change costs
+    // little more than one engine. If the new engine cannot be built, the state is kept in
+    // `initial` as for stage 0.
     const bool from_initial = !engine;
-    SystemState s =
-        from_initial ? std::move(initial) : with_engine(engine, [](auto& e) { return e.state(); });
+    SystemState s;
+    if (from_initial) {
+      s = std::move(initial);
+    } else {
+      ds.events_before += engine_events();
+      s = with_engine(engine, [](auto& e) { return give_up_state(e); });
+      engine.reset();
+    }
     initial = SystemState{};
     const io::StageConfig& sc = stage_cfg();
     const int d = cfg.system.dimension;
@@ -591,10 +621,9 @@ struct Simulation::Impl {
       }
       set_shear_rate(s, a);
       rule = io::stage_rule(sc);
-      ds.events_before += engine_events();
-      make_engine(s, rule);
+      make_engine(std::move(s), rule);
     } catch (...) {
-      if (from_initial && !engine) initial = std::move(s);
+      if (!engine) initial = std::move(s);
       throw;
     }
     ds.alpha = sc.alpha;
@@ -605,7 +634,7 @@ struct Simulation::Impl {
     ds.stage_start_time = s.time;
     ds.stage_start_temperature = T;
     const double s_time = s.time, s_L = s.L;
-    const std::size_t s_size = s.size();
+    const std::size_t s_size = particle_count;
     s = SystemState{};  // the engine holds the state now
     ds.window_start = with_engine(engine, [](auto& e) { return e.accumulators(); });
     ds.last_temperature = T;
@@ -710,8 +739,7 @@ struct Simulation::Impl {
     sample();
     snapshot();
     frame();
-    take_snapshot();
-    record_stage_order(stage_orders, ds.stage, snap);
+    record_stage_order(stage_orders, ds.stage, engine_collisions(), particle_count, pieces());
     release_snapshot();
     checkpoint();
     write_summary();
@@ -724,8 +752,7 @@ struct Simulation::Impl {
   // Observation only: a snapshot into the scratch and the grains' collision counters.
 
   double current_temperature() {
-    take_snapshot();
-    const double T = observables::kinetic_temperature(snap, cfg.system.dimension).T;
+    const double T = observables::kinetic_temperature(pieces(), cfg.system.dimension).T;
     release_snapshot();
     return T;
   }
@@ -773,6 +800,36 @@ struct Simulation::Impl {
   // to every moment of the run, the engine's rebuilds and the next stage's engine included.
   void release_snapshot() { snap = Snapshot{}; }
 
+  // The engine's snapshot in pieces of kSnapshotRows grains, each made in the scratch when it is
+  // needed (EventEngine::snapshot_rows): the outputs and observables read it so, the same values
+  // as from the whole snapshot, which at 10^6 grains would add 60 MB to the engine. The engines
+  // behind walled_engine.hpp give the whole snapshot, taken once, as one piece. Call
+  // release_snapshot() after use.
+  static constexpr std::size_t kSnapshotRows = 16384;
+  SnapshotPieces pieces() {
+    const bool piecewise =
+        with_engine(engine, [](auto& e) { return SnapshotInRows<std::decay_t<decltype(e)>>; });
+    if (!piecewise) {
+      take_snapshot();
+      return one_piece(snap);
+    }
+    return [this](const std::function<void(const Snapshot&)>& f) {
+      with_engine(engine, [&](auto& e) {
+        if constexpr (SnapshotInRows<std::decay_t<decltype(e)>>) {
+          const std::size_t n = e.size();
+          for (std::size_t b = 0; b < n; b += kSnapshotRows) {
+            e.snapshot_rows(b, std::min(n, b + kSnapshotRows), snap);
+            f(snap);
+          }
+        }
+      });
+    };
+  }
+
+  std::uint64_t engine_collisions() {
+    return with_engine(engine, [](auto& e) { return e.collisions(); });
+  }
+
   void sample() {
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
     const double t = with_engine(engine, [](auto& e) { return e.time(); });
@@ -780,11 +837,10 @@ struct Simulation::Impl {
         ds.stage == ds.last_sample_stage) {
       return;
     }
-    take_snapshot();
     const Accumulators now = with_engine(engine, [](auto& e) { return e.accumulators(); });
     const Accumulators window = now - ds.window_start;
     const std::uint64_t events = ds.events_before + engine_events();
-    sampler->measure(snap, window, SampleContext{ds.stage, ds.alpha, events, stage_beta()});
+    sampler->measure(pieces(), window, SampleContext{ds.stage, ds.alpha, events, stage_beta()});
     release_snapshot();
     ds.window_start = now;
     ds.last_sample_collisions = c;
@@ -872,7 +928,6 @@ struct Simulation::Impl {
     if (!cfg.output.xyz) return;
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
     if (c == ds.last_snapshot_collisions) return;
-    take_snapshot();
     const std::string name = snapshot_name(c);
     io::XyzInfo info = {{"Stage", stage_cfg().name},
                         {"Alpha", io::format_g17(ds.alpha)},
@@ -880,7 +935,7 @@ struct Simulation::Impl {
                         {"Version", kVersion}};
     io::XyzOptions xyz_options;
     xyz_options.dimension = cfg.system.dimension;
-    io::write_xyz(dir / "snapshots" / name, snap, info, xyz_options);
+    io::write_xyz(dir / "snapshots" / name, particle_count, pieces(), info, xyz_options);
     release_snapshot();
     ds.last_snapshot_collisions = c;
     ++ds.snapshots;
@@ -890,8 +945,7 @@ struct Simulation::Impl {
     if (!h5) return;
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
     if (c == ds.last_frame_collisions) return;
-    take_snapshot();
-    h5->append_frame(snap, {ds.stage, ds.alpha});
+    h5->append_frame(pieces(), {ds.stage, ds.alpha});
     release_snapshot();
     ds.last_frame_collisions = c;
   }
@@ -1064,7 +1118,7 @@ struct Simulation::Impl {
     fs::path path;
     std::optional<io::CheckpointReader> reader;
     DriverState ds;
-    EngineImage img;
+    EngineImagePieces img;        // read from the file a piece at a time when the engine is built
     std::string fallback_reason;  // set when this is the previous checkpoint, used instead
     std::vector<StageOrder> stage_orders;
   };
@@ -1098,7 +1152,7 @@ struct Simulation::Impl {
     }
     if (r.has("stage_orders")) lc.stage_orders = parse_stage_orders(r.get_string("stage_orders"));
     try {
-      lc.img = get_engine_image(r, "checkpoint " + path.string());
+      lc.img = get_engine_image_pieces(r, "checkpoint " + path.string());
     } catch (const std::runtime_error& err) {
       throw SetupError(err.what());
     }
@@ -1137,12 +1191,12 @@ struct Simulation::Impl {
   void restore_engine(const LoadedCheckpoint& lc) {
     ds = lc.ds;
     stage_orders = lc.stage_orders;
-    const EngineImage& img = lc.img;
-    particle_count = img.particles.size();
-    box = img.le.L;
-    grain_diameter = img.diameter;  // mixtures (by original id; empty otherwise)
-    grain_mass = img.mass;
-    grain_species = img.species;
+    const EngineImagePieces& img = lc.img;
+    particle_count = img.n;
+    box = img.head.le.L;
+    grain_diameter = img.head.diameter;  // mixtures (by original id; empty otherwise)
+    grain_mass = img.head.mass;
+    grain_species = img.head.species;
     AnyRule rule;
     if (lc.reader->has("rule")) {
       try {
@@ -1233,7 +1287,7 @@ struct Simulation::Impl {
     started_with = original_command(before);
     LoadedCheckpoint lc = choose_checkpoint();
     restore_engine(lc);
-    lc.img = EngineImage{};  // the engine holds it now (136 B a grain less while outputs rewind)
+    lc.img = EngineImagePieces{};  // the engine holds it now
     const std::string file = lc.path.filename().string();
     checkpoint_info = checkpoint_json(file);
     resumed_from = checkpoint_info;
@@ -1446,7 +1500,7 @@ struct Simulation::Impl {
 
   Simulation::Observation observe(bool restart_window) {
     ensure_begun();
-    take_snapshot();
+    const SnapshotPieces each = pieces();
     const Accumulators now = with_engine(engine, [](auto& e) { return e.accumulators(); });
     if (observe_stage != ds.stage || observe_events_before != ds.events_before) {
       observe_start = now;  // a new engine since the last call: the window starts now
@@ -1454,7 +1508,7 @@ struct Simulation::Impl {
     if (!observe_sampler) observe_sampler = new_sampler();
     const Accumulators window = now - observe_start;
     observe_sampler->measure(
-        snap, window,
+        each, window,
         SampleContext{ds.stage, ds.alpha, ds.events_before + engine_events(), stage_beta()});
     release_snapshot();
     if (restart_window) observe_start = now;

@@ -94,6 +94,13 @@ void record_stage_order(std::vector<StageOrder>& orders, std::size_t stage, cons
   orders.push_back({stage, s.collisions, observables::fcc_bragg_order(s)});
 }
 
+void record_stage_order(std::vector<StageOrder>& orders, std::size_t stage,
+                        std::uint64_t collisions, std::size_t grains, const SnapshotPieces& each) {
+  const observables::BraggOrder order = observables::fcc_bragg_order(grains, each);
+  std::erase_if(orders, [&](const StageOrder& o) { return o.stage == stage; });
+  orders.push_back({stage, collisions, order});
+}
+
 void print_stage_warnings(const std::filesystem::path& dir, std::size_t stage) {
   for (const std::string& w : stage_warnings(io::read_json(dir / "summary.json"), stage)) {
     fmt::print(stderr, "warning: {}\n", w);

@@ -32,6 +32,9 @@ struct StageOrder {
 };
 // Measure the order of `s` as the end of `stage` (replacing an earlier entry for that stage).
 void record_stage_order(std::vector<StageOrder>& orders, std::size_t stage, const Snapshot& s);
+// The same from a snapshot of `grains` grains after `collisions` collisions, given in pieces.
+void record_stage_order(std::vector<StageOrder>& orders, std::size_t stage,
+                        std::uint64_t collisions, std::size_t grains, const SnapshotPieces& each);
 std::string serialize_stage_orders(const std::vector<StageOrder>& orders);
 std::vector<StageOrder> parse_stage_orders(const std::string& text);
 
