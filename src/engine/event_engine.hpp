@@ -541,7 +541,14 @@ class EventEngine {
     out.v.resize(m);
     out.image.resize(m);
     const double gamma = le_.strain(t_now_);
+    // Original ids are scattered over the internal order: fetch a few rows ahead.
+    constexpr std::size_t kAhead = 16;
     for (std::size_t j = 0; j < m; ++j) {
+      if (j + kAhead < m) {
+        const Id ka = rank_[begin + j + kAhead];
+        __builtin_prefetch(&p_[ka]);
+        __builtin_prefetch(&cold_[ka]);
+      }
       const Id k = rank_[begin + j];
       out.r[j] = p_[k].position_at(t_now_);
       out.v[j] = p_[k].v;

@@ -284,6 +284,28 @@ void write_grains(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, hsiz
                   "write " + what);
 }
 
+// Grains [begin, begin + count) of row `row` of a per-grain dataset [frames][n][d] into `out`.
+void read_grains(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, hsize_t begin,
+                 hsize_t count, void* out, const std::string& what) {
+  const std::vector<hsize_t> dims = dataset_dims(cx, ds);
+  if (dims.size() < 2 || dims[0] <= row || dims[1] < begin + count) {
+    cx.fail("dataset for " + what + " is too short");
+  }
+  if (count == 0) return;
+  Handle fspace{cx.check(H5Dget_space(ds), "get a dataspace"), H5Sclose};
+  std::vector<hsize_t> start(dims.size(), 0), n = dims;
+  start[0] = row;
+  n[0] = 1;
+  start[1] = begin;
+  n[1] = count;
+  cx.check_status(
+      H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, n.data(), nullptr),
+      "select a hyperslab");
+  Handle mspace = simple_space(cx, n);
+  cx.check_status(H5Dread(ds, mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, out),
+                  "read " + what);
+}
+
 // Read rows [row, row + rows) into `out` (which must have room for them).
 void read_rows(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, hsize_t rows, void* out,
                const std::string& what) {
@@ -1338,42 +1360,18 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
     }
 
     H5mdWriter w(tmp, n_particles, meta);
-    Snapshot s;
-    s.r.resize(n_particles);
-    s.v.resize(n_particles);
-    s.image.resize(n_particles);
-    if (meta.angular_velocity) s.omega.resize(n_particles);
-    // 2-D files: the x, y columns of a frame (empty in 3-D).
-    const std::size_t packed = o.dimension == 2 ? 2 * n_particles : 0;
-    std::vector<double> r2(packed), v2(packed);
-    std::vector<std::int32_t> i2(packed);
+    // Each frame copied a piece of grains at a time (no whole frame held: a resume holds its
+    // engine already).
+    constexpr std::size_t kRows = 16384;
+    Snapshot s;                  // the frame's scalars
+    Snapshot piece;              // a piece of its grains
+    std::vector<double> r2, v2;  // 2-D files: the x, y columns of a piece
+    std::vector<std::int32_t> i2;
     for (std::uint64_t k = 0; k < c.frames; ++k) {
       std::int64_t step = 0;
       double edges[9], offset = 0;
       read_rows(cx, o.frame_step.get(), H5T_NATIVE_INT64, k, 1, &step, "frame step");
       read_rows(cx, o.frame_time.get(), H5T_NATIVE_DOUBLE, k, 1, &s.time, "frame time");
-      if (o.dimension == 2) {
-        // Read the x, y columns into the snapshot's 3-vectors (z = 0), which append_frame
-        // packs back to the same values.
-        read_rows(cx, o.elements[0].value.get(), H5T_NATIVE_DOUBLE, k, 1, r2.data(), "position");
-        read_rows(cx, o.elements[1].value.get(), H5T_NATIVE_DOUBLE, k, 1, v2.data(), "velocity");
-        read_rows(cx, o.elements[2].value.get(), H5T_NATIVE_INT32, k, 1, i2.data(), "image");
-        for (std::size_t i = 0; i < n_particles; ++i) {
-          s.r[i] = Vec3{r2[2 * i], r2[2 * i + 1], 0.0};
-          s.v[i] = Vec3{v2[2 * i], v2[2 * i + 1], 0.0};
-          s.image[i] = {i2[2 * i], i2[2 * i + 1], 0};
-        }
-      } else {
-        read_rows(cx, o.elements[0].value.get(), H5T_NATIVE_DOUBLE, k, 1, s.r.data(), "position");
-        read_rows(cx, o.elements[1].value.get(), H5T_NATIVE_DOUBLE, k, 1, s.v.data(), "velocity");
-      }
-      if (meta.angular_velocity) {
-        read_rows(cx, o.angular_velocity.get(), H5T_NATIVE_DOUBLE, k, 1, s.omega.data(),
-                  "angular_velocity");
-      }
-      if (o.dimension == 3) {
-        read_rows(cx, o.elements[2].value.get(), H5T_NATIVE_INT32, k, 1, s.image.data(), "image");
-      }
       read_rows(cx, o.elements[3].value.get(), H5T_NATIVE_DOUBLE, k, 1, edges, "box edges");
       read_rows(cx, o.elements[4].value.get(), H5T_NATIVE_DOUBLE, k, 1, &offset,
                 "lees_edwards offset");
@@ -1393,7 +1391,51 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
       s.collisions = static_cast<std::uint64_t>(step);
       s.L = edges[0];
       s.offset = offset;
-      w.append_frame(s, info);
+      const SnapshotPieces each = [&](const std::function<void(const Snapshot&)>& f) {
+        for (std::size_t b = 0; b < n_particles; b += kRows) {
+          const std::size_t m = std::min(n_particles, b + kRows) - b;
+          piece.L = s.L;
+          piece.offset = s.offset;
+          piece.shear_rate = s.shear_rate;
+          piece.time = s.time;
+          piece.collisions = s.collisions;
+          piece.r.resize(m);
+          piece.v.resize(m);
+          piece.image.resize(m);
+          if (meta.angular_velocity) piece.omega.resize(m);
+          if (o.dimension == 2) {
+            // Read the x, y columns into the snapshot's 3-vectors (z = 0), which append_frame
+            // packs back to the same values.
+            r2.resize(2 * m);
+            v2.resize(2 * m);
+            i2.resize(2 * m);
+            read_grains(cx, o.elements[0].value.get(), H5T_NATIVE_DOUBLE, k, b, m, r2.data(),
+                        "position");
+            read_grains(cx, o.elements[1].value.get(), H5T_NATIVE_DOUBLE, k, b, m, v2.data(),
+                        "velocity");
+            read_grains(cx, o.elements[2].value.get(), H5T_NATIVE_INT32, k, b, m, i2.data(),
+                        "image");
+            for (std::size_t i = 0; i < m; ++i) {
+              piece.r[i] = Vec3{r2[2 * i], r2[2 * i + 1], 0.0};
+              piece.v[i] = Vec3{v2[2 * i], v2[2 * i + 1], 0.0};
+              piece.image[i] = {i2[2 * i], i2[2 * i + 1], 0};
+            }
+          } else {
+            read_grains(cx, o.elements[0].value.get(), H5T_NATIVE_DOUBLE, k, b, m, piece.r.data(),
+                        "position");
+            read_grains(cx, o.elements[1].value.get(), H5T_NATIVE_DOUBLE, k, b, m, piece.v.data(),
+                        "velocity");
+            read_grains(cx, o.elements[2].value.get(), H5T_NATIVE_INT32, k, b, m,
+                        piece.image.data(), "image");
+          }
+          if (meta.angular_velocity) {
+            read_grains(cx, o.angular_velocity.get(), H5T_NATIVE_DOUBLE, k, b, m,
+                        piece.omega.data(), "angular_velocity");
+          }
+          f(piece);
+        }
+      };
+      w.append_frame(each, info);
     }
     for (const auto& [name, n] : c.observables) {
       if (n == 0) continue;

@@ -1,6 +1,7 @@
 #include "simulation/simulation.hpp"
 
 #include <fmt/format.h>
+#include <malloc.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -65,6 +66,19 @@ double peak_resident_bytes() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return 1024.0 * static_cast<double>(u.ru_maxrss);
+}
+
+// Blocks of 1 MiB and more (an engine's arrays, a state at a stage change, the pieces of a
+// checkpoint) are mapped on their own and given back to the system when freed. By default glibc
+// raises this threshold to the size of the largest block freed (up to 32 MiB), so that after
+// the first stage change the arrays of 10^6 grains (24 MB each) come from the heap, which keeps
+// them once freed: measured at N = 10^6, a peak of 264 MB instead of 230 MB (4 MiB: 246 MB).
+void give_back_large_blocks() {
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 1 << 20);
+    return true;
+  }();
+  (void)done;
 }
 
 // Smallest multiple of `every` strictly above c (kNone if every == 0).
@@ -1606,6 +1620,7 @@ const std::filesystem::path& Simulation::out_dir() const {
 }
 
 Simulation Simulation::create(io::RunConfig config, const RunOptions& options) {
+  give_back_large_blocks();
   auto impl = std::make_unique<Impl>();
   impl->cfg = std::move(config);
   impl->opt = options;
@@ -1623,6 +1638,7 @@ Simulation Simulation::create(io::RunConfig config, const RunOptions& options) {
 
 Simulation Simulation::resume(const RunOptions& options,
                               const std::optional<io::RunConfig>& expected) {
+  give_back_large_blocks();
   auto impl = std::make_unique<Impl>();
   impl->opt = options;
   impl->dir = options.out_dir;
