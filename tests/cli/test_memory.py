@@ -5,6 +5,10 @@ process (getrusage of the finished child), and the per-particle figure falls tow
 engine's cost as N grows (the fixed cost of the program spread over more grains).
 
 usage: test_memory.py   with GRANSHEAR_EXECUTABLE=path/to/granshear
+
+Opt-in (GRANSHEAR_MEMORY_1E6=1; ~2 CPU minutes, 1.3 GB of disk): the target of issue 20 at
+N = 1000188 (the configuration of BENCHMARKS.md, "Memory of a running granshear run"): at most
+250 B a grain, measured by the kernel, for a fresh run and for a run resumed from its checkpoint.
 """
 import json
 import os
@@ -44,14 +48,18 @@ class PeakResidentMemory(unittest.TestCase):
     def tearDown(self):
         self.tmp.cleanup()
 
+    def measured(self, args):
+        """The kernel's peak resident bytes of `granshear args`, which must succeed."""
+        r = subprocess.run([sys.executable, "-c", MEASURE, EXE] + args, capture_output=True,
+                           text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return float(r.stdout.strip())
+
     def run_one(self, n, melt, every):
         cfg = self.dir / ("n%d.toml" % n)
         cfg.write_text(config(n, melt, every))
         out = self.dir / ("n%d" % n)
-        r = subprocess.run([sys.executable, "-c", MEASURE, EXE, "run", str(cfg), "--out",
-                            str(out), "--quiet"], capture_output=True, text=True)
-        self.assertEqual(r.returncode, 0, r.stderr)
-        kernel = float(r.stdout.strip())
+        kernel = self.measured(["run", str(cfg), "--out", str(out), "--quiet"])
         st = json.loads((out / "status.json").read_text())
         self.assertEqual(st["state"], "finished")
         return st, kernel
@@ -76,6 +84,26 @@ class PeakResidentMemory(unittest.TestCase):
         # The engine's state (~180 B a grain) is all that grows with N.
         self.assertGreater(per_particle[500], 3 * per_particle[32000])
         self.assertGreater(per_particle[32000], 150)
+
+    @unittest.skipUnless(os.environ.get("GRANSHEAR_MEMORY_1E6") == "1",
+                         "opt-in: GRANSHEAR_MEMORY_1E6=1 (N = 10^6, ~2 CPU minutes)")
+    def test_a_million_grains_within_250_bytes_each(self):
+        n = 1000188  # fcc, M = 63
+        cfg = self.dir / "n1e6.toml"
+        cfg.write_text(melt_and_shear(3000000, 3000000, seed=1, n=n, alpha=0.7, melt_name="melt",
+                                      every_collisions=1000000,
+                                      snapshot_every_collisions=2000000,
+                                      trajectory_every_collisions=2000000,
+                                      checkpoint_every_collisions=2000000))
+        fresh = self.measured(["run", str(cfg), "--out", str(self.dir / "fresh"), "--quiet"])
+        self.assertLessEqual(fresh / n, 250, "fresh run: %.1f B a grain" % (fresh / n))
+        stopped = self.dir / "resumed"
+        r = subprocess.run([EXE, "run", str(cfg), "--out", str(stopped), "--quiet",
+                            "--stop-at-collisions", "4500000"], capture_output=True, text=True)
+        self.assertNotEqual(r.returncode, 0)  # interrupted, checkpoint written
+        resumed = self.measured(["run", "--resume", str(stopped), "--quiet"])
+        self.assertLessEqual(resumed / n, 250, "resumed run: %.1f B a grain" % (resumed / n))
+        self.assertEqual(json.loads((stopped / "status.json").read_text())["state"], "finished")
 
 
 if __name__ == "__main__":
