@@ -1,6 +1,7 @@
 #include "simulation/simulation.hpp"
 
 #include <fmt/format.h>
+#include <malloc.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -68,6 +69,19 @@ double peak_resident_bytes() {
   return 1024.0 * static_cast<double>(u.ru_maxrss);
 }
 
+// Blocks of 1 MiB and more (an engine's arrays, a state at a stage change, the pieces of a
+// checkpoint) are mapped on their own and given back to the system when freed. By default glibc
+// raises this threshold to the size of the largest block freed (up to 32 MiB), so that after
+// the first stage change the arrays of 10^6 grains (24 MB each) come from the heap, which keeps
+// them once freed: measured at N = 10^6, a peak of 264 MB instead of 230 MB (4 MiB: 246 MB).
+void give_back_large_blocks() {
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 1 << 20);
+    return true;
+  }();
+  (void)done;
+}
+
 // Smallest multiple of `every` strictly above c (kNone if every == 0).
 std::uint64_t next_multiple(std::uint64_t c, std::uint64_t every) {
   return every == 0 ? kNone : (c / every + 1) * every;
@@ -126,6 +140,23 @@ template <class F>
 decltype(auto) with_engine(std::optional<AnyEngine>& e, F&& f) {
   if (!e) throw std::logic_error("simulation: no engine");
   return std::visit([&](auto& eng) -> decltype(auto) { return f(eng); }, *e);
+}
+
+// Engines that give their snapshot a piece of rows at a time (EventEngine::snapshot_rows).
+template <class E>
+concept SnapshotInRows = requires(const E& e, Snapshot& s) {
+  e.snapshot_rows(std::size_t{}, std::size_t{}, s);
+};
+
+// An engine's state, the engine giving its memory back as it goes where it can
+// (EventEngine::release_state; the engines behind walled_engine.hpp copy it).
+template <class E>
+SystemState give_up_state(E& e) {
+  if constexpr (requires { e.release_state(); }) {
+    return e.release_state();
+  } else {
+    return e.state();
+  }
 }
 
 // The rule in the stage's start line: as before for constant alpha and the TC model, the name and
@@ -589,8 +620,9 @@ struct Simulation::Impl {
 
   // The engine for `rule` (and the grain model of the configuration, with the current stage's
   // beta) from a state or an engine image.
+  // A state given as an rvalue is given up (the engine releases it as it copies it).
   template <class From>
-  void make_engine(const From& from, const AnyRule& rule) {
+  void make_engine(From&& from, const AnyRule& rule) {
     std::visit(
         [&](const auto& r) {
           using R = std::decay_t<decltype(r)>;
@@ -607,7 +639,8 @@ struct Simulation::Impl {
             engine.emplace(std::in_place_type<ShellEngine<R>>, from, r, SmoothSpheres{},
                            engine_options);
           } else {
-            engine.emplace(std::in_place_type<EventEngine<R>>, from, r, engine_options);
+            engine.emplace(std::in_place_type<EventEngine<R>>, std::forward<From>(from), r,
+                           engine_options);
           }
         },
         rule);
@@ -622,9 +655,20 @@ struct Simulation::Impl {
     // Stage 0 starts from `initial`, which nothing needs afterwards: moved, not copied (10^6
     // grains: 60 MB less for the whole run). Put back if the engine cannot be built, so that a
     // second attempt (the Python interface) starts from the same state.
+    // Later stages start from the previous stage's engine, which gives its memory back while
+    // its state is built (release_state: the state never sits beside the whole engine), and
+    // the state is given up to the new engine (released as it is copied): a stage change costs
+    // little more than one engine. If the new engine cannot be built, the state is kept in
+    // `initial` as for stage 0.
     const bool from_initial = !engine;
-    SystemState s =
-        from_initial ? std::move(initial) : with_engine(engine, [](auto& e) { return e.state(); });
+    SystemState s;
+    if (from_initial) {
+      s = std::move(initial);
+    } else {
+      ds.events_before += engine_events();
+      s = with_engine(engine, [](auto& e) { return give_up_state(e); });
+      engine.reset();
+    }
     initial = SystemState{};
     const io::StageConfig& sc = stage_cfg();
     const int d = cfg.system.dimension;
@@ -644,10 +688,9 @@ struct Simulation::Impl {
       }
       set_shear_rate(s, a);
       rule = io::stage_rule(sc);
-      ds.events_before += engine_events();
-      make_engine(s, rule);
+      make_engine(std::move(s), rule);
     } catch (...) {
-      if (from_initial && !engine) initial = std::move(s);
+      if (!engine) initial = std::move(s);
       throw;
     }
     ds.alpha = sc.alpha;
@@ -658,7 +701,7 @@ struct Simulation::Impl {
     ds.stage_start_time = s.time;
     ds.stage_start_temperature = T;
     const double s_time = s.time, s_L = s.L;
-    const std::size_t s_size = s.size();
+    const std::size_t s_size = particle_count;
     s = SystemState{};  // the engine holds the state now
     ds.window_start = with_engine(engine, [](auto& e) { return e.accumulators(); });
     ds.last_temperature = T;
@@ -763,8 +806,7 @@ struct Simulation::Impl {
     sample();
     snapshot();
     frame();
-    take_snapshot();
-    record_stage_order(stage_orders, ds.stage, snap);
+    record_stage_order(stage_orders, ds.stage, engine_collisions(), particle_count, pieces());
     release_snapshot();
     checkpoint();
     write_summary();
@@ -777,8 +819,7 @@ struct Simulation::Impl {
   // Observation only: a snapshot into the scratch and the grains' collision counters.
 
   double current_temperature() {
-    take_snapshot();
-    const double T = observables::kinetic_temperature(snap, cfg.system.dimension).T;
+    const double T = observables::kinetic_temperature(pieces(), cfg.system.dimension).T;
     release_snapshot();
     return T;
   }
@@ -826,6 +867,36 @@ struct Simulation::Impl {
   // to every moment of the run, the engine's rebuilds and the next stage's engine included.
   void release_snapshot() { snap = Snapshot{}; }
 
+  // The engine's snapshot in pieces of kSnapshotRows grains, each made in the scratch when it is
+  // needed (EventEngine::snapshot_rows): the outputs and observables read it so, the same values
+  // as from the whole snapshot, which at 10^6 grains would add 60 MB to the engine. The engines
+  // behind walled_engine.hpp give the whole snapshot, taken once, as one piece. Call
+  // release_snapshot() after use.
+  static constexpr std::size_t kSnapshotRows = 16384;
+  SnapshotPieces pieces() {
+    const bool piecewise =
+        with_engine(engine, [](auto& e) { return SnapshotInRows<std::decay_t<decltype(e)>>; });
+    if (!piecewise) {
+      take_snapshot();
+      return one_piece(snap);
+    }
+    return [this](const std::function<void(const Snapshot&)>& f) {
+      with_engine(engine, [&](auto& e) {
+        if constexpr (SnapshotInRows<std::decay_t<decltype(e)>>) {
+          const std::size_t n = e.size();
+          for (std::size_t b = 0; b < n; b += kSnapshotRows) {
+            e.snapshot_rows(b, std::min(n, b + kSnapshotRows), snap);
+            f(snap);
+          }
+        }
+      });
+    };
+  }
+
+  std::uint64_t engine_collisions() {
+    return with_engine(engine, [](auto& e) { return e.collisions(); });
+  }
+
   void sample() {
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
     const double t = with_engine(engine, [](auto& e) { return e.time(); });
@@ -833,11 +904,10 @@ struct Simulation::Impl {
         ds.stage == ds.last_sample_stage) {
       return;
     }
-    take_snapshot();
     const Accumulators now = with_engine(engine, [](auto& e) { return e.accumulators(); });
     const Accumulators window = now - ds.window_start;
     const std::uint64_t events = ds.events_before + engine_events();
-    sampler->measure(snap, window, SampleContext{ds.stage, ds.alpha, events, stage_beta()});
+    sampler->measure(pieces(), window, SampleContext{ds.stage, ds.alpha, events, stage_beta()});
     release_snapshot();
     ds.window_start = now;
     ds.last_sample_collisions = c;
@@ -925,7 +995,6 @@ struct Simulation::Impl {
     if (!cfg.output.xyz) return;
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
     if (c == ds.last_snapshot_collisions) return;
-    take_snapshot();
     const std::string name = snapshot_name(c);
     io::XyzInfo info = {{"Stage", stage_cfg().name},
                         {"Alpha", io::format_g17(ds.alpha)},
@@ -933,7 +1002,7 @@ struct Simulation::Impl {
                         {"Version", kVersion}};
     io::XyzOptions xyz_options;
     xyz_options.dimension = cfg.system.dimension;
-    io::write_xyz(dir / "snapshots" / name, snap, info, xyz_options);
+    io::write_xyz(dir / "snapshots" / name, particle_count, pieces(), info, xyz_options);
     release_snapshot();
     ds.last_snapshot_collisions = c;
     ++ds.snapshots;
@@ -943,8 +1012,7 @@ struct Simulation::Impl {
     if (!h5) return;
     const std::uint64_t c = with_engine(engine, [](auto& e) { return e.collisions(); });
     if (c == ds.last_frame_collisions) return;
-    take_snapshot();
-    h5->append_frame(snap, {ds.stage, ds.alpha});
+    h5->append_frame(pieces(), {ds.stage, ds.alpha});
     release_snapshot();
     ds.last_frame_collisions = c;
   }
@@ -1118,7 +1186,7 @@ struct Simulation::Impl {
     fs::path path;
     std::optional<io::CheckpointReader> reader;
     DriverState ds;
-    EngineImage img;
+    EngineImagePieces img;        // read from the file a piece at a time when the engine is built
     std::string fallback_reason;  // set when this is the previous checkpoint, used instead
     std::vector<StageOrder> stage_orders;
   };
@@ -1152,7 +1220,7 @@ struct Simulation::Impl {
     }
     if (r.has("stage_orders")) lc.stage_orders = parse_stage_orders(r.get_string("stage_orders"));
     try {
-      lc.img = get_engine_image(r, "checkpoint " + path.string());
+      lc.img = get_engine_image_pieces(r, "checkpoint " + path.string());
     } catch (const std::runtime_error& err) {
       throw SetupError(err.what());
     }
@@ -1191,15 +1259,15 @@ struct Simulation::Impl {
   void restore_engine(const LoadedCheckpoint& lc) {
     ds = lc.ds;
     stage_orders = lc.stage_orders;
-    const EngineImage& img = lc.img;
-    particle_count = img.particles.size();
-    box = img.le.L;
-    grain_diameter = img.diameter;  // mixtures (by original id; empty otherwise)
-    grain_mass = img.mass;
-    grain_species = img.species;
+    const EngineImagePieces& img = lc.img;
+    particle_count = img.n;
+    box = img.head.le.L;
+    grain_diameter = img.head.diameter;  // mixtures (by original id; empty otherwise)
+    grain_mass = img.head.mass;
+    grain_species = img.head.species;
     // The engine that wrote the checkpoint continues it (the other would not be the run that
     // never stopped): "auto" follows it, "on" or "off" must agree with it.
-    shells = image_has_shells(img);
+    shells = image_has_shells(img.head);
     const std::string& v = cfg.engine.neighbour_shells;
     if ((v == "on" && !shells) || (v == "off" && shells)) {
       throw SetupError("checkpoint " + lc.path.string() + " was written by the " +
@@ -1303,7 +1371,7 @@ struct Simulation::Impl {
     started_with = original_command(before);
     LoadedCheckpoint lc = choose_checkpoint();
     restore_engine(lc);
-    lc.img = EngineImage{};  // the engine holds it now (136 B a grain less while outputs rewind)
+    lc.img = EngineImagePieces{};  // the engine holds it now
     const std::string file = lc.path.filename().string();
     checkpoint_info = checkpoint_json(file);
     resumed_from = checkpoint_info;
@@ -1516,7 +1584,7 @@ struct Simulation::Impl {
 
   Simulation::Observation observe(bool restart_window) {
     ensure_begun();
-    take_snapshot();
+    const SnapshotPieces each = pieces();
     const Accumulators now = with_engine(engine, [](auto& e) { return e.accumulators(); });
     if (observe_stage != ds.stage || observe_events_before != ds.events_before) {
       observe_start = now;  // a new engine since the last call: the window starts now
@@ -1524,7 +1592,7 @@ struct Simulation::Impl {
     if (!observe_sampler) observe_sampler = new_sampler();
     const Accumulators window = now - observe_start;
     observe_sampler->measure(
-        snap, window,
+        each, window,
         SampleContext{ds.stage, ds.alpha, ds.events_before + engine_events(), stage_beta()});
     release_snapshot();
     if (restart_window) observe_start = now;
@@ -1622,6 +1690,7 @@ const std::filesystem::path& Simulation::out_dir() const {
 }
 
 Simulation Simulation::create(io::RunConfig config, const RunOptions& options) {
+  give_back_large_blocks();
   auto impl = std::make_unique<Impl>();
   impl->cfg = std::move(config);
   impl->opt = options;
@@ -1641,6 +1710,7 @@ Simulation Simulation::create(io::RunConfig config, const RunOptions& options) {
 
 Simulation Simulation::resume(const RunOptions& options,
                               const std::optional<io::RunConfig>& expected) {
+  give_back_large_blocks();
   auto impl = std::make_unique<Impl>();
   impl->opt = options;
   impl->dir = options.out_dir;
