@@ -243,10 +243,12 @@ class CalendarCore {
     nd[id].qnext = pos;
   }
   void now_erase(Node* nd, Id pos) {
-    const Id n = static_cast<Id>(now_.size()) - 1;
-    for (Id k = pos; k < n; ++k) {
+    // Unsigned indices: with signed ones GCC 12 cannot see that k + 1 stays inside the array
+    // and warns of an overflowing memmove (-Wstringop-overflow) where it inlines this.
+    const std::size_t last = now_.size() - 1;
+    for (auto k = static_cast<std::size_t>(pos); k < last; ++k) {
       now_[k] = now_[k + 1];
-      nd[id_of(now_[k])].qnext = k;
+      nd[id_of(now_[k])].qnext = static_cast<Id>(k);
     }
     now_.pop_back();
   }
