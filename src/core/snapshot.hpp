@@ -6,6 +6,7 @@
 #include <functional>
 #include <vector>
 
+#include "core/function_ref.hpp"
 #include "core/vec.hpp"
 
 namespace granshear {
@@ -37,11 +38,13 @@ struct Snapshot {
 // (each piece a Snapshot of some rows, with the snapshot's scalars), and gives the same pieces
 // every time it is called. Observables summed over the rows in order get exactly the values of
 // the whole snapshot, without the whole snapshot held (60 B a grain beside the engine).
-using SnapshotPieces = std::function<void(const std::function<void(const Snapshot&)>&)>;
+// The visitor is a FunctionRef (no allocation per sample for the observables' lambdas).
+using SnapshotVisitor = FunctionRef<void(const Snapshot&)>;
+using SnapshotPieces = std::function<void(SnapshotVisitor)>;
 
 // The whole snapshot as one piece.
 inline SnapshotPieces one_piece(const Snapshot& s) {
-  return [&s](const std::function<void(const Snapshot&)>& f) { f(s); };
+  return [&s](SnapshotVisitor f) { f(s); };
 }
 
 }  // namespace granshear

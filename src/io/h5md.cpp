@@ -1391,7 +1391,7 @@ H5mdWriter H5mdWriter::resume(const std::filesystem::path& path, std::size_t n_p
       s.collisions = static_cast<std::uint64_t>(step);
       s.L = edges[0];
       s.offset = offset;
-      const SnapshotPieces each = [&](const std::function<void(const Snapshot&)>& f) {
+      const SnapshotPieces each = [&](SnapshotVisitor f) {
         for (std::size_t b = 0; b < n_particles; b += kRows) {
           const std::size_t m = std::min(n_particles, b + kRows) - b;
           piece.L = s.L;

@@ -110,7 +110,7 @@ void Sampler::measure(const SnapshotPieces& each, const Accumulators& window,
   std::size_t size = 0, spins = 0;
   std::fill(species_sum_.begin(), species_sum_.end(), 0.0);
   std::fill(species_count_.begin(), species_count_.end(), 0.0);
-  const SnapshotPieces first_pass = [&](const std::function<void(const Snapshot&)>& f) {
+  const SnapshotPieces first_pass = [&](SnapshotVisitor f) {
     each([&](const Snapshot& s) {
       f(s);
       L = s.L;

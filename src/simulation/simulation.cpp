@@ -880,7 +880,7 @@ struct Simulation::Impl {
       take_snapshot();
       return one_piece(snap);
     }
-    return [this](const std::function<void(const Snapshot&)>& f) {
+    return [this](SnapshotVisitor f) {
       with_engine(engine, [&](auto& e) {
         if constexpr (SnapshotInRows<std::decay_t<decltype(e)>>) {
           const std::size_t n = e.size();

@@ -113,7 +113,7 @@ TEST(Pieces, EngineFromACheckpointReadInPieces) {
 // The engine's snapshot in pieces of `rows` grains.
 template <class Engine>
 SnapshotPieces engine_pieces(const Engine& e, Snapshot& scratch, std::size_t rows) {
-  return [&e, &scratch, rows](const std::function<void(const Snapshot&)>& f) {
+  return [&e, &scratch, rows](SnapshotVisitor f) {
     for (std::size_t b = 0; b < e.size(); b += rows) {
       e.snapshot_rows(b, std::min(e.size(), b + rows), scratch);
       f(scratch);
