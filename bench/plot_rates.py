@@ -13,7 +13,6 @@ at the most common N. Nothing is measured here: the figure shows what the files 
 import argparse
 import json
 import math
-import re
 import statistics
 from collections import Counter, defaultdict
 
@@ -38,6 +37,8 @@ def read_table(path):
         key = (int(cells[0]), float(cells[1]))
         codes = header[2:header.index("fastest peer")]
         rows[key] = {c: float(v) for c, v in zip(codes, cells[2:2 + len(codes)])}
+        if "granshear shells" in header:  # compare_peer.sh --shells
+            rows[key]["granshear shells"] = float(cells[header.index("granshear shells")])
     return rows
 
 
@@ -48,8 +49,11 @@ def read_bench(paths):
         for line in open(path):
             if line.strip():
                 r = json.loads(line)
-                base = re.sub(r"(_n\d+|_d[0-9.]+)+$", "", r["system"])  # suffixes of --n, --density
-                runs[(base, int(r["N"]), float(r["density"]))].append(
+                # One series per rule and shear rate (engine_bench names systems of one kind
+                # differently by size: dilute_sheared, huge_dilute_sheared).
+                kind = ("alpha = %g, sheared a = %g" % (r["alpha"], r["shear_rate"])
+                        if r.get("shear_rate") else "alpha = %g, unsheared" % r["alpha"])
+                runs[(kind, int(r["N"]), float(r["density"]))].append(
                     float(r["collisions_per_cpu_second"]))
     return {k: statistics.median(v) for k, v in runs.items()}
 
@@ -72,10 +76,16 @@ def main():
     N_common = Counter(N for N, _ in keys).most_common(1)[0][0]
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2))
-    codes = sorted({c for r in rows.values() for c in r}, key=lambda c: (c != "granshear", c))
-    for code in codes:
-        style = dict(marker="o", lw=2) if code == "granshear" else dict(marker="s", ls="--")
-        label = "granshear, elastic" if code == "granshear" else f"peer EDMD {code}, elastic"
+    codes = sorted({c for r in rows.values() for c in r},
+                   key=lambda c: (not c.startswith("granshear"), c))
+    for k, code in enumerate(codes):  # one colour per code in both panels
+        ours = code.startswith("granshear")
+        style = dict(marker="o" if code == "granshear" else "D", lw=2) if ours else dict(
+            marker="s", ls="--")
+        style["color"] = f"C{k}"
+        label = {"granshear": "granshear (cells), elastic",
+                 "granshear shells": "granshear (neighbour shells), elastic"}.get(
+                     code, f"peer EDMD {code}, elastic")
         byN = sorted((N, r[code]) for (N, n), r in rows.items() if n == n_common and code in r)
         if len(byN) > 1:
             left.plot(*zip(*byN), label=label, **style)
@@ -86,7 +96,8 @@ def main():
     for system in sorted({s for s, _, _ in bench}):
         byN = sorted((N, v) for (s, N, n), v in bench.items() if s == system and n == n_common)
         if len(byN) > 1:
-            left.plot(*zip(*byN), marker="^", label=f"granshear {system} (engine_bench)")
+            left.plot(*zip(*byN), marker="^", color=f"C{len(codes) + 1}",
+                      label=f"granshear, {system} (engine_bench)")
     left.set_xscale("log")
     left.set_xlabel("N (spheres)")
     left.set_title(f"n sigma^3 = {n_common:g} (packing fraction {math.pi * n_common / 6:.3f})")
