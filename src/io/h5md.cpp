@@ -266,10 +266,13 @@ void extend_one_row(const Context& cx, hid_t ds, hsize_t row, const std::string&
   cx.check_status(H5Dset_extent(ds, dims.data()), "extend the dataset of " + what);
 }
 
-void write_grains(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, hsize_t begin,
-                  hsize_t count, const void* data, const std::string& what) {
-  if (count == 0) return;
-  const std::vector<hsize_t> dims = dataset_dims(cx, ds);
+// The file and memory spaces of grains [begin, begin + count) of row `row` of a per-grain
+// dataset [frames][n][d] with dimensions `dims` (write_grains and read_grains).
+struct GrainSlab {
+  Handle file, memory;
+};
+GrainSlab grain_slab(const Context& cx, hid_t ds, const std::vector<hsize_t>& dims, hsize_t row,
+                     hsize_t begin, hsize_t count) {
   Handle fspace{cx.check(H5Dget_space(ds), "get a dataspace"), H5Sclose};
   std::vector<hsize_t> start(dims.size(), 0), n = dims;
   start[0] = row;
@@ -279,8 +282,14 @@ void write_grains(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, hsiz
   cx.check_status(
       H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, n.data(), nullptr),
       "select a hyperslab");
-  Handle mspace = simple_space(cx, n);
-  cx.check_status(H5Dwrite(ds, mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, data),
+  return {std::move(fspace), simple_space(cx, n)};
+}
+
+void write_grains(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, hsize_t begin,
+                  hsize_t count, const void* data, const std::string& what) {
+  if (count == 0) return;
+  const GrainSlab slab = grain_slab(cx, ds, dataset_dims(cx, ds), row, begin, count);
+  cx.check_status(H5Dwrite(ds, mem_type, slab.memory.get(), slab.file.get(), H5P_DEFAULT, data),
                   "write " + what);
 }
 
@@ -292,17 +301,8 @@ void read_grains(const Context& cx, hid_t ds, hid_t mem_type, hsize_t row, hsize
     cx.fail("dataset for " + what + " is too short");
   }
   if (count == 0) return;
-  Handle fspace{cx.check(H5Dget_space(ds), "get a dataspace"), H5Sclose};
-  std::vector<hsize_t> start(dims.size(), 0), n = dims;
-  start[0] = row;
-  n[0] = 1;
-  start[1] = begin;
-  n[1] = count;
-  cx.check_status(
-      H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, n.data(), nullptr),
-      "select a hyperslab");
-  Handle mspace = simple_space(cx, n);
-  cx.check_status(H5Dread(ds, mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, out),
+  const GrainSlab slab = grain_slab(cx, ds, dims, row, begin, count);
+  cx.check_status(H5Dread(ds, mem_type, slab.memory.get(), slab.file.get(), H5P_DEFAULT, out),
                   "read " + what);
 }
 
