@@ -234,19 +234,7 @@ class EventEngine {
     if constexpr (kMix) load_sizes(img.diameter, img.mass, img.species, n, img.growth);
     setup_geometry(img.le.L, img.le.shear_rate, img.le.gamma0, n);
     le_ = img.le;
-    identity_order(n);
-    if (!img.order.empty()) {
-      std::vector<char> seen(n, 0);
-      for (std::size_t k = 0; k < n; ++k) {
-        const Id o = img.order[k];
-        if (o < 0 || static_cast<std::size_t>(o) >= n || seen[o]) {
-          throw std::invalid_argument("engine image: order is not a permutation");
-        }
-        seen[o] = 1;
-        order_[k] = o;
-        rank_[o] = static_cast<Id>(k);
-      }
-    }
+    restore_order(img.order, n);
     if constexpr (kDim == 2) {
       for (std::size_t i = 0; i < n; ++i) check_planar(i, img.particles[i].r, img.particles[i].v);
     }
@@ -269,16 +257,8 @@ class EventEngine {
       ev_[k] = to_node(img.events[o]);
       cold_[k].image = img.image[o];
       cold_[k].last = img.last_collision[o];
-      EventNode& e = ev_[k];
-      if (e.partner >= 0) e.partner = rank_[e.partner];
-      if (e.partner2 >= 0) e.partner2 = rank_[e.partner2];
     }
-    t_now_ = img.t_now;
-    t_base_ = img.t_base;
-    acc_ = img.acc;
-    stats_ = img.stats;
-    schedule_ = img.schedule;
-    for (std::size_t i = n; i-- > 0;) grid_.insert(static_cast<Id>(i), p_[i].cell);
+    restore_tail(img);
     if constexpr (kShells) {
       for (std::size_t k = 0; k < n; ++k) {
         const double tb = img.shell_built[order_[k]];
@@ -323,20 +303,7 @@ class EventEngine {
     }
     setup_geometry(head.le.L, head.le.shear_rate, head.le.gamma0, n);
     le_ = head.le;
-    identity_order(n);
-    if (src.has_order) {
-      const std::vector<Id> order = src.piece(0, n, kImageOrder).order;
-      std::vector<char> seen(n, 0);
-      for (std::size_t k = 0; k < n; ++k) {
-        const Id o = order[k];
-        if (o < 0 || static_cast<std::size_t>(o) >= n || seen[o]) {
-          throw std::invalid_argument("engine image: order is not a permutation");
-        }
-        seen[o] = 1;
-        order_[k] = o;
-        rank_[o] = static_cast<Id>(k);
-      }
-    }
+    restore_order(src.has_order ? src.piece(0, n, kImageOrder).order : std::vector<Id>{}, n);
     p_.resize(n);
     ev_.resize(n);
     cold_.resize(n);
@@ -363,17 +330,7 @@ class EventEngine {
         if constexpr (kRough) omega_[k] = img.omega[j];
       }
     }
-    for (std::size_t k = 0; k < n; ++k) {
-      EventNode& e = ev_[k];
-      if (e.partner >= 0) e.partner = rank_[e.partner];
-      if (e.partner2 >= 0) e.partner2 = rank_[e.partner2];
-    }
-    t_now_ = head.t_now;
-    t_base_ = head.t_base;
-    acc_ = head.acc;
-    stats_ = head.stats;
-    schedule_ = head.schedule;
-    for (std::size_t i = n; i-- > 0;) grid_.insert(static_cast<Id>(i), p_[i].cell);
+    restore_tail(head);
     reset_queue();
   }
   EventEngine(const EngineImagePieces& src, const Rule& rule, const EngineOptions& opt = {})
@@ -907,6 +864,39 @@ class EventEngine {
     rank_.resize(n);
     for (std::size_t i = 0; i < n; ++i) order_[i] = rank_[i] = static_cast<Id>(i);
   }
+  // An image's numbering (order[k] = original id of internal sphere k; empty: the identity).
+  void restore_order(const std::vector<Id>& order, std::size_t n) {
+    identity_order(n);
+    if (order.empty()) return;
+    std::vector<char> seen(n, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Id o = order[k];
+      if (o < 0 || static_cast<std::size_t>(o) >= n || seen[o]) {
+        throw std::invalid_argument("engine image: order is not a permutation");
+      }
+      seen[o] = 1;
+      order_[k] = o;
+      rank_[o] = static_cast<Id>(k);
+    }
+  }
+
+  // What both image constructors do once the per-sphere rows are in place (their partners still
+  // original ids): partners to internal ids, the clocks, accumulators, statistics and schedule
+  // of the image's head, and the grid.
+  void restore_tail(const EngineImage& head) {
+    const std::size_t n = p_.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      EventNode& e = ev_[k];
+      if (e.partner >= 0) e.partner = rank_[e.partner];
+      if (e.partner2 >= 0) e.partner2 = rank_[e.partner2];
+    }
+    t_now_ = head.t_now;
+    t_base_ = head.t_base;
+    acc_ = head.acc;
+    stats_ = head.stats;
+    schedule_ = head.schedule;
+    for (std::size_t i = n; i-- > 0;) grid_.insert(static_cast<Id>(i), p_[i].cell);
+  }
 
   template <bool S>
   PairKernel<S> kernel() const {
@@ -1415,27 +1405,9 @@ class EventEngine {
         for (int cx = 0; cx < dims[0]; ++cx) {
           const Id c = Grid::pack(cx, cy, cz);
           if (grid_.head(c) == Grid::kNone) continue;
-          // Members of the forward blocks after the cell's own members.
-          std::vector<Id>& ids = rb_later_;
+          const std::vector<Id>& ids = rb_later_;
           Id nown = 0;
-          for (Id m = grid_.head(c); m != Grid::kNone; m = grid_.next(m)) {
-            if (static_cast<std::size_t>(nown) == ids.size()) ids.resize(2 * ids.size());
-            ids[nown++] = m;
-          }
-          std::size_t nall = static_cast<std::size_t>(nown);
-          const Id nf =
-              grid_.gather_forward(c, ids.data() + nall, static_cast<Id>(ids.size() - nall));
-          if (nf >= 0) {
-            nall += static_cast<std::size_t>(nf);
-          } else {  // more than fit (only from a heavily overlapping start): block by block
-            for (const auto& blk : grid_.forward_half(c)) {
-              Id nb;
-              const Id* got = collect(blk, nb);
-              if (ids.size() < nall + static_cast<std::size_t>(nb)) ids.resize(2 * (nall + nb));
-              std::copy(got, got + nb, ids.begin() + static_cast<std::ptrdiff_t>(nall));
-              nall += static_cast<std::size_t>(nb);
-            }
-          }
+          const std::size_t nall = gather_own_and_forward(c, nown);
           for (Id a = 0; a < nown; ++a) {
             const Id ia = ids[a];
             BestCandidates ba = BestCandidates::of(ev_[ia]);
@@ -1450,6 +1422,30 @@ class EventEngine {
     reset_queue();
   }
 
+  // A rebuild's view of cell c, in rb_later_: the cell's own members (nown of them), then the
+  // members of its 13 forward neighbours; returns the total. Each neighbouring pair of spheres
+  // is then one (own, later) pair of some cell.
+  std::size_t gather_own_and_forward(Id c, Id& nown) {
+    std::vector<Id>& ids = rb_later_;
+    nown = 0;
+    for (Id m = grid_.head(c); m != Grid::kNone; m = grid_.next(m)) {
+      if (static_cast<std::size_t>(nown) == ids.size()) ids.resize(2 * ids.size());
+      ids[nown++] = m;
+    }
+    std::size_t nall = static_cast<std::size_t>(nown);
+    const Id nf = grid_.gather_forward(c, ids.data() + nall, static_cast<Id>(ids.size() - nall));
+    if (nf >= 0) return nall + static_cast<std::size_t>(nf);
+    // More than fit (only from a heavily overlapping start): block by block.
+    for (const auto& blk : grid_.forward_half(c)) {
+      Id nb;
+      const Id* got = collect(blk, nb);
+      if (ids.size() < nall + static_cast<std::size_t>(nb)) ids.resize(2 * (nall + nb));
+      std::copy(got, got + nb, ids.begin() + static_cast<std::ptrdiff_t>(nall));
+      nall += static_cast<std::size_t>(nb);
+    }
+    return nall;
+  }
+
   // Neighbour shells: every sphere (all at t_now, binned by position) gets a new shell centred on
   // it; the lists from one pass over the neighbouring cell pairs (each pair once), then every
   // listed pair is tested once.
@@ -1461,26 +1457,15 @@ class EventEngine {
       shells_.set_centre(static_cast<Id>(i), p_[i], g, le_.shear_rate);
     shells_.clear();
     const auto& dims = grid_.dims();
-    std::vector<Id>& ids = rb_later_;
-    if (ids.size() < 2 * static_cast<std::size_t>(kBuf)) ids.resize(2 * kBuf);
+    const std::vector<Id>& ids = rb_later_;
+    if (rb_later_.size() < 2 * static_cast<std::size_t>(kBuf)) rb_later_.resize(2 * kBuf);
     for (int cz = 0; cz < dims[2]; ++cz) {
       for (int cy = 0; cy < dims[1]; ++cy) {
         for (int cx = 0; cx < dims[0]; ++cx) {
           const Id c = Grid::pack(cx, cy, cz);
           if (grid_.head(c) == Grid::kNone) continue;
           Id nown = 0;
-          for (Id m = grid_.head(c); m != Grid::kNone; m = grid_.next(m)) {
-            if (static_cast<std::size_t>(nown) == ids.size()) ids.resize(2 * ids.size());
-            ids[nown++] = m;
-          }
-          std::size_t nall = static_cast<std::size_t>(nown);
-          for (const auto& blk : grid_.forward_half(c)) {
-            Id nb;
-            const Id* got = collect(blk, nb);
-            if (ids.size() < nall + static_cast<std::size_t>(nb)) ids.resize(2 * (nall + nb));
-            std::copy(got, got + nb, ids.begin() + static_cast<std::ptrdiff_t>(nall));
-            nall += static_cast<std::size_t>(nb);
-          }
+          const std::size_t nall = gather_own_and_forward(c, nown);
           for (Id a = 0; a < nown; ++a) {
             for (std::size_t b = static_cast<std::size_t>(a) + 1; b < nall; ++b) {
               if (shells_.template pair<S>(ids[a], ids[b])) shells_.link(ids[a], ids[b]);

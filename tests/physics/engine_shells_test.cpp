@@ -14,14 +14,6 @@ namespace {
 
 using ShellEngine = EventEngine<ConstantAlpha, SmoothSpheres, true>;
 
-EngineOptions shells(double skin, double span, std::uint64_t rebase = 0) {
-  EngineOptions opt;
-  opt.shell_skin = skin;
-  opt.shell_strain_span = span;
-  opt.rebase_every_collisions = rebase;
-  return opt;
-}
-
 // Every few collisions: the lists symmetric, every sphere inside its shell, every pair whose
 // centres are within sigma + skin listed (EventEngine::check_shells, O(N^2)), no overlaps.
 void check_along(ShellEngine& e, int steps, int per_step) {
@@ -35,20 +27,22 @@ void check_along(ShellEngine& e, int steps, int per_step) {
 }
 
 TEST(Shells, InvariantsUnshearedDense) {
-  ShellEngine e(testing::melted_fluid(500, 0.85, 0.0, 61), ConstantAlpha{1.0}, shells(0.3, 0.1));
+  ShellEngine e(testing::melted_fluid(500, 0.85, 0.0, 61), ConstantAlpha{1.0},
+                testing::shell_options(0.3, 0.1));
   check_along(e, 40, 250);
   EXPECT_GT(e.mean_shell_neighbours(), 5);
   EXPECT_LT(e.mean_shell_neighbours(), 15);
 }
 TEST(Shells, InvariantsShearedInelasticAcrossWraps) {
   ShellEngine e(testing::melted_fluid(500, 0.6, 1.0, 62), ConstantAlpha{0.7},
-                shells(0.4, 0.3, 900));
+                testing::shell_options(0.4, 0.3, 900));
   check_along(e, 40, 250);
   EXPECT_GT(e.time(), 0.5);  // a = 1 from strain 0: the run crossed the wrap at strain 1/2
   EXPECT_GE(e.stats().rebuilds, 2u);
 }
 TEST(Shells, InvariantsStrongShearSmallSkin) {
-  ShellEngine e(testing::melted_fluid(500, 0.5, 4.0, 63), ConstantAlpha{0.9}, shells(0.1, 1.0));
+  ShellEngine e(testing::melted_fluid(500, 0.5, 4.0, 63), ConstantAlpha{0.9},
+                testing::shell_options(0.1, 1.0));
   check_along(e, 30, 250);
 }
 
@@ -58,7 +52,7 @@ TEST(Shells, InvariantsStrongShearSmallSkin) {
 TEST(Shells, SameStatisticsAsCellEngine) {
   const SystemState s0 = testing::melted_fluid(2048, 0.85, 0.0, 64);
   EventEngine<ConstantAlpha> cells(s0, ConstantAlpha{1.0});
-  ShellEngine sh(s0, ConstantAlpha{1.0}, shells(0.3, 0.1));
+  ShellEngine sh(s0, ConstantAlpha{1.0}, testing::shell_options(0.3, 0.1));
   const std::uint64_t target = 200 * s0.size();
   cells.run(target);
   sh.run(target);
@@ -75,13 +69,13 @@ TEST(Shells, SameStatisticsAsCellEngine) {
 
 TEST(Shells, RefusesCellImagesAndBadOptions) {
   const SystemState s0 = testing::melted_fluid(500, 0.85, 0.0, 65, 2);
-  ShellEngine e(s0, ConstantAlpha{1.0}, shells(0.3, 0.1));
+  ShellEngine e(s0, ConstantAlpha{1.0}, testing::shell_options(0.3, 0.1));
   EXPECT_EQ(e.image().shell_centre.size(), s0.size());  // (bit-exact restarts: engine_restart_test)
   EventEngine<ConstantAlpha> cells(s0, ConstantAlpha{1.0});
   EXPECT_THROW(ShellEngine(cells.image(), ConstantAlpha{1.0}), std::invalid_argument);
   for (double bad : {0.0, -0.1, 0.6}) {
     try {
-      ShellEngine x(s0, ConstantAlpha{1.0}, shells(bad, 0.1));
+      ShellEngine x(s0, ConstantAlpha{1.0}, testing::shell_options(bad, 0.1));
       ADD_FAILURE() << "skin " << bad << " accepted";
     } catch (const std::invalid_argument& err) {
       EXPECT_NE(std::string(err.what()).find("shell_skin"), std::string::npos) << err.what();
@@ -89,7 +83,7 @@ TEST(Shells, RefusesCellImagesAndBadOptions) {
     }
   }
   try {
-    ShellEngine x(s0, ConstantAlpha{1.0}, shells(0.3, 0.0));
+    ShellEngine x(s0, ConstantAlpha{1.0}, testing::shell_options(0.3, 0.0));
     ADD_FAILURE() << "span 0 accepted";
   } catch (const std::invalid_argument& err) {
     EXPECT_NE(std::string(err.what()).find("shell_strain_span"), std::string::npos) << err.what();

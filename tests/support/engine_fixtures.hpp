@@ -26,6 +26,15 @@ inline SystemState melted_fluid(std::int64_t n_particles, double density, double
   return s;
 }
 
+// Options of the neighbour-shell engine: skin (sigma), strain span and rebase interval (0: auto).
+inline EngineOptions shell_options(double skin, double span, std::uint64_t rebase = 0) {
+  EngineOptions opt;
+  opt.shell_skin = skin;
+  opt.shell_strain_span = span;
+  opt.rebase_every_collisions = rebase;
+  return opt;
+}
+
 // Hard disks (d = 2): a hexagonal lattice (N = M_x M_y) or, if `square`, a square one (N = M^2)
 // at number density n (disks per sigma^2), Maxwell velocities in the plane at T = 1, melted
 // elastically, then given the shear profile a y.

@@ -85,26 +85,20 @@ TEST(Restart, VelocityDependentSheared) {
 
 // The neighbour-shell engine (docs/engine.md): its image holds the shells' centres and build
 // times, from which the lists are rebuilt; the continued run is the straight one bit for bit.
-EngineOptions shell_options(double skin, double span, std::uint64_t rebase = 0) {
-  EngineOptions opt;
-  opt.shell_skin = skin;
-  opt.shell_strain_span = span;
-  opt.rebase_every_collisions = rebase;
-  return opt;
-}
 TEST(Restart, ShellsDenseElastic) {
   check_restart<ConstantAlpha, true>(testing::melted_fluid(500, 0.85, 0.0, 71, 2),
-                                     ConstantAlpha{1.0}, shell_options(0.5, 1.0));
+                                     ConstantAlpha{1.0}, testing::shell_options(0.5, 1.0));
 }
 TEST(Restart, ShellsDenseShearedInelastic) {
   // Sheared with a short shell life (windows that differ from shell to shell) and rebases.
   for (std::uint64_t at : {3333u, 10000u, 15001u}) {
     check_restart<ConstantAlpha, true>(testing::melted_fluid(500, 0.85, 1.0, 72, 2),
-                                       ConstantAlpha{0.7}, shell_options(0.4, 0.05, 4000), at);
+                                       ConstantAlpha{0.7}, testing::shell_options(0.4, 0.05, 4000),
+                                       at);
   }
 }
 TEST(Restart, ShellsShearedRenumberedTcModel) {
-  EngineOptions opt = shell_options(0.3, 1.0);
+  EngineOptions opt = testing::shell_options(0.3, 1.0);
   opt.renumber = 1;
   check_restart<TCModel, true>(testing::melted_fluid(500, 0.7, 2.0, 73, 2), TCModel{0.6, 1e-3},
                                opt);
@@ -112,21 +106,21 @@ TEST(Restart, ShellsShearedRenumberedTcModel) {
 TEST(Restart, ShellsStaticOffsetNegativeShear) {
   SystemState s0 = testing::melted_fluid(500, 0.85, 0.0, 74, 2);
   s0.strain = 0.2;  // a static Lees-Edwards offset, then a negative shear rate
-  check_restart<ConstantAlpha, true>(s0, ConstantAlpha{1.0}, shell_options(0.5, 1.0));
+  check_restart<ConstantAlpha, true>(s0, ConstantAlpha{1.0}, testing::shell_options(0.5, 1.0));
   s0.shear_rate = -1.5;
-  check_restart<ConstantAlpha, true>(s0, ConstantAlpha{0.8}, shell_options(0.5, 0.1));
+  check_restart<ConstantAlpha, true>(s0, ConstantAlpha{0.8}, testing::shell_options(0.5, 0.1));
 }
 TEST(Restart, ShellImageOptionsAndEngineKind) {
   // The image carries the skin and span its lists were built with (the restoring engine's
   // options do not change them); an image continues only in the engine kind that wrote it.
   const SystemState s0 = testing::melted_fluid(500, 0.85, 0.0, 75, 2);
   using Shells = EventEngine<ConstantAlpha, SmoothSpheres, true>;
-  Shells a(s0, ConstantAlpha{1.0}, shell_options(0.3, 1.0));
+  Shells a(s0, ConstantAlpha{1.0}, testing::shell_options(0.3, 1.0));
   a.run(s0.collisions + 5000);
   const EngineImage img = a.image();
   EXPECT_EQ(img.shell_centre.size(), s0.size());
   EXPECT_EQ(img.shell_skin, 0.3);
-  Shells b(img, ConstantAlpha{1.0}, shell_options(0.5, 1.0));
+  Shells b(img, ConstantAlpha{1.0}, testing::shell_options(0.5, 1.0));
   EXPECT_EQ(b.mean_shell_neighbours(), a.mean_shell_neighbours());
   a.run(s0.collisions + 9000);
   b.run(s0.collisions + 9000);
