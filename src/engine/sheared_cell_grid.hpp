@@ -16,6 +16,7 @@
 // docs/two-dimensions.md) every z is 0 exactly and the grid has no z axis: one z layer, 3 x 3
 // neighbourhoods, 3 x 4 and 4 x 4 union blocks, 4 forward neighbours; a z velocity is 0, so no
 // z face is ever crossed.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -45,6 +46,12 @@ class ShearedCellGridD {
   static constexpr int kTile[3] = {1 << kTileLog[0], 1 << kTileLog[1], 1 << kTileLog[2]};
   static constexpr int kTileLog3 = kTileLog[0] + kTileLog[1] + kTileLog[2];
   static constexpr std::size_t kTileCells = std::size_t{1} << kTileLog3;
+  // Spheres (d = 3) per cell at least, on average. Measured (N = 13500, elastic, cells of sigma
+  // against wider ones, BENCHMARKS.md): at n sigma^3 = 0.05 cells of 1.6 sigma run 1.17x, at 0.1
+  // cells of 1.3 sigma 1.06x; at 0.15 cells of sigma and of 1.12 sigma (this floor) are equally
+  // fast (within 1 %), and from n = 0.2 up the floor leaves cells of sigma alone. Disks keep
+  // cells of sigma (not measured in 2-D).
+  static constexpr double kMinOccupancy = 0.2;
 
   void init(double L, bool sheared, double sigma, Id n_particles) {
     L_ = L;
@@ -68,8 +75,15 @@ class ShearedCellGridD {
             std::to_string(4 * min_w[a]) + " (4 cells of at least " + std::to_string(min_w[a]) +
             " sigma); use more particles or a lower density");
       }
+      // Dilute spheres: no more cells than keep kMinOccupancy spheres in one on average (never
+      // fewer than 4). Wider cells are always correct; in a dilute fluid they trade a few more
+      // pair tests for fewer cell crossings.
+      const double cells_used =
+          Dim == 3
+              ? std::max(std::min(cells, std::floor(std::cbrt(n_particles / kMinOccupancy))), 4.0)
+              : cells;
       // Larger boxes just get wider cells (correct, a little slower).
-      n_[a] = cells > kMaxCells - 1 ? kMaxCells - 1 : static_cast<int>(cells);
+      n_[a] = cells_used > kMaxCells - 1 ? kMaxCells - 1 : static_cast<int>(cells_used);
       w_[a] = L / n_[a];
       lo_[a] = -0.5 * L;
     }
