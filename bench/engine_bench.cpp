@@ -5,7 +5,7 @@
 // line. peak_resident_bytes_per_particle is the process's peak resident memory (getrusage) over
 // N: with --only, that of one system; without, the largest so far. Usage:
 //   engine_bench [--quick] [--scale S] [--only NAME] [--n N] [--density D] [--shells]
-//                [--skin S] [--span G] [--renumber R] [--list]
+//                [--skin S] [--span G] [--renumber R] [--rebase C] [--list]
 //   --quick     a tenth of the collisions (a few minutes for the whole table)
 //   --scale S   S times the default numbers of collisions
 //   --only NAME one system (see --list)
@@ -18,6 +18,7 @@
 //   --skin S    the shells' skin in sigma (EngineOptions::shell_skin, default 0.5)
 //   --span G    the strain a shell lives at most under shear (shell_strain_span, default 1)
 //   --renumber R EngineOptions::renumber for the smooth-sphere engines (-1 automatic, 0, 1)
+//   --rebase C  EngineOptions::rebase_every_collisions (0 automatic: rebuild_schedule.hpp)
 // The whole table with a summary: bench/run_all.sh [--quick].
 #include <sys/resource.h>
 
@@ -230,6 +231,8 @@ int main(int argc, char** argv) {
       g_options.shell_skin = std::atof(argv[++k]);
     } else if (!std::strcmp(argv[k], "--renumber") && k + 1 < argc) {
       g_options.renumber = std::atoi(argv[++k]);
+    } else if (!std::strcmp(argv[k], "--rebase") && k + 1 < argc) {
+      g_options.rebase_every_collisions = std::strtoull(argv[++k], nullptr, 10);
     } else if (!std::strcmp(argv[k], "--span") && k + 1 < argc) {
       g_options.shell_strain_span = std::atof(argv[++k]);
     } else if (!std::strcmp(argv[k], "--list")) {
@@ -237,7 +240,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: %s [--quick] [--scale S] [--only NAME] [--n N] [--density D] [--shells] "
-                   "[--skin S] [--span G] [--renumber R] [--list]\n",
+                   "[--skin S] [--span G] [--renumber R] [--rebase C] [--list]\n",
                    argv[0]);
       return 2;
     }
