@@ -73,6 +73,7 @@
 #include "engine/sheared_cell_grid.hpp"
 #include "engine/simd.hpp"
 #include "engine/simd_scan.hpp"
+#include "engine/simd_scan_avx2.hpp"
 #include "engine/system_state.hpp"
 #include "rules/grain_model.hpp"
 
@@ -95,6 +96,9 @@ struct EngineOptions {
   // spheres within sigma + skin), and under shear the strain a shell lives at most.
   double shell_skin = 0.5;
   double shell_strain_span = 1.0;
+  // The scans' four-lane AVX2 forms (simd_scan_avx2.hpp) on a CPU that has AVX2: -1 automatic
+  // (yes if it has), 0 never (two-lane SSE2 only). Results do not depend on it, bit for bit.
+  int avx2 = -1;
   static constexpr std::size_t kRenumberAuto = 50000;
 };
 
@@ -804,6 +808,7 @@ class EventEngine {
     renumber_ = opt_.renumber > 0 || (opt_.renumber < 0 && n >= EngineOptions::kRenumberAuto);
     // Beyond the caches, fetching ahead for the next events pays; within them it only costs.
     prefetch_level_ = opt_.prefetch >= 0 ? opt_.prefetch : 3;
+    avx2_ = opt_.avx2 != 0 && simd_scan::avx2_available();
   }
 
   void check_model() const {
@@ -1105,7 +1110,41 @@ class EventEngine {
   [[gnu::always_inline]] KernelPass kernel_pairs(const PairKernel<S>& k, const Particle& pa,
                                                  const Id* ids, Id n_even) {
     double* res = scratch(n_even);
-    return {res, simd_scan::one_against_pairs(k, pa, p_.data(), ids, n_even, res, hits_.data())};
+    Id* hit = hits_.data();
+#if GRANSHEAR_AVX2
+    if (avx2_ && n_even >= 4) {  // four at a time, then the last two (if any) as below
+      const Id n4 = n_even & ~Id{3};
+      Id hits = simd_scan::one_against_quads(k, pa, p_.data(), ids, n4, res, hit);
+      if (n4 < n_even &&
+          simd_scan::one_against_pairs(k, pa, p_.data(), ids + n4, 2, res + n4, hit + hits) > 0)
+        hit[hits++] = n4;
+      return {res, hits};
+    }
+#endif
+    return {res, simd_scan::one_against_pairs(k, pa, p_.data(), ids, n_even, res, hit)};
+  }
+#endif
+
+#if GRANSHEAR_SSE2
+  // simd_scan::pair_against_each(), its first pairs of candidates in AVX2 if enabled.
+  template <bool S>
+  [[gnu::always_inline]] Id pair_scan(const PairKernel<S>& k, const Particle& pi,
+                                      const Particle& pj, double t, const Id* ids, Id n,
+                                      double* res) {
+    Id* hit = hits_.data();
+#if GRANSHEAR_AVX2
+    if (avx2_ && n >= 2) {
+      const Id n2 = n & ~Id{1};
+      Id hits = simd_scan::pair_against_pairs(k, pi, pj, t, p_.data(), ids, n2, res, hit);
+      if (n2 < n) {
+        const Id got = simd_scan::pair_against_each(k, pi, pj, t, p_.data(), ids + n2, 1,
+                                                    res + 2 * n2, hit + hits);
+        if (got > 0) hit[hits++] = n2;
+      }
+      return hits;
+    }
+#endif
+    return simd_scan::pair_against_each(k, pi, pj, t, p_.data(), ids, n, res, hit);
   }
 #endif
 
@@ -1214,8 +1253,7 @@ class EventEngine {
     // offers for the candidates with a finite lane.
     double* res = scratch(2 * n);
     const Id* hit = hits_.data();
-    const Id hits =
-        simd_scan::pair_against_each(k, pi, pj, t, p_.data(), ids, n, res, hits_.data());
+    const Id hits = pair_scan(k, pi, pj, t, ids, n, res);
     for (Id h = 0; h < hits; ++h) {
       const Id m = hit[h];
       const Id c = ids[m];
@@ -1723,6 +1761,7 @@ class EventEngine {
   LeesEdwards le_;
   bool sheared_ = false, renumber_ = false;
   int prefetch_level_ = 0;
+  bool avx2_ = false;  // the scans' AVX2 forms (EngineOptions::avx2)
   double inv_L_ = 1, half_L_ = 0.5, sigma2_ = 1;
   double t_now_ = 0, t_base_ = 0;
   HugeVector<Particle> p_;

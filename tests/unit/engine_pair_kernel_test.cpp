@@ -10,6 +10,7 @@
 #include "core/rng.hpp"
 #include "engine/pair_kernel.hpp"
 #include "engine/pair_prediction.hpp"
+#include "engine/simd_scan_avx2.hpp"
 
 namespace granshear {
 namespace {
@@ -101,6 +102,28 @@ void compare(double L, double shear_rate, double gamma0, std::uint64_t seed, boo
     _mm_store_pd(lanes, k.one_against_two(c, a, c));
     ASSERT_EQ(bits(lanes[0]), bits(predict_pair(c, a, le, inv_L, sigma2))) << "n = " << n;
     ASSERT_EQ(lanes[1], kNever);
+#endif
+#if GRANSHEAR_AVX2
+    if (simd_scan::avx2_available()) {
+      // The four-lane AVX2 forms (simd_scan_avx2.hpp), lane by lane, through the entry points
+      // the engine calls: a against (b, c, a, c); the pair (a2, b2) against (c, a2).
+      const Particle four[4] = {b, c, a, c};
+      const std::int32_t ids[4] = {0, 1, 2, 3};
+      double res[8];
+      std::int32_t hit[4];
+      simd_scan::one_against_quads(k, a, four, ids, 4, res, hit);
+      const double ac = predict_pair(a, c, le, inv_L, sigma2);
+      ASSERT_EQ(bits(res[0]), bits(ref)) << "n = " << n;
+      ASSERT_EQ(bits(res[1]), bits(ac)) << "n = " << n;
+      ASSERT_EQ(res[2], kNever);
+      ASSERT_EQ(bits(res[3]), bits(ac)) << "n = " << n;
+      const Particle two[2] = {c, a2};
+      simd_scan::pair_against_pairs(k, a2, b2, t, two, ids, 2, res, hit);
+      ASSERT_EQ(bits(res[0]), bits(r2)) << "n = " << n;
+      ASSERT_EQ(bits(res[1]), bits(predict_pair(b2, c, le, inv_L, sigma2))) << "n = " << n;
+      ASSERT_EQ(res[2], kNever);
+      ASSERT_EQ(bits(res[3]), bits(predict_pair(b2, a2, le, inv_L, sigma2))) << "n = " << n;
+    }
 #endif
   }
   EXPECT_GT(finite, 10000);  // the sample covers collisions, not just misses
