@@ -1400,7 +1400,13 @@ struct Simulation::Impl {
       fmt::print(stderr, "granshear run: resuming {} from {}: {}\n", dir.string(), lc.path.string(),
                  position());
     }
-    finalize_only = complete && before_state != "failed";
+    // Only the end of run() is left if the last stage was ended (end_stage() recorded its order
+    // and wrote the checkpoint). A periodic checkpoint on the stage's final collision comes
+    // before end_stage(): then the stage is ended here as in the run that never stopped.
+    const bool ended = std::any_of(stage_orders.begin(), stage_orders.end(), [&](const auto& o) {
+      return o.stage == static_cast<std::size_t>(ds.stage);
+    });
+    finalize_only = complete && ended && before_state != "failed";
   }
 
   // --- top level ------------------------------------------------------------------------------

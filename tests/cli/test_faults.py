@@ -325,6 +325,25 @@ def damage_cases(good, other_config_ckpt):
     return cases
 
 
+class StoppedOnTheLastCollision(Base):
+    def test_stop_after_the_final_periodic_checkpoint_then_resume_equals_straight_run(self):
+        """Stopped right after a periodic checkpoint on the last stage's final collision, before
+        the stage's end (its last sample, snapshot, frame and crystalline-order record): the
+        resume must end the stage, not only write the summary. It once did the latter, and
+        summary.json then said "order_parameter": null for the last stage (found by the random
+        kills above, in one CI run in many)."""
+        cfg = self.config(kill_config(200000))  # 2 x 200000 collisions, checkpoints every 20000
+        a, b = self.dir / "a", self.dir / "b"
+        self.assertEqual(run(["run", str(cfg), "--out", str(a), "--quiet"]).returncode, 0)
+        r = run(["run", str(cfg), "--out", str(b), "--quiet", "--stop-at-collisions", "400000"])
+        self.assertEqual(r.returncode, 128 + signal.SIGTERM, r.stderr)
+        r = run(["run", "--resume", str(b), "--quiet"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        last = json.loads((b / "summary.json").read_text())["stages"][-1]
+        self.assertIsNotNone(last["order_parameter"])
+        self.assert_same_run(a, b)
+
+
 class DamagedCheckpoints(Base):
     def test_each_damage_is_refused_and_the_run_survives(self):
         cfg = self.config(kill_config(200000))
