@@ -1112,14 +1112,8 @@ class EventEngine {
     double* res = scratch(n_even);
     Id* hit = hits_.data();
 #if GRANSHEAR_AVX2
-    if (avx2_ && n_even >= 4) {  // four at a time, then the last two (if any) as below
-      const Id n4 = n_even & ~Id{3};
-      Id hits = simd_scan::one_against_quads(k, pa, p_.data(), ids, n4, res, hit);
-      if (n4 < n_even &&
-          simd_scan::one_against_pairs(k, pa, p_.data(), ids + n4, 2, res + n4, hit + hits) > 0)
-        hit[hits++] = n4;
-      return {res, hits};
-    }
+    if (avx2_ && n_even >= 4)
+      return {res, simd_scan::one_against_quads(k, pa, p_.data(), ids, n_even, res, hit)};
 #endif
     return {res, simd_scan::one_against_pairs(k, pa, p_.data(), ids, n_even, res, hit)};
   }
@@ -1133,16 +1127,8 @@ class EventEngine {
                                       double* res) {
     Id* hit = hits_.data();
 #if GRANSHEAR_AVX2
-    if (avx2_ && n >= 2) {
-      const Id n2 = n & ~Id{1};
-      Id hits = simd_scan::pair_against_pairs(k, pi, pj, t, p_.data(), ids, n2, res, hit);
-      if (n2 < n) {
-        const Id got = simd_scan::pair_against_each(k, pi, pj, t, p_.data(), ids + n2, 1,
-                                                    res + 2 * n2, hit + hits);
-        if (got > 0) hit[hits++] = n2;
-      }
-      return hits;
-    }
+    if (avx2_ && n >= 2)
+      return simd_scan::pair_against_pairs(k, pi, pj, t, p_.data(), ids, n, res, hit);
 #endif
     return simd_scan::pair_against_each(k, pi, pj, t, p_.data(), ids, n, res, hit);
   }

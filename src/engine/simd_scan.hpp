@@ -16,15 +16,14 @@ namespace granshear::simd_scan {
 #if GRANSHEAR_SSE2
 // Sphere a against the candidates ids[0, n_even) (n_even even), two at a time: the kernel
 // results in res[0, n_even), and in hit[0, returned) the even indices m whose lanes (m, m + 1)
-// hold a finite time. `p` is the particle array the ids index.
+// hold a finite time. `p` is the particle array the ids index. From `first` on (even), after
+// `hits` entries already listed (the AVX2 scans end with these: simd_scan_avx2.hpp).
 template <bool S>
-[[gnu::always_inline]] inline std::int32_t one_against_pairs(const PairKernel<S>& k,
-                                                             const Particle& a, const Particle* p,
-                                                             const std::int32_t* ids,
-                                                             std::int32_t n_even, double* res,
-                                                             std::int32_t* hit) {
-  std::int32_t hits = 0;
-  for (std::int32_t m = 0; m < n_even; m += 2) {
+[[gnu::always_inline]] inline std::int32_t one_against_pairs(
+    const PairKernel<S>& k, const Particle& a, const Particle* p, const std::int32_t* ids,
+    std::int32_t n_even, double* res, std::int32_t* hit, std::int32_t first = 0,
+    std::int32_t hits = 0) {
+  for (std::int32_t m = first; m < n_even; m += 2) {
     const __m128d t = k.one_against_two(a, p[ids[m]], p[ids[m + 1]]);
     _mm_store_pd(res + m, t);
     hit[hits] = m;
@@ -35,14 +34,14 @@ template <bool S>
 
 // The colliding pair (a, b), both at time t, against each candidate ids[0, n): the results for
 // (a, ids[m]) and (b, ids[m]) in res[2 m] and res[2 m + 1], and in hit[0, returned) the indices
-// m with a finite result.
+// m with a finite result. From `first` on, after `hits` entries already listed.
 template <bool S>
 [[gnu::always_inline]] inline std::int32_t pair_against_each(
     const PairKernel<S>& k, const Particle& a, const Particle& b, double t, const Particle* p,
-    const std::int32_t* ids, std::int32_t n, double* res, std::int32_t* hit) {
+    const std::int32_t* ids, std::int32_t n, double* res, std::int32_t* hit, std::int32_t first = 0,
+    std::int32_t hits = 0) {
   const auto lanes = PairKernel<S>::pair_lanes(a, b, t);
-  std::int32_t hits = 0;
-  for (std::int32_t m = 0; m < n; ++m) {
+  for (std::int32_t m = first; m < n; ++m) {
     const __m128d r = k.pair_against_one(lanes, t, p[ids[m]]);
     _mm_store_pd(res + 2 * m, r);
     hit[hits] = m;

@@ -16,6 +16,7 @@
 #include "engine/pair_kernel.hpp"
 #include "engine/particle.hpp"
 #include "engine/simd.hpp"
+#include "engine/simd_scan.hpp"
 
 #if GRANSHEAR_SSE2 && defined(__x86_64__) && defined(__GNUC__)
 #define GRANSHEAR_AVX2 1
@@ -147,49 +148,51 @@ GRANSHEAR_AVX2_FN __m256d pair_against_two(const PairKernel<S>& k, const Particl
   image4(k, dx, dy, dz, dvx, vref);
   return contact4(dx, dy, dz, dvx, dvy, dvz, vref, k.sigma2);
 }
+// The hit[] entries of one four-lane result: `first` if lanes 0-1 hold a finite time, `second`
+// if lanes 2-3 do (branch-free, as the two-lane scans list theirs).
+GRANSHEAR_AVX2_FN std::int32_t list_hits(__m256d t, std::int32_t first, std::int32_t second,
+                                         std::int32_t* hit, std::int32_t hits) {
+  const int mask = _mm256_movemask_pd(_mm256_cmp_pd(t, _mm256_set1_pd(kNever), _CMP_LT_OS));
+  hit[hits] = first;
+  hits += (mask & 3) != 0;
+  hit[hits] = second;
+  return hits + ((mask & 12) != 0);
+}
 #undef GRANSHEAR_AVX2_FN
 }  // namespace avx2_detail
 
-// one_against_pairs() for the candidates ids[0, n4) (n4 a multiple of 4), four at a time: the
-// same res[] and the same hit[] entries (even indices m whose lanes (m, m + 1) hold a finite
-// time, in increasing order). Returns the number of hits.
+// one_against_pairs() for the candidates ids[0, n_even) (n_even even), four at a time and the
+// last two (if n_even is not a multiple of 4) by one_against_pairs() itself: the same res[]
+// and the same hit[] entries (even indices m whose lanes (m, m + 1) hold a finite time, in
+// increasing order). Returns the number of hits.
 template <bool S>
 [[gnu::target("avx2"), gnu::noinline]] std::int32_t one_against_quads(
     const PairKernel<S>& k, const Particle& a, const Particle* p, const std::int32_t* ids,
-    std::int32_t n4, double* res, std::int32_t* hit) {
-  std::int32_t hits = 0;
-  const __m256d never = _mm256_set1_pd(kNever);
-  for (std::int32_t m = 0; m < n4; m += 4) {
+    std::int32_t n_even, double* res, std::int32_t* hit) {
+  std::int32_t hits = 0, m = 0;
+  for (; m + 4 <= n_even; m += 4) {
     const __m256d t =
         avx2_detail::one_against_four(k, a, p[ids[m]], p[ids[m + 1]], p[ids[m + 2]], p[ids[m + 3]]);
     _mm256_storeu_pd(res + m, t);
-    const int mask = _mm256_movemask_pd(_mm256_cmp_pd(t, never, _CMP_LT_OS));
-    hit[hits] = m;
-    hits += (mask & 3) != 0;
-    hit[hits] = m + 2;
-    hits += (mask & 12) != 0;
+    hits = avx2_detail::list_hits(t, m, m + 2, hit, hits);
   }
-  return hits;
+  return one_against_pairs(k, a, p, ids, n_even, res, hit, m, hits);
 }
 
-// pair_against_each() for the candidates ids[0, n2) (n2 even), two at a time: the same res[]
-// (res[2 m], res[2 m + 1] for (a, ids[m]), (b, ids[m])) and hit[] entries. Returns the hits.
+// pair_against_each() for the candidates ids[0, n), two at a time and the last one (if n is
+// odd) by pair_against_each() itself: the same res[] (res[2 m], res[2 m + 1] for (a, ids[m]),
+// (b, ids[m])) and hit[] entries. Returns the number of hits.
 template <bool S>
 [[gnu::target("avx2"), gnu::noinline]] std::int32_t pair_against_pairs(
     const PairKernel<S>& k, const Particle& a, const Particle& b, double t, const Particle* p,
-    const std::int32_t* ids, std::int32_t n2, double* res, std::int32_t* hit) {
-  std::int32_t hits = 0;
-  const __m256d never = _mm256_set1_pd(kNever);
-  for (std::int32_t m = 0; m < n2; m += 2) {
+    const std::int32_t* ids, std::int32_t n, double* res, std::int32_t* hit) {
+  std::int32_t hits = 0, m = 0;
+  for (; m + 2 <= n; m += 2) {
     const __m256d r = avx2_detail::pair_against_two(k, a, b, t, p[ids[m]], p[ids[m + 1]]);
     _mm256_storeu_pd(res + 2 * m, r);
-    const int mask = _mm256_movemask_pd(_mm256_cmp_pd(r, never, _CMP_LT_OS));
-    hit[hits] = m;
-    hits += (mask & 3) != 0;
-    hit[hits] = m + 1;
-    hits += (mask & 12) != 0;
+    hits = avx2_detail::list_hits(r, m, m + 1, hit, hits);
   }
-  return hits;
+  return pair_against_each(k, a, b, t, p, ids, n, res, hit, m, hits);
 }
 #else
 inline bool avx2_available() {

@@ -15,13 +15,9 @@ namespace {
 template <bool Shells>
 void same_with_and_without(const SystemState& s0, double alpha, std::uint64_t collisions) {
   if (!simd_scan::avx2_available()) GTEST_SKIP() << "this CPU has no AVX2";
-  EngineOptions on, off;
+  const EngineOptions on = Shells ? testing::shell_options(0.5, 1.0) : EngineOptions{};
+  EngineOptions off = on;
   off.avx2 = 0;
-  if constexpr (Shells) {
-    on = testing::shell_options(0.5, 1.0);
-    off = on;
-    off.avx2 = 0;
-  }
   EventEngine<ConstantAlpha, SmoothSpheres, Shells> a(s0, ConstantAlpha{alpha}, on);
   EventEngine<ConstantAlpha, SmoothSpheres, Shells> b(s0, ConstantAlpha{alpha}, off);
   a.run(collisions);
